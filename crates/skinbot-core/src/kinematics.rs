@@ -1,0 +1,251 @@
+//! Spherical-type kinematics of point A (MODEL.md section 2, paper eqs. 8-10).
+//!
+//! q = [θr, θs, θp] (rotation rad, slide rad, pitch rad); x = [x, y, z] in metres.
+//! Functions that only evaluate (forward kinematics, J, J̇, det J) are total; functions that
+//! need an inverse check the [`Guards`](crate::Guards) first and return a [`Fault`] outside
+//! them, never NaN, infinity or a panic.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::fault::Fault;
+use crate::params::Model;
+use crate::Real;
+
+impl<T: Real> Model<T> {
+    /// Forward kinematics, eq. (8): x = r cosθp cosθr, y = r cosθp sinθr, z = r sinθp with
+    /// r = k θs. (The paper writes z = hypot(x, y) tanθp, which equals r sinθp.)
+    pub fn forward(&self, q: &Vector3<T>) -> Vector3<T> {
+        let r = self.params.k * q.y;
+        let (sr, cr) = q.x.sin_cos();
+        let (sp, cp) = q.z.sin_cos();
+        Vector3::new(r * cp * cr, r * cp * sr, r * sp)
+    }
+
+    /// Inverse kinematics, eq. (9), corrected by MODEL.md E6: r = |x|, θs = r / k,
+    /// θr = atan2(y, x), θp = atan2(z, hypot(x, y)). The result is checked against the guards.
+    pub fn inverse(&self, x: &Vector3<T>) -> Result<Vector3<T>, Fault> {
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(Fault::NonFinite { input: "x" });
+        }
+        let rho = x.x.hypot(x.y);
+        let r = rho.hypot(x.z);
+        let q = Vector3::new(x.y.atan2(x.x), r / self.params.k, x.z.atan2(rho));
+        self.check_q(&q)?;
+        Ok(q)
+    }
+
+    /// Jacobian J = ∂x/∂q, eq. (10), corrected by MODEL.md E5 (the slide column carries k).
+    pub fn jacobian(&self, q: &Vector3<T>) -> Matrix3<T> {
+        let k = self.params.k;
+        let r = k * q.y;
+        let (sr, cr) = q.x.sin_cos();
+        let (sp, cp) = q.z.sin_cos();
+        #[rustfmt::skip]
+        let j = Matrix3::new(
+            -r * sr * cp, k * cr * cp, -r * sp * cr,
+             r * cr * cp, k * sr * cp, -r * sp * sr,
+             T::zero(),   k * sp,       r * cp,
+        );
+        j
+    }
+
+    /// det J = -k r² cosθp (MODEL.md section 2). Zero at r = 0 and θp = ±90°.
+    pub fn det_jacobian(&self, q: &Vector3<T>) -> T {
+        let r = self.params.k * q.y;
+        -self.params.k * r * r * q.z.cos()
+    }
+
+    /// Closed-form J⁻¹ (MODEL.md section 2), after the guard check. No LU, no division by
+    /// anything the guards have not bounded away from zero.
+    pub fn jacobian_inv(&self, q: &Vector3<T>) -> Result<Matrix3<T>, Fault> {
+        self.check_q(q)?;
+        Ok(self.jacobian_inv_unchecked(q))
+    }
+
+    /// J⁻¹ without the guard check: only for a `q` that passed [`Model::check_q`].
+    pub(crate) fn jacobian_inv_unchecked(&self, q: &Vector3<T>) -> Matrix3<T> {
+        let k = self.params.k;
+        let r = k * q.y;
+        let (sr, cr) = q.x.sin_cos();
+        let (sp, cp) = q.z.sin_cos();
+        let rc = r * cp;
+        #[rustfmt::skip]
+        let ji = Matrix3::new(
+            -sr / rc,      cr / rc,      T::zero(),
+             cp * cr / k,  cp * sr / k,  sp / k,
+            -sp * cr / r, -sp * sr / r,  cp / r,
+        );
+        ji
+    }
+
+    /// J̇ = Σᵢ (∂J/∂qᵢ) q̇ᵢ (MODEL.md section 2, with ṙ = k θ̇s).
+    pub fn jacobian_dot(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Matrix3<T> {
+        let k = self.params.k;
+        let r = k * q.y;
+        let rd = k * qd.y;
+        let (wr, wp) = (qd.x, qd.z);
+        let (sr, cr) = q.x.sin_cos();
+        let (sp, cp) = q.z.sin_cos();
+        #[rustfmt::skip]
+        let jd = Matrix3::new(
+            -rd * sr * cp - r * wr * cr * cp + r * wp * sr * sp,
+            -k * (wr * sr * cp + wp * cr * sp),
+            -rd * sp * cr - r * wp * cp * cr + r * wr * sp * sr,
+             rd * cr * cp - r * wr * sr * cp - r * wp * cr * sp,
+             k * (wr * cr * cp - wp * sr * sp),
+            -rd * sp * sr - r * wp * cp * sr - r * wr * sp * cr,
+             T::zero(),
+             k * wp * cp,
+             rd * cp - r * wp * sp,
+        );
+        jd
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::*;
+    use crate::{c, Guards};
+
+    fn jacobian_matches_finite_differences<T: Real>(tol: f64) {
+        for m in models::<T>() {
+            for q in sample_q::<T>() {
+                let j = m.jacobian(&q);
+                let h: T = step_for::<T>();
+                for col in 0..3 {
+                    let mut qp = q;
+                    let mut qm = q;
+                    qp[col] += h;
+                    qm[col] -= h;
+                    let d = (m.forward(&qp) - m.forward(&qm)) / (h + h);
+                    for row in 0..3 {
+                        assert_close(j[(row, col)], d[row], tol, "J vs central difference of FK");
+                    }
+                }
+            }
+        }
+    }
+
+    fn jacobian_dot_matches_finite_differences<T: Real>(tol: f64) {
+        for m in models::<T>() {
+            // Along the trajectory q(t) = q0 + qd t, J̇ = dJ/dt.
+            for (q, qd) in sample_q::<T>().into_iter().zip(sample_qd::<T>()) {
+                let h: T = step_for::<T>();
+                let d = (m.jacobian(&(q + qd * h)) - m.jacobian(&(q - qd * h))) / (h + h);
+                let jd = m.jacobian_dot(&q, &qd);
+                for (a, b) in jd.iter().zip(d.iter()) {
+                    assert_close(*a, *b, tol, "J̇ vs finite difference of J");
+                }
+            }
+        }
+    }
+
+    fn inverse_is_inverse<T: Real>(tol: f64) {
+        for m in models::<T>() {
+            for q in sample_q::<T>() {
+                let ji = m.jacobian_inv(&q).unwrap();
+                let p = m.jacobian(&q) * ji;
+                for (a, b) in p.iter().zip(Matrix3::<T>::identity().iter()) {
+                    assert_close(*a, *b, tol, "J J⁻¹ = I");
+                }
+                let det = m.jacobian(&q).determinant();
+                assert_close(
+                    m.det_jacobian(&q),
+                    det,
+                    tol,
+                    "closed-form det J vs LU determinant",
+                );
+            }
+        }
+    }
+
+    fn ik_fk_round_trip<T: Real>(tol: f64) {
+        for m in models::<T>() {
+            for q in sample_q::<T>() {
+                let back = m.inverse(&m.forward(&q)).unwrap();
+                for i in 0..3 {
+                    assert_close(back[i], q[i], tol, "IK(FK(q)) = q");
+                }
+            }
+        }
+    }
+
+    fn guards<T: Real>() {
+        for m in models::<T>() {
+            let lim = m.guards.pitch_max;
+            let eps: T = c(1e-3);
+            let inside = Vector3::new(c(0.3), c(1.0), lim - eps);
+            assert!(m.jacobian_inv(&inside).is_ok());
+            let inside_neg = Vector3::new(c(0.3), c(1.0), -lim + eps);
+            assert!(m.jacobian_inv(&inside_neg).is_ok());
+            for p in [lim + eps, -lim - eps] {
+                let out = Vector3::new(c(0.3), c(1.0), p);
+                assert!(matches!(
+                    m.jacobian_inv(&out),
+                    Err(Fault::PitchOutOfRange { .. })
+                ));
+                // and the inverse kinematics of a point that lies outside reports it too
+                assert!(matches!(
+                    m.inverse(&m.forward(&out)),
+                    Err(Fault::PitchOutOfRange { .. })
+                ));
+            }
+            let small = Vector3::new(c(0.3), c(5e-4), T::zero());
+            assert!(matches!(
+                m.jacobian_inv(&small),
+                Err(Fault::RadiusTooSmall { .. })
+            ));
+            let negative = Vector3::new(c(0.3), c(-1.0), T::zero());
+            assert!(matches!(
+                m.jacobian_inv(&negative),
+                Err(Fault::RadiusTooSmall { .. })
+            ));
+            let bad = [
+                T::from_subset(&f64::NAN),
+                T::from_subset(&f64::INFINITY),
+                T::from_subset(&f64::NEG_INFINITY),
+            ];
+            for v in bad {
+                for i in 0..3 {
+                    let mut q = Vector3::new(c(0.3), c(1.0), c(0.2));
+                    q[i] = v;
+                    assert_eq!(m.jacobian_inv(&q), Err(Fault::NonFinite { input: "q" }));
+                    let mut x = Vector3::new(c(1.0), c(1.0), c(1.0));
+                    x[i] = v;
+                    assert_eq!(m.inverse(&x), Err(Fault::NonFinite { input: "x" }));
+                }
+            }
+            // The origin: r = 0 is refused, not divided by.
+            assert!(matches!(
+                m.inverse(&Vector3::zeros()),
+                Err(Fault::RadiusTooSmall { .. })
+            ));
+            // Slide stroke limits when configured.
+            let g = Guards::try_new(lim, c(1e-3), Some((c(0.1), c(0.3)))).unwrap();
+            let ms = Model::try_new(m.params, g).unwrap();
+            assert!(ms
+                .jacobian_inv(&Vector3::new(c(0.0), c(0.2), c(0.0)))
+                .is_ok());
+            assert!(matches!(
+                ms.jacobian_inv(&Vector3::new(c(0.0), c(0.5), c(0.0))),
+                Err(Fault::SlideOutOfRange { .. })
+            ));
+        }
+    }
+
+    #[test]
+    fn pitch_fault_message() {
+        let m = Model::<f64>::paper();
+        let e = m
+            .jacobian_inv(&Vector3::new(0.0, 1.0, 71.3f64.to_radians()))
+            .unwrap_err();
+        assert_eq!(std::format!("{e}"), "pitch 71.3° outside ±60°");
+    }
+
+    gen_tests!(jacobian_matches_finite_differences, 2e-2, 1e-7);
+    gen_tests!(jacobian_dot_matches_finite_differences, 2e-2, 1e-7);
+    gen_tests!(inverse_is_inverse, 1e-5, 1e-12);
+    gen_tests!(ik_fk_round_trip, 1e-5, 1e-12);
+    gen_tests!(guards);
+}
