@@ -116,7 +116,8 @@ impl<T: Real> Model<T> {
         (tau - self.coriolis_qd(q, qd) - self.gravity(q)).component_div(&m)
     }
 
-    /// Cartesian dynamics Mx, Cx, Gx of eq. (18), after the guard check.
+    /// Cartesian dynamics Mx, Cx, Gx of eq. (18), after the guard check. Returns a fault,
+    /// never a non-finite matrix, also when finite but huge inputs overflow.
     pub fn cartesian(
         &self,
         q: &Vector3<T>,
@@ -130,13 +131,26 @@ impl<T: Real> Model<T> {
         let m = self.mass(q);
         let cm = self.coriolis(q, qd);
         let jd = self.jacobian_dot(q, qd);
-        Ok(CartesianDynamics {
+        let out = CartesianDynamics {
             mass: jit * m * ji,
             coriolis: jit * (cm - m * ji * jd) * ji,
             gravity: jit * self.gravity(q),
             jacobian: self.jacobian(q),
             jacobian_inv: ji,
-        })
+        };
+        let finite = out
+            .mass
+            .iter()
+            .chain(out.coriolis.iter())
+            .chain(out.gravity.iter())
+            .all(|v| v.is_finite());
+        if finite {
+            Ok(out)
+        } else {
+            Err(Fault::NonFinite {
+                input: "dynamics (overflow)",
+            })
+        }
     }
 }
 

@@ -3,7 +3,11 @@
 //! q = [θr, θs, θp] (rotation rad, slide rad, pitch rad); x = [x, y, z] in metres.
 //! Functions that only evaluate (forward kinematics, J, J̇, det J) are total; functions that
 //! need an inverse check the [`Guards`](crate::Guards) first and return a [`Fault`] outside
-//! them, never NaN, infinity or a panic.
+//! them, never NaN, infinity or a panic. The total functions (here and in
+//! [`crate::dynamics`]) are plain evaluations: they never panic, but NaN or overflowing input
+//! propagates into their result, so code that must not see a non-finite number uses the
+//! guarded entry points ([`Model::inverse`], [`Model::jacobian_inv`], [`Model::cartesian`],
+//! and the controllers' `step`).
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -19,17 +19,17 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
-// pub mod blf;
-// pub mod controller;
+pub mod blf;
+pub mod controller;
 pub mod dynamics;
 pub mod fault;
-// pub mod fuzzy;
+pub mod fuzzy;
 pub mod kinematics;
 pub mod params;
-// pub mod reference;
-// pub mod smc;
+pub mod reference;
+pub mod smc;
 
-// pub use controller::{ControlInput, ControlOutput, Controller};
+pub use controller::{ControlInput, ControlOutput, Controller};
 pub use dynamics::CartesianDynamics;
 pub use fault::{Axis, Fault, ParamError};
 pub use params::{Guards, Model, RobotParams};
@@ -56,3 +56,6 @@ pub(crate) fn to_f32<T: Real>(v: T) -> f32 {
 
 #[cfg(test)]
 pub(crate) mod testutil;
+
+#[cfg(test)]
+mod proptests;

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use crate::{c, to_f32, Real};
+use crate::{c, Real};
 
 /// Runs a generic test function once for f32 and once for f64, each with its own
 /// tolerance: `gen_tests!(name, tol_f32, tol_f64)` or `gen_tests!(name)` for exact checks.
@@ -45,12 +45,17 @@ pub fn step_for<T: Real>() -> T {
 
 /// Relative-or-absolute closeness: |a - b| ≤ tol · max(1, |a|, |b|).
 pub fn assert_close<T: Real>(a: T, b: T, tol: f64, what: &str) {
-    let (a, b) = (to_f32(a) as f64, to_f32(b) as f64);
+    let (a, b) = (to_f64(a), to_f64(b));
     let scale = 1f64.max(a.abs()).max(b.abs());
     assert!(
         (a - b).abs() <= tol * scale,
         "{what}: {a} vs {b} (tol {tol}, scale {scale})"
     );
+}
+
+/// Exact conversion of a scalar to f64 (both f32 and f64 are subsets of f64).
+pub fn to_f64<T: Real>(v: T) -> f64 {
+    v.to_subset().unwrap_or(f64::NAN)
 }
 
 /// Closeness in f64 without going through f32 (for f64 tests that need more than 7 digits).

@@ -1,0 +1,191 @@
+//! The fuzzy basis ξ of eqs. (32)-(34), computed in the log domain.
+//!
+//! Rule i applies membership function i to every input: μ_i(x_j) = exp(−½((x_j − c_i)/σ)²).
+//! The product of N Gaussians underflows f32 (and f64 far from the centres), so
+//! ξ = softmax(−½ Σ_j ((x_j − c_i)/σ)²) (MODEL.md section 5), which equals the normalised
+//! product exactly and never divides 0 by 0.
+
+use nalgebra::SVector;
+
+use crate::fault::ParamError;
+use crate::{c, to_f32, Real};
+
+/// Rule base: `R` rules, rule i centred at `centres[i]` on every input, common width σ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FuzzyBasis<T, const R: usize> {
+    centres: [T; R],
+    width: T,
+    /// Inputs are clamped to [min c − 1000σ, max c + 1000σ] so that squares never overflow;
+    /// past that distance the basis is one-hot to machine precision anyway.
+    lo: T,
+    hi: T,
+}
+
+impl<T: Real> FuzzyBasis<T, 7> {
+    /// The paper's rule base (eq. 34): seven rules, c_i = −1.5 + 0.5 (i − 1), σ = 0.6.
+    pub fn paper() -> Self {
+        let mut centres = [T::zero(); 7];
+        for (i, ci) in centres.iter_mut().enumerate() {
+            *ci = c(-1.5 + 0.5 * i as f64);
+        }
+        Self::build(centres, c(0.6))
+    }
+}
+
+impl<T: Real, const R: usize> FuzzyBasis<T, R> {
+    /// Validated construction: at least one rule, finite centres, width finite and > 0.
+    pub fn try_new(centres: [T; R], width: T) -> Result<Self, ParamError> {
+        if R == 0 {
+            return Err(ParamError {
+                field: "rules",
+                value: 0.0,
+                allowed: "at least 1",
+            });
+        }
+        if let Some(bad) = centres.iter().find(|v| !v.is_finite()) {
+            return Err(ParamError {
+                field: "centres",
+                value: to_f32(*bad),
+                allowed: "finite",
+            });
+        }
+        if !(width.is_finite() && width > T::zero()) {
+            return Err(ParamError {
+                field: "width",
+                value: to_f32(width),
+                allowed: "finite and > 0",
+            });
+        }
+        Ok(Self::build(centres, width))
+    }
+
+    fn build(centres: [T; R], width: T) -> Self {
+        let big = width * c(1000.0);
+        let first = centres.first().copied().unwrap_or(T::zero());
+        let lo = centres.iter().fold(first, |a, b| a.min(*b));
+        let hi = centres.iter().fold(first, |a, b| a.max(*b));
+        Self {
+            centres,
+            width,
+            lo: lo - big,
+            hi: hi + big,
+        }
+    }
+
+    /// The centres c_i.
+    pub fn centres(&self) -> &[T; R] {
+        &self.centres
+    }
+
+    /// The width σ.
+    pub fn width(&self) -> T {
+        self.width
+    }
+
+    /// The log-weights ℓ_i = −½ Σ_j ((x_j − c_i)/σ)² of each rule (ln of the product of the
+    /// memberships, eq. 34).
+    pub fn log_weights<const N: usize>(&self, x: &[T; N]) -> [T; R] {
+        let half: T = c(0.5);
+        let mut l = [T::zero(); R];
+        for (li, ci) in l.iter_mut().zip(self.centres.iter()) {
+            let mut acc = T::zero();
+            for xj in x.iter() {
+                let d = (xj.clamp(self.lo, self.hi) - *ci) / self.width;
+                acc += d * d;
+            }
+            *li = -half * acc;
+        }
+        l
+    }
+
+    /// ξ(x) of eq. (32): non-negative, sums to 1. For non-finite input every rule gets the
+    /// same weight 1/R (callers check their inputs first; this only keeps the result finite).
+    pub fn basis<const N: usize>(&self, x: &[T; N]) -> SVector<T, R> {
+        let l = self.log_weights(x);
+        let max = l
+            .iter()
+            .fold(T::min_value().unwrap_or(-T::one()), |a, b| a.max(*b));
+        let mut xi = SVector::<T, R>::zeros();
+        let mut sum = T::zero();
+        for (e, li) in xi.iter_mut().zip(l.iter()) {
+            *e = (*li - max).exp();
+            sum += *e;
+        }
+        if sum.is_finite() && sum >= T::one() {
+            xi / sum
+        } else {
+            SVector::repeat(T::one() / c::<T>(R as f64))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::*;
+
+    fn sums_to_one_and_matches_product<T: Real>(tol: f64) {
+        let f = FuzzyBasis::<T, 7>::paper();
+        // near the centres the direct product does not underflow: compare
+        let inputs: [[f64; 12]; 3] = [
+            [0.0; 12],
+            [
+                0.1, -0.2, 0.3, 0.5, -0.5, 0.2, 0.0, 0.4, -0.1, 0.3, 0.2, -0.3,
+            ],
+            [1.0, 1.2, 0.9, 0.4, 0.2, -0.1, 0.8, 0.7, 0.1, 0.0, 0.1, 0.2],
+        ];
+        for raw in inputs {
+            let x: [T; 12] = raw.map(c);
+            let xi = f.basis(&x);
+            assert_close(xi.sum(), T::one(), tol, "Σξ = 1");
+            // the direct formula of eq. (32)-(34), in f64
+            let mut prods = [0f64; 7];
+            for (i, p) in prods.iter_mut().enumerate() {
+                let ci = -1.5 + 0.5 * i as f64;
+                *p = raw
+                    .iter()
+                    .map(|xj| (-0.5 * ((xj - ci) / 0.6f64).powi(2)).exp())
+                    .product();
+            }
+            let total: f64 = prods.iter().sum();
+            assert!(
+                total > 1e-300,
+                "test inputs must not underflow the direct formula"
+            );
+            for (a, p) in xi.iter().zip(prods.iter()) {
+                assert_close(*a, c::<T>(p / total), tol, "ξ vs normalised product");
+            }
+        }
+        // far from the centres: still finite, sums to 1, one-hot on the nearest rule
+        let far: [T; 12] = [c(40.0); 12];
+        let xi = f.basis(&far);
+        assert_close(xi.sum(), T::one(), tol, "Σξ = 1 far away");
+        assert_close(xi[6], T::one(), tol, "nearest rule wins");
+        let huge: [T; 12] = [T::max_value().unwrap_or(T::one()); 12];
+        let xi = f.basis(&huge);
+        assert!(xi.iter().all(|v| v.is_finite()));
+        assert_close(xi.sum(), T::one(), tol, "Σξ = 1 at the largest float");
+    }
+
+    gen_tests!(sums_to_one_and_matches_product, 1e-5, 1e-12);
+
+    #[test]
+    fn refuses_bad_rule_base() {
+        assert_eq!(
+            FuzzyBasis::<f64, 3>::try_new([0.0, 1.0, 2.0], 0.0)
+                .unwrap_err()
+                .field,
+            "width"
+        );
+        assert_eq!(
+            FuzzyBasis::<f64, 2>::try_new([0.0, f64::NAN], 1.0)
+                .unwrap_err()
+                .field,
+            "centres"
+        );
+        assert_eq!(
+            FuzzyBasis::<f64, 0>::try_new([], 1.0).unwrap_err().field,
+            "rules"
+        );
+    }
+}
