@@ -21,7 +21,9 @@ pub fn skinbot_bin() -> PathBuf {
             let target = std::env::var_os("CARGO_TARGET_DIR")
                 .map(PathBuf::from)
                 .unwrap_or_else(|| root.join("target"));
-            target.join("debug").join(format!("skinbot{}", std::env::consts::EXE_SUFFIX))
+            target
+                .join("debug")
+                .join(format!("skinbot{}", std::env::consts::EXE_SUFFIX))
         })
         .clone()
 }

@@ -108,8 +108,8 @@ fn wild() -> impl Strategy<Value = f64> {
         1 => Just(f64::MIN_POSITIVE),
         1 => Just(1e-300),
         1 => Just(1e30),
-        1 => Just(1.0471975511965976), // 60° exactly
-        1 => Just(1.0471976),          // just past 60°
+        1 => Just(core::f64::consts::FRAC_PI_3), // 60° exactly
+        1 => Just(core::f64::consts::FRAC_PI_3 + 1e-7), // just past 60°
         1 => Just(1e-3),               // r_min exactly
         1 => Just(0.999e-3),           // just below r_min
     ]
