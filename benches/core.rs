@@ -1,1 +1,119 @@
-fn main() {}
+//! Criterion benchmarks: controller steps (f32, f64), model evaluation, one RK4 plant step,
+//! and the whole paper scenario without a log and with the full MCAP log at 1 kHz.
+//!
+//! Run with `cargo bench --bench core`; targets and measured figures are in the README's
+//! performance section.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use skinbot_core::blf::BlfConfig;
+use skinbot_core::reference::{Sinusoid, Trajectory};
+use skinbot_core::smc::{SmcConfig, SmcGains};
+use skinbot_core::{ControlInput, Controller, Model, Real};
+use skinbot_sim::{ControllerKind, Rk4, Scenario, Simulation};
+
+fn input<T: Real>(model: &Model<T>) -> ControlInput<T> {
+    let reference = Sinusoid::<T>::paper().sample(nalgebra::convert(1.3));
+    let off = Vector3::new(
+        nalgebra::convert(1e-3),
+        nalgebra::convert(-5e-4),
+        nalgebra::convert(8e-4),
+    );
+    let q = model
+        .inverse(&(reference.pos + off))
+        .expect("inside the guards");
+    let qd = model.jacobian_inv(&q).expect("inside the guards") * reference.vel;
+    ControlInput {
+        q,
+        qd,
+        reference,
+        dt: nalgebra::convert(1e-3),
+    }
+}
+
+fn controller_steps(c: &mut Criterion) {
+    fn bench<T: Real>(c: &mut Criterion, name: &str) {
+        let m = Model::<T>::paper();
+        let inp = input(&m);
+        let blf = BlfConfig::paper(m).expect("paper gains are valid");
+        let mut st = blf.init_state();
+        c.bench_function(&format!("blf_step_{name}"), |b| {
+            b.iter(|| blf.step(&mut st, black_box(&inp)))
+        });
+        let smc = SmcConfig::try_new(m, SmcGains::paper()).expect("paper gains are valid");
+        let mut ss = smc.init_state();
+        c.bench_function(&format!("smc_step_{name}"), |b| {
+            b.iter(|| smc.step(&mut ss, black_box(&inp)))
+        });
+    }
+    bench::<f64>(c, "f64");
+    bench::<f32>(c, "f32");
+}
+
+fn model_eval(c: &mut Criterion) {
+    let m = Model::<f64>::paper();
+    let inp = input(&m);
+    let (q, qd) = (inp.q, inp.qd);
+    c.bench_function("model_mass_coriolis_gravity", |b| {
+        b.iter(|| {
+            (
+                m.mass(black_box(&q)),
+                m.coriolis(black_box(&q), &qd),
+                m.gravity(black_box(&q)),
+            )
+        })
+    });
+    c.bench_function("model_jacobian_inv_dot", |b| {
+        b.iter(|| {
+            (
+                m.jacobian(black_box(&q)),
+                m.jacobian_inv(black_box(&q)),
+                m.jacobian_dot(black_box(&q), &qd),
+            )
+        })
+    });
+    c.bench_function("model_cartesian_mx_cx_gx", |b| {
+        b.iter(|| m.cartesian(black_box(&q), black_box(&qd)))
+    });
+}
+
+fn paper() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    Scenario::load(&path).expect("the paper scenario is valid")
+}
+
+fn plant_step(c: &mut Criterion) {
+    let s = paper();
+    let rk = Rk4::new(1e-3).expect("valid step");
+    let y = skinbot_sim::plant::join(&s.initial.q, &s.initial.qd);
+    let tau = Vector3::new(1.0, 2.0, 3.0);
+    c.bench_function("rk4_plant_step", |b| {
+        b.iter(|| rk.step(&s.plant, 0.5, black_box(&y), &tau))
+    });
+}
+
+fn whole_run(c: &mut Criterion) {
+    let s = paper();
+    let mut g = c.benchmark_group("paper_scenario_20s_1kHz");
+    g.sample_size(20);
+    g.bench_function("no_log", |b| {
+        b.iter(|| Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {}))
+    });
+    let dir = std::env::temp_dir().join(format!("skinbot-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let target = dir.join("paper.mcap");
+    g.bench_function("mcap_log_1kHz", |b| {
+        b.iter(|| {
+            skinbot_cli::run::run_logged(&s, ControllerKind::BlfFuzzy, Some((&target, 1)), |_| {})
+                .expect("run")
+        })
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, controller_steps, model_eval, plant_step, whole_run);
+criterion_main!(benches);

@@ -1,1 +1,73 @@
-fn main() {}
+//! `skinbot`: the command line of skinbot. One module per subcommand; this file only parses
+//! arguments and maps errors to the documented exit codes:
+//!
+//! | code | meaning |
+//! |---|---|
+//! | 0 | success |
+//! | 1 | an I/O or internal error (a file could not be written, ...) |
+//! | 2 | bad input: a usage error, an invalid scenario or robot file, a state outside the guards |
+//! | 3 | the run ended in a fault (the summary and the log are still written) |
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use skinbot_cli::{compare, inspect, plot, run};
+
+/// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
+///
+/// Units are SI throughout: metres, seconds, radians, newtons and newton-metres, except where
+/// an option or field name ends in `-deg`/`_deg` (degrees).
+#[derive(Parser, Debug)]
+#[command(name = "skinbot", version, about, long_about = None, after_help = EXIT_CODES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 I/O or internal error; 2 bad input (usage, \
+invalid scenario, state outside the guards); 3 the run ended in a fault.";
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Evaluate the model (kinematics, Jacobian, dynamics) at one joint state.
+    Inspect(inspect::Args),
+    /// Validate a scenario file without running it.
+    Check(run::CheckArgs),
+    /// Run a scenario: summary on the terminal, MCAP log, optional JSON summary.
+    Run(run::RunArgs),
+    /// Run a scenario with both controllers and print the paper's Table 1 beside the result.
+    Compare(compare::Args),
+    /// Render the paper's figures (Figs. 4-7) from an MCAP log.
+    Plot(plot::Args),
+}
+
+fn main() -> ExitCode {
+    // A panic is a bug; still, report it on one line without a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        eprintln!("skinbot: internal error: {msg} (please report this)");
+    }));
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect(a) => inspect::main(a),
+        Command::Check(a) => run::check(a),
+        Command::Run(a) => run::main(a),
+        Command::Compare(a) => compare::main(a),
+        Command::Plot(a) => plot::main(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = e.exit_code();
+            let text = e.to_string().replace('\n', " ");
+            eprintln!("skinbot: error: {text}");
+            ExitCode::from(code)
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! `skinbot compare`: the paper's Table 1, reproduced beside its published numbers.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use serde_json::json;
+use skinbot_sim::{ControllerKind, Scenario};
+
+use crate::plot::Series;
+use crate::run::run_logged;
+use crate::summary::Summary;
+use crate::CliError;
+
+/// Arguments of `skinbot compare`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The scenario file; it is run once with each controller (same robot, reference,
+    /// disturbance and initial state).
+    scenario: PathBuf,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Also draw both runs on shared axes (Figs. 5 and 6) into DIR.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Directory for the two MCAP logs, `<scenario>-blf-fuzzy.mcap` and `<scenario>-smc.mcap`.
+    #[arg(
+        long,
+        value_name = "DIR",
+        default_value = ".",
+        conflicts_with = "no_log"
+    )]
+    log_dir: PathBuf,
+    /// Log rate in Hz; must divide the control rate [default: the control rate].
+    #[arg(long, value_name = "HZ", conflicts_with = "no_log")]
+    log_rate: Option<u32>,
+    /// Write no logs.
+    #[arg(long)]
+    no_log: bool,
+}
+
+/// The paper's Table 1 (error ranges, m): sliding mode, then backstepping with output
+/// constraint, per axis.
+pub const PAPER_TABLE_1: [(&str, [f64; 2], [f64; 2]); 3] = [
+    ("x1", [0.0, 0.06], [-0.002, 0.002]),
+    ("y1", [-0.03, 0.0], [-0.002, 0.005]),
+    ("z1", [0.0, 0.04], [-0.003, 0.004]),
+];
+
+const SMC_NOTE: &str = "The sliding-mode law is MODEL.md section 6's (s = ė1 + Λe1, Fx = −Γ sat(s/δ)): the paper does not give one.";
+
+/// Runs `skinbot compare`.
+pub fn main(a: Args) -> Result<(), CliError> {
+    let s = Scenario::load(&a.scenario)?;
+    let every = crate::run::decimation(&s, a.log_rate)?;
+    if !a.no_log {
+        std::fs::create_dir_all(&a.log_dir)
+            .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
+    }
+    let mut runs: Vec<(Summary, Series)> = Vec::new();
+    let mut logs = Vec::new();
+    for kind in ControllerKind::ALL {
+        let mut series = Series::default();
+        let target = a.log_dir.join(format!("{}-{}.mcap", s.name, kind.name()));
+        let log = (!a.no_log).then_some((target.as_path(), every));
+        let (_, summary, written) = run_logged(&s, kind, log, |smp| {
+            if a.plot.is_some() {
+                series.push(smp)
+            }
+        })?;
+        logs.extend(written);
+        series.controller = kind.name().to_string();
+        runs.push((summary, series));
+    }
+    let (blf, smc) = (&runs[0].0, &runs[1].0);
+    if a.json {
+        let table: Vec<_> = PAPER_TABLE_1
+            .iter()
+            .enumerate()
+            .map(|(i, (axis, p_smc, p_blf))| {
+                json!({
+                    "axis": axis,
+                    "smc": {"min": smc.error_min[i], "max": smc.error_max[i]},
+                    "blf_fuzzy": {"min": blf.error_min[i], "max": blf.error_max[i]},
+                    "paper_smc": p_smc,
+                    "paper_blf": p_blf,
+                })
+            })
+            .collect();
+        let out = json!({
+            "scenario": s.name,
+            "table_1": table,
+            "torque_total_variation": {"blf_fuzzy": blf.torque_total_variation, "smc": smc.torque_total_variation},
+            "runs": [blf, smc],
+            "note": SMC_NOTE,
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&out).context("cannot encode")?
+        );
+    } else {
+        println!(
+            "Table 1: position tracking errors, scenario {} ({} s)",
+            s.name, s.simulation.duration_s
+        );
+        println!(
+            "  error   sliding mode (this run)   paper          BLF-fuzzy (this run)       paper"
+        );
+        for (i, (axis, p_smc, p_blf)) in PAPER_TABLE_1.iter().enumerate() {
+            println!(
+                "  {axis}     ({:>8.5}, {:>8.5}) m    ({}, {}) m   ({:>8.5}, {:>8.5}) m     ({}, {}) m",
+                smc.error_min[i], smc.error_max[i], p_smc[0], p_smc[1], blf.error_min[i], blf.error_max[i], p_blf[0], p_blf[1]
+            );
+        }
+        println!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
+        for r in [blf, smc] {
+            println!(
+                "    {:<10} {:>14.1} {:>14.1} {:>14.1}",
+                r.controller,
+                r.torque_total_variation[0],
+                r.torque_total_variation[1],
+                r.torque_total_variation[2]
+            );
+        }
+        for r in [blf, smc] {
+            println!(
+                "  {:<10} barrier usage max {:.3}, samples past ±b: {}, {}",
+                r.controller,
+                r.barrier_usage_max,
+                r.barrier_violations,
+                if r.completed {
+                    "completed".to_string()
+                } else {
+                    format!(
+                        "ended early: {}",
+                        r.faults
+                            .first()
+                            .map(|f| f.message.clone())
+                            .unwrap_or_default()
+                    )
+                }
+            );
+        }
+        println!("  note: {SMC_NOTE}");
+        for l in &logs {
+            println!(
+                "  log: {} (open it in Foxglove with foxglove/skinbot-layout.json)",
+                l.display()
+            );
+        }
+    }
+    if let Some(dir) = &a.plot {
+        let files = crate::plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
+        if !a.json {
+            for f in files {
+                println!("  figure: {}", f.display());
+            }
+        }
+    }
+    Ok(())
+}

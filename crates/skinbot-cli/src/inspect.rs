@@ -1,0 +1,159 @@
+//! `skinbot inspect`: the model at one state.
+
+use std::path::PathBuf;
+
+use nalgebra::{Matrix3, Vector3};
+use serde_json::json;
+use skinbot_core::{Guards, Model, RobotParams};
+
+use crate::CliError;
+
+/// Arguments of `skinbot inspect`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "Example: skinbot inspect --q 0.785,1.7,0.6 --qd 0.1,0,-0.2 --json")]
+pub struct Args {
+    /// Joint position θr,θs,θp in RADIANS (rotation, ball-screw angle, pitch); r = k·θs.
+    #[arg(long, value_name = "θr,θs,θp", allow_hyphen_values = true, value_parser = parse_vec3)]
+    q: Vector3<f64>,
+    /// Joint velocity θ̇r,θ̇s,θ̇p in RADIANS PER SECOND [default: 0,0,0].
+    #[arg(long, value_name = "θ̇r,θ̇s,θ̇p", allow_hyphen_values = true, value_parser = parse_vec3)]
+    qd: Option<Vector3<f64>>,
+    /// Inclination α of the equivalent plane in DEGREES (overrides the robot file).
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
+    alpha_deg: Option<f64>,
+    /// TOML file with a [robot] table (m1 kg, r1 m, L or length m, k m/rad, g m/s²,
+    /// alpha_deg °); fields left out keep the paper's values; a scenario file works too.
+    /// Default: the paper's Section 5 robot.
+    #[arg(long, value_name = "FILE")]
+    robot: Option<PathBuf>,
+    /// Print one JSON object (full f64 precision) instead of the report.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_vec3(s: &str) -> Result<Vector3<f64>, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers, got {} in {s:?}",
+            parts.len()
+        ));
+    }
+    let mut v = Vector3::zeros();
+    for (i, p) in parts.iter().enumerate() {
+        v[i] = p
+            .parse::<f64>()
+            .map_err(|_| format!("{p:?} is not a number"))?;
+        if !v[i].is_finite() {
+            return Err(format!("{p:?} is not finite"));
+        }
+    }
+    Ok(v)
+}
+
+fn rows(m: &Matrix3<f64>) -> serde_json::Value {
+    json!([
+        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
+        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
+        [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
+    ])
+}
+
+fn arr(v: &Vector3<f64>) -> serde_json::Value {
+    json!([v.x, v.y, v.z])
+}
+
+/// Runs `skinbot inspect`.
+pub fn main(a: Args) -> Result<(), CliError> {
+    let mut params = match &a.robot {
+        Some(p) => skinbot_sim::scenario::load_robot(p)?,
+        None => RobotParams::paper(),
+    };
+    if let Some(deg) = a.alpha_deg {
+        params = params.with_alpha(deg.to_radians());
+        params.validate().map_err(|_| {
+            CliError::Input(format!(
+                "--alpha-deg {deg}: must be finite, in [-90, 90] degrees"
+            ))
+        })?;
+    }
+    let model =
+        Model::try_new(params, Guards::default()).map_err(|e| CliError::Input(e.to_string()))?;
+    let q = a.q;
+    let qd = a.qd.unwrap_or_else(Vector3::zeros);
+    // The guards first: everything below needs J⁻¹.
+    let cd = model
+        .cartesian(&q, &qd)
+        .map_err(|f| CliError::Input(f.to_string()))?;
+    let j = model.jacobian(&q);
+    let x = model.forward(&q);
+    let xdot = j * qd;
+    let jd = model.jacobian_dot(&q, &qd);
+    let det = model.det_jacobian(&q);
+    let m = model.mass(&q);
+    let c = model.coriolis(&q, &qd);
+    let cq = model.coriolis_qd(&q, &qd);
+    let g = model.gravity(&q);
+    if a.json {
+        let out = json!({
+            "q": arr(&q), "qd": arr(&qd), "x": arr(&x), "xdot": arr(&xdot),
+            "jacobian": rows(&j), "jacobian_inv": rows(&cd.jacobian_inv), "jacobian_dot": rows(&jd),
+            "det_jacobian": det, "mass": rows(&m), "coriolis": rows(&c), "coriolis_qd": arr(&cq),
+            "gravity": arr(&g), "mass_x": rows(&cd.mass), "coriolis_x": rows(&cd.coriolis),
+            "gravity_x": arr(&cd.gravity),
+        });
+        println!("{out}");
+        return Ok(());
+    }
+    let p = &model.params;
+    println!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
+    println!(
+        "robot: m1 = {} kg, r1 = {} m, L = {} m, k = {} m/rad, g = {} m/s², α = {:.3}°",
+        p.m1,
+        p.r1,
+        p.length,
+        p.k,
+        p.g,
+        p.alpha.to_degrees()
+    );
+    println!(
+        "guards: |θp| = {:.3}° ≤ {:.0}°, r = {:.6} m ≥ {} m: OK",
+        q.z.to_degrees().abs(),
+        model.guards.pitch_max.to_degrees(),
+        p.k * q.y,
+        model.guards.r_min
+    );
+    println!();
+    vec_line("q (rad)", &q);
+    vec_line("q̇ (rad/s)", &qd);
+    vec_line("x (m), eq. 8", &x);
+    vec_line("ẋ = J q̇ (m/s)", &xdot);
+    mat_block("J, eq. 10 (E5)", &j);
+    println!("det J = {det:.9e}   (-k r² cos θp)");
+    mat_block("J⁻¹", &cd.jacobian_inv);
+    mat_block("J̇", &jd);
+    mat_block("M (kg·m², kg), eq. 7 (E1, E4)", &m);
+    mat_block("C (Christoffel, E2)", &c);
+    vec_line("C q̇", &cq);
+    vec_line("G, eq. 7 (E3, E4)", &g);
+    mat_block("Mx = J⁻ᵀ M J⁻¹ (kg), eq. 18", &cd.mass);
+    mat_block("Cx = J⁻ᵀ (C − M J⁻¹ J̇) J⁻¹ (kg/s), E7", &cd.coriolis);
+    vec_line("Gx = J⁻ᵀ G (N)", &cd.gravity);
+    Ok(())
+}
+
+fn vec_line(name: &str, v: &Vector3<f64>) {
+    println!("{name:<22} [{:>14.6e} {:>14.6e} {:>14.6e}]", v.x, v.y, v.z);
+}
+
+fn mat_block(name: &str, m: &Matrix3<f64>) {
+    println!("{name}");
+    for r in 0..3 {
+        println!(
+            "    [{:>14.6e} {:>14.6e} {:>14.6e}]",
+            m[(r, 0)],
+            m[(r, 1)],
+            m[(r, 2)]
+        );
+    }
+}

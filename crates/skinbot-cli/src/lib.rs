@@ -1,0 +1,40 @@
+//! The library behind the `skinbot` binary: one module per subcommand, the MCAP logger and
+//! the figures. `main.rs` only parses arguments and maps [`CliError`] to exit codes.
+
+pub mod compare;
+pub mod inspect;
+pub mod log;
+pub mod plot;
+pub mod run;
+pub mod summary;
+
+/// An error with its exit code. Messages are one line.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input (exit code 2).
+    #[error("{0}")]
+    Input(String),
+    /// The run ended in a fault (exit code 3); the message says which.
+    #[error("{0}")]
+    Faulted(String),
+    /// Anything else (exit code 1).
+    #[error("{0:#}")]
+    Other(#[from] anyhow::Error),
+}
+
+impl CliError {
+    /// The documented exit code.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Faulted(_) => 3,
+            CliError::Other(_) => 1,
+        }
+    }
+}
+
+impl From<skinbot_sim::ScenarioError> for CliError {
+    fn from(e: skinbot_sim::ScenarioError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}

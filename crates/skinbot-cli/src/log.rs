@@ -1,0 +1,723 @@
+//! The MCAP log of a run: JSON messages (schema encoding `jsonschema`) that Foxglove opens
+//! as they are. Channels and fields are documented in `docs/log.md`.
+//!
+//! The file is written under `<name>.partial` and renamed when `Writer::finish` succeeded;
+//! every time in it is simulation time in integer nanoseconds, so the same scenario gives
+//! the same bytes.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, WriteOptions, Writer};
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::Serialize;
+use skinbot_sim::{Sample, Scenario};
+
+/// Foxglove's JSON schemas, unchanged (MIT, see `schemas/foxglove/LICENSE`).
+const FRAME_TRANSFORMS: &str = include_str!("../schemas/foxglove/FrameTransforms.json");
+const SCENE_UPDATE: &str = include_str!("../schemas/foxglove/SceneUpdate.json");
+const LOG: &str = include_str!("../schemas/foxglove/Log.json");
+/// skinbot's own plot schemas.
+const JOINT_STATE: &str = include_str!("../schemas/skinbot.JointState.json");
+const CARTESIAN: &str = include_str!("../schemas/skinbot.Cartesian.json");
+const CONTROLLER: &str = include_str!("../schemas/skinbot.Controller.json");
+
+/// Topic names.
+pub const TOPICS: [&str; 6] = [
+    "/robot/joint_state",
+    "/robot/cartesian",
+    "/controller",
+    "/tf",
+    "/scene",
+    "/log",
+];
+
+/// How often the 3D scene is refreshed at most, Hz (the plots use the full log rate).
+const SCENE_RATE_HZ: u64 = 10;
+/// Spacing of the points of the travelled path, ns (50 Hz).
+const PATH_SPACING_NS: u64 = 20_000_000;
+
+#[derive(Serialize, Clone, Copy)]
+struct Time {
+    sec: u32,
+    nsec: u32,
+}
+
+fn time(ns: u64) -> Time {
+    Time {
+        sec: (ns / 1_000_000_000) as u32,
+        nsec: (ns % 1_000_000_000) as u32,
+    }
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Xyz {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+impl From<Vector3<f64>> for Xyz {
+    fn from(v: Vector3<f64>) -> Self {
+        Xyz {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
+    }
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Joint {
+    /// rotation θr
+    r: f64,
+    /// slide θs
+    s: f64,
+    /// pitch θp
+    p: f64,
+}
+
+impl From<Vector3<f64>> for Joint {
+    fn from(v: Vector3<f64>) -> Self {
+        Joint {
+            r: v.x,
+            s: v.y,
+            p: v.z,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct JointStateMsg {
+    timestamp: Time,
+    q: Joint,
+    qd: Joint,
+    tau: Joint,
+}
+
+#[derive(Serialize)]
+struct CartesianMsg {
+    timestamp: Time,
+    x: Xyz,
+    xdot: Xyz,
+    x_d: Xyz,
+    xdot_d: Xyz,
+    e1: Xyz,
+    e2: Xyz,
+}
+
+#[derive(Serialize)]
+struct ControllerMsg {
+    timestamp: Time,
+    controller: &'static str,
+    fx: Xyz,
+    barrier: Xyz,
+    phi: Xyz,
+    damping: Xyz,
+    switching: Xyz,
+    f_true: Xyz,
+    v1: f64,
+    barrier_usage: Xyz,
+    b: Xyz,
+    minus_b: Xyz,
+    theta_norm: f64,
+    alpha_virtual: Xyz,
+    slope_deg: f64,
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Quat {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+impl From<UnitQuaternion<f64>> for Quat {
+    fn from(q: UnitQuaternion<f64>) -> Self {
+        Quat {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        }
+    }
+}
+
+const IDENTITY: Quat = Quat {
+    x: 0.0,
+    y: 0.0,
+    z: 0.0,
+    w: 1.0,
+};
+
+#[derive(Serialize)]
+struct FrameTransform<'a> {
+    timestamp: Time,
+    parent_frame_id: &'a str,
+    child_frame_id: &'a str,
+    translation: Xyz,
+    rotation: Quat,
+}
+
+#[derive(Serialize)]
+struct FrameTransforms<'a> {
+    transforms: Vec<FrameTransform<'a>>,
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Color {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Pose {
+    position: Xyz,
+    orientation: Quat,
+}
+
+const ORIGIN: Pose = Pose {
+    position: Xyz {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    },
+    orientation: IDENTITY,
+};
+
+#[derive(Serialize)]
+struct Cube {
+    pose: Pose,
+    size: Xyz,
+    color: Color,
+}
+
+#[derive(Serialize)]
+struct Line {
+    #[serde(rename = "type")]
+    kind: u8,
+    pose: Pose,
+    thickness: f64,
+    scale_invariant: bool,
+    points: Vec<Xyz>,
+    color: Color,
+    colors: [Color; 0],
+    indices: [u32; 0],
+}
+
+#[derive(Serialize)]
+struct KeyValue {
+    key: &'static str,
+    value: String,
+}
+
+#[derive(Serialize)]
+struct Entity<'a> {
+    timestamp: Time,
+    frame_id: &'a str,
+    id: &'a str,
+    lifetime: Time,
+    frame_locked: bool,
+    metadata: Vec<KeyValue>,
+    arrows: [u8; 0],
+    cubes: Vec<Cube>,
+    spheres: [u8; 0],
+    cylinders: [u8; 0],
+    lines: Vec<Line>,
+    triangles: [u8; 0],
+    texts: [u8; 0],
+    models: [u8; 0],
+}
+
+impl<'a> Entity<'a> {
+    fn new(ns: u64, frame_id: &'a str, id: &'a str) -> Self {
+        Entity {
+            timestamp: time(ns),
+            frame_id,
+            id,
+            lifetime: time(0),
+            frame_locked: true,
+            metadata: Vec::new(),
+            arrows: [],
+            cubes: Vec::new(),
+            spheres: [],
+            cylinders: [],
+            lines: Vec::new(),
+            triangles: [],
+            texts: [],
+            models: [],
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct SceneUpdate<'a> {
+    deletions: [u8; 0],
+    entities: Vec<Entity<'a>>,
+}
+
+#[derive(Serialize)]
+struct LogMsg<'a> {
+    timestamp: Time,
+    level: u8,
+    message: &'a str,
+    name: &'a str,
+    file: &'a str,
+    line: u32,
+}
+
+/// Foxglove log levels.
+#[derive(Clone, Copy)]
+pub enum Level {
+    /// INFO
+    Info = 2,
+    /// WARNING
+    Warning = 3,
+    /// ERROR
+    Error = 4,
+}
+
+fn line(points: Vec<Xyz>, thickness: f64, color: Color) -> Line {
+    Line {
+        kind: 0,
+        pose: ORIGIN,
+        thickness,
+        scale_invariant: true,
+        points,
+        color,
+        colors: [],
+        indices: [],
+    }
+}
+
+struct Channels {
+    joint: u16,
+    cartesian: u16,
+    controller: u16,
+    tf: u16,
+    scene: u16,
+    log: u16,
+}
+
+/// Writes one run's MCAP log.
+pub struct Logger {
+    writer: Writer<BufWriter<File>>,
+    ch: Channels,
+    partial: PathBuf,
+    target: PathBuf,
+    seq: u32,
+    buf: Vec<u8>,
+    every: u64,
+    last_scene_ns: Option<u64>,
+    path: Vec<Xyz>,
+    last_path_ns: Option<u64>,
+    controller: &'static str,
+    error: Option<anyhow::Error>,
+}
+
+impl Logger {
+    /// Opens `target` (as `target.partial` until [`Logger::finish`]) and writes the header,
+    /// schemas, channels, metadata and the scenario as an attachment. Samples are logged every
+    /// `every`-th control tick.
+    pub fn create(
+        target: &Path,
+        scenario: &Scenario,
+        controller: &'static str,
+        every: u64,
+    ) -> anyhow::Result<Self> {
+        let mut partial = target.as_os_str().to_owned();
+        partial.push(".partial");
+        let partial = PathBuf::from(partial);
+        let file = File::create(&partial)
+            .with_context(|| format!("cannot create {}", partial.display()))?;
+        let opts = WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
+            .chunk_size(Some(1 << 20));
+        let mut w = opts
+            .create(BufWriter::new(file))
+            .context("cannot start the MCAP file")?;
+        let none = BTreeMap::new();
+        let channel =
+            |w: &mut Writer<_>, topic: &str, schema: &str, text: &str| -> anyhow::Result<u16> {
+                let sid = w.add_schema(schema, "jsonschema", text.as_bytes())?;
+                Ok(w.add_channel(sid, topic, "json", &none)?)
+            };
+        let ch = Channels {
+            joint: channel(&mut w, TOPICS[0], "skinbot.JointState", JOINT_STATE)?,
+            cartesian: channel(&mut w, TOPICS[1], "skinbot.Cartesian", CARTESIAN)?,
+            controller: channel(&mut w, TOPICS[2], "skinbot.Controller", CONTROLLER)?,
+            tf: channel(
+                &mut w,
+                TOPICS[3],
+                "foxglove.FrameTransforms",
+                FRAME_TRANSFORMS,
+            )?,
+            scene: channel(&mut w, TOPICS[4], "foxglove.SceneUpdate", SCENE_UPDATE)?,
+            log: channel(&mut w, TOPICS[5], "foxglove.Log", LOG)?,
+        };
+        let sim = &scenario.simulation;
+        let mut meta = BTreeMap::new();
+        meta.insert(
+            "skinbot_version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        );
+        meta.insert("scenario".to_string(), scenario.name.clone());
+        meta.insert("description".to_string(), scenario.description.clone());
+        meta.insert("controller".to_string(), controller.to_string());
+        meta.insert("duration_s".to_string(), sim.duration_s.to_string());
+        meta.insert(
+            "control_rate_hz".to_string(),
+            sim.control_rate_hz.to_string(),
+        );
+        meta.insert(
+            "log_rate_hz".to_string(),
+            (u64::from(sim.control_rate_hz) / every).to_string(),
+        );
+        meta.insert("substeps".to_string(), sim.substeps.to_string());
+        w.write_metadata(&Metadata {
+            name: "skinbot".to_string(),
+            metadata: meta,
+        })?;
+        w.attach(&Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: format!("{}.toml", scenario.name),
+            media_type: "application/toml".to_string(),
+            data: std::borrow::Cow::Borrowed(scenario.source.as_bytes()),
+        })?;
+        let mut lg = Logger {
+            writer: w,
+            ch,
+            partial,
+            target: target.to_path_buf(),
+            seq: 0,
+            buf: Vec::with_capacity(4096),
+            every: every.max(1),
+            last_scene_ns: None,
+            path: Vec::new(),
+            last_path_ns: None,
+            controller,
+            error: None,
+        };
+        lg.static_scene(scenario)?;
+        Ok(lg)
+    }
+
+    fn write<T: Serialize>(&mut self, channel: u16, ns: u64, msg: &T) -> anyhow::Result<()> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg)?;
+        self.seq += 1;
+        self.writer.write_to_known_channel(
+            &MessageHeader {
+                channel_id: channel,
+                sequence: self.seq,
+                log_time: ns,
+                publish_time: ns,
+            },
+            &self.buf,
+        )?;
+        Ok(())
+    }
+
+    /// A message on `/log`.
+    pub fn log(&mut self, ns: u64, level: Level, message: &str) -> anyhow::Result<()> {
+        let m = LogMsg {
+            timestamp: time(ns),
+            level: level as u8,
+            message,
+            name: "skinbot",
+            file: "",
+            line: 0,
+        };
+        let ch = self.ch.log;
+        self.write(ch, ns, &m)
+    }
+
+    /// The surface and the desired path: sent once, kept until replaced.
+    fn static_scene(&mut self, scenario: &Scenario) -> anyhow::Result<()> {
+        use skinbot_core::reference::Trajectory;
+        let sim = &scenario.simulation;
+        let n = 600usize;
+        let dur = sim.duration_s;
+        let pts: Vec<Xyz> = (0..=n)
+            .map(|i| {
+                scenario
+                    .reference
+                    .sample(dur * i as f64 / n as f64)
+                    .pos
+                    .into()
+            })
+            .collect();
+        let (lo, hi) = pts.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), p| {
+                (
+                    lo.inf(&Vector3::new(p.x, p.y, p.z)),
+                    hi.sup(&Vector3::new(p.x, p.y, p.z)),
+                )
+            },
+        );
+        let mut surface = Entity::new(0, "surface", "surface");
+        // the plane z = 0 of the surface frame, under the whole workspace and the base
+        let lo = lo.inf(&Vector3::zeros());
+        let hi = hi.sup(&Vector3::zeros());
+        let centre = (lo + hi) / 2.0;
+        surface.cubes.push(Cube {
+            pose: Pose {
+                position: Xyz {
+                    x: centre.x,
+                    y: centre.y,
+                    z: -0.005,
+                },
+                orientation: IDENTITY,
+            },
+            size: Xyz {
+                x: hi.x - lo.x + 0.5,
+                y: hi.y - lo.y + 0.5,
+                z: 0.01,
+            },
+            color: Color {
+                r: 0.6,
+                g: 0.65,
+                b: 0.7,
+                a: 0.5,
+            },
+        });
+        surface.metadata.push(KeyValue {
+            key: "what",
+            value: "the equivalent inclined plane (aircraft skin), tilted by alpha about the world y axis".to_string(),
+        });
+        let mut desired = Entity::new(0, "surface", "desired_path");
+        desired.lines.push(line(
+            pts,
+            2.0,
+            Color {
+                r: 0.2,
+                g: 0.5,
+                b: 1.0,
+                a: 1.0,
+            },
+        ));
+        let upd = SceneUpdate {
+            deletions: [],
+            entities: vec![surface, desired],
+        };
+        let ch = self.ch.scene;
+        self.write(ch, 0, &upd)
+    }
+
+    /// Logs one control sample (every `every`-th tick is written). Errors are kept and
+    /// returned by [`Logger::finish`]; after one, nothing more is written.
+    pub fn sample(&mut self, s: &Sample<'_>) {
+        if self.error.is_some() || s.tick % self.every != 0 {
+            return;
+        }
+        if let Err(e) = self.sample_inner(s) {
+            self.error = Some(e);
+        }
+    }
+
+    fn sample_inner(&mut self, s: &Sample<'_>) -> anyhow::Result<()> {
+        let ns = s.time_ns;
+        let ts = time(ns);
+        let o = s.out;
+        let (jc, cc, kc, tc, sc) = (
+            self.ch.joint,
+            self.ch.cartesian,
+            self.ch.controller,
+            self.ch.tf,
+            self.ch.scene,
+        );
+        self.write(
+            jc,
+            ns,
+            &JointStateMsg {
+                timestamp: ts,
+                q: s.q.into(),
+                qd: s.qd.into(),
+                tau: o.tau.into(),
+            },
+        )?;
+        self.write(
+            cc,
+            ns,
+            &CartesianMsg {
+                timestamp: ts,
+                x: o.x.into(),
+                xdot: o.xdot.into(),
+                x_d: s.reference.pos.into(),
+                xdot_d: s.reference.vel.into(),
+                e1: o.e1.into(),
+                e2: o.e2.into(),
+            },
+        )?;
+        let controller = self.controller;
+        self.write(
+            kc,
+            ns,
+            &ControllerMsg {
+                timestamp: ts,
+                controller,
+                fx: o.fx.into(),
+                barrier: o.barrier.into(),
+                phi: o.phi.into(),
+                damping: o.damping.into(),
+                switching: o.switching.into(),
+                f_true: s.f_true.into(),
+                v1: o.v1,
+                barrier_usage: o.e1.abs().component_div(&s.bounds).into(),
+                b: s.bounds.into(),
+                minus_b: (-s.bounds).into(),
+                theta_norm: o.theta_norm,
+                alpha_virtual: o.alpha.into(),
+                slope_deg: s.slope.to_degrees(),
+            },
+        )?;
+        // world → surface (tilted by α about world y) → base (O1) → robot (point A, arm axes)
+        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -s.slope);
+        let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
+        let tf = FrameTransforms {
+            transforms: vec![
+                FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: "world",
+                    child_frame_id: "surface",
+                    translation: Vector3::zeros().into(),
+                    rotation: tilt.into(),
+                },
+                FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: "surface",
+                    child_frame_id: "robot",
+                    translation: o.x.into(),
+                    rotation: arm.into(),
+                },
+            ],
+        };
+        self.write(tc, ns, &tf)?;
+        if self.last_path_ns.is_none_or(|t| ns >= t + PATH_SPACING_NS) {
+            self.path.push(o.x.into());
+            self.last_path_ns = Some(ns);
+        }
+        if self
+            .last_scene_ns
+            .is_none_or(|t| ns >= t + 1_000_000_000 / SCENE_RATE_HZ)
+        {
+            self.last_scene_ns = Some(ns);
+            let mut travelled = Entity::new(ns, "surface", "travelled_path");
+            let mut pts = self.path.clone();
+            pts.push(o.x.into());
+            travelled.lines.push(line(
+                pts,
+                2.0,
+                Color {
+                    r: 1.0,
+                    g: 0.45,
+                    b: 0.1,
+                    a: 1.0,
+                },
+            ));
+            let mut barrier = Entity::new(ns, "surface", "barrier");
+            barrier.cubes.push(Cube {
+                pose: Pose {
+                    position: s.reference.pos.into(),
+                    orientation: IDENTITY,
+                },
+                size: (s.bounds * 2.0).into(),
+                color: Color {
+                    r: 1.0,
+                    g: 0.1,
+                    b: 0.1,
+                    a: 0.35,
+                },
+            });
+            barrier.metadata.push(KeyValue {
+                key: "what",
+                value: "the barrier box x_d ± b".to_string(),
+            });
+            let mut body = Entity::new(ns, "robot", "robot_body");
+            body.cubes.push(Cube {
+                pose: ORIGIN,
+                size: Xyz {
+                    x: 0.12,
+                    y: 0.08,
+                    z: 0.04,
+                },
+                color: Color {
+                    r: 0.9,
+                    g: 0.8,
+                    b: 0.2,
+                    a: 0.9,
+                },
+            });
+            let mut arm_line = Entity::new(ns, "surface", "arm");
+            arm_line.lines.push(line(
+                vec![Vector3::zeros().into(), o.x.into()],
+                3.0,
+                Color {
+                    r: 0.3,
+                    g: 0.3,
+                    b: 0.3,
+                    a: 1.0,
+                },
+            ));
+            let upd = SceneUpdate {
+                deletions: [],
+                entities: vec![travelled, barrier, body, arm_line],
+            };
+            self.write(sc, ns, &upd)?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the file (summary, indexes) and renames it to its final name. A sample error
+    /// met earlier is returned here; the partial file is then removed.
+    pub fn finish(mut self) -> anyhow::Result<PathBuf> {
+        let result = match self.error.take() {
+            Some(e) => Err(e),
+            None => self
+                .writer
+                .finish()
+                .map(|_| ())
+                .context("cannot finish the MCAP file"),
+        };
+        let Logger {
+            writer,
+            partial,
+            target,
+            ..
+        } = self;
+        let inner = writer.into_inner();
+        let flushed = inner
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot flush {}: {}", partial.display(), e.error()));
+        match result.and(flushed.map(|_| ())) {
+            Ok(()) => {
+                std::fs::rename(&partial, &target).with_context(|| {
+                    format!(
+                        "cannot rename {} to {}",
+                        partial.display(),
+                        target.display()
+                    )
+                })?;
+                Ok(target)
+            }
+            Err(e) => {
+                let _ = std::fs::remove_file(&partial);
+                Err(e)
+            }
+        }
+    }
+}

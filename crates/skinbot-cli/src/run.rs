@@ -1,0 +1,170 @@
+//! `skinbot check` and `skinbot run`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use skinbot_sim::{ControllerKind, RunResult, Sample, Scenario, Simulation};
+
+use crate::log::{Level, Logger};
+use crate::summary::Summary;
+use crate::CliError;
+
+/// Arguments of `skinbot check`.
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// The scenario file (TOML; see docs/scenario.md).
+    scenario: PathBuf,
+}
+
+/// Arguments of `skinbot run`.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The scenario file (TOML; see docs/scenario.md).
+    pub scenario: PathBuf,
+    /// Write the summary as JSON to FILE (also when the run ends in a fault).
+    #[arg(long, value_name = "FILE")]
+    pub summary: Option<PathBuf>,
+    /// The MCAP log to write [default: <scenario name>.mcap in the current directory].
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "FILE.mcap",
+        conflicts_with = "no_log"
+    )]
+    pub output: Option<PathBuf>,
+    /// Log rate in Hz; must divide the control rate [default: the control rate]. A lower rate
+    /// decimates the log without changing the simulation.
+    #[arg(long, value_name = "HZ", conflicts_with = "no_log")]
+    pub log_rate: Option<u32>,
+    /// Write no log.
+    #[arg(long)]
+    pub no_log: bool,
+}
+
+/// Runs `skinbot check`.
+pub fn check(a: CheckArgs) -> Result<(), CliError> {
+    let s = Scenario::load(&a.scenario)?;
+    println!(
+        "{}: ok (scenario {:?}, controller {}, {} s at {} Hz, {} steps)",
+        a.scenario.display(),
+        s.name,
+        s.kind.name(),
+        s.simulation.duration_s,
+        s.simulation.control_rate_hz,
+        s.simulation.steps()
+    );
+    Ok(())
+}
+
+/// The log decimation for `--log-rate`, or a one-line input error.
+pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
+    let control = s.simulation.control_rate_hz;
+    match log_rate {
+        None => Ok(1),
+        Some(r) if r > 0 && r <= control && control % r == 0 => Ok(u64::from(control / r)),
+        Some(r) => Err(CliError::Input(format!(
+            "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",
+            (1..=control).rev().find(|d| control % d == 0 && *d <= control / 10).unwrap_or(1)
+        ))),
+    }
+}
+
+/// Runs one scenario with one controller, logging to `log` when given. Returns the result
+/// and the summary; the log is finished (renamed) before returning.
+pub fn run_logged(
+    s: &Scenario,
+    kind: ControllerKind,
+    log: Option<(&Path, u64)>,
+    mut also: impl FnMut(&Sample<'_>),
+) -> Result<(RunResult, Summary, Option<PathBuf>), CliError> {
+    let mut logger = match log {
+        Some((path, every)) => Some(Logger::create(path, s, kind.name(), every)?),
+        None => None,
+    };
+    if let Some(lg) = logger.as_mut() {
+        lg.log(
+            0,
+            Level::Info,
+            &format!(
+                "run start: scenario {} ({}), controller {}, {} s at {} Hz",
+                s.name,
+                s.description,
+                kind.name(),
+                s.simulation.duration_s,
+                s.simulation.control_rate_hz
+            ),
+        )?;
+    }
+    let result = Simulation::new(s, kind).run(|sample| {
+        if let Some(lg) = logger.as_mut() {
+            lg.sample(sample);
+        }
+        also(sample);
+    });
+    let summary = Summary::new(s, &result);
+    let written = match logger {
+        Some(mut lg) => {
+            let end_ns = result.steps * s.simulation.period_ns();
+            for f in &result.faults {
+                lg.log(
+                    f.time_ns,
+                    Level::Error,
+                    &format!("fault ({} guard): {}", f.fault.guard(), f.fault),
+                )?;
+            }
+            let level = if result.completed {
+                Level::Info
+            } else {
+                Level::Warning
+            };
+            lg.log(end_ns, level, &format!("run end: {}", summary.one_line()))?;
+            Some(lg.finish()?)
+        }
+        None => None,
+    };
+    Ok((result, summary, written))
+}
+
+/// Runs `skinbot run`.
+pub fn main(a: RunArgs) -> Result<(), CliError> {
+    let s = Scenario::load(&a.scenario)?;
+    let every = decimation(&s, a.log_rate)?;
+    let target = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.mcap", s.name)));
+    let log = (!a.no_log).then_some((target.as_path(), every));
+    let (_, summary, written) = run_logged(&s, s.kind, log, |_| {})?;
+    summary.print();
+    if let Some(p) = written {
+        println!(
+            "  log: {} (open it in Foxglove with foxglove/skinbot-layout.json)",
+            p.display()
+        );
+    }
+    if let Some(path) = &a.summary {
+        let text = serde_json::to_string_pretty(&summary).context("cannot encode the summary")?;
+        write_atomic(path, text.as_bytes())?;
+        println!("  summary: {}", path.display());
+    }
+    if summary.completed {
+        Ok(())
+    } else {
+        let f = summary
+            .faults
+            .first()
+            .map(|f| format!("{} at t = {:.3} s", f.message, f.time_s))
+            .unwrap_or_default();
+        Err(CliError::Faulted(format!("the run ended in a fault: {f}")))
+    }
+}
+
+/// Writes a file under a temporary name and renames it into place.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+}

@@ -1,0 +1,157 @@
+//! The summary of a run: the terminal text and the `--summary` JSON.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+use skinbot_sim::{RunResult, Scenario, NS_PER_S};
+
+/// A fault in the summary.
+#[derive(Serialize, Debug, Clone)]
+pub struct FaultEntry {
+    /// When, s.
+    pub time_s: f64,
+    /// Stable kind (`barrier_reached`, `pitch_out_of_range`, ...).
+    pub kind: &'static str,
+    /// The message.
+    pub message: String,
+}
+
+/// The JSON summary (`skinbot run --summary FILE`). Per-axis values in x, y, z order;
+/// metres and newton-metres.
+#[derive(Serialize, Debug, Clone)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `blf-fuzzy` or `smc`.
+    pub controller: &'static str,
+    /// Scheduled duration, s.
+    pub duration_s: f64,
+    /// Control steps executed.
+    pub steps: u64,
+    /// Whether the run reached its end without a fault.
+    pub completed: bool,
+    /// min e1 per axis, m.
+    pub error_min: [f64; 3],
+    /// max e1 per axis, m.
+    pub error_max: [f64; 3],
+    /// RMS e1 per axis, m.
+    pub error_rms: [f64; 3],
+    /// Barrier half-widths b, m.
+    pub barrier: [f64; 3],
+    /// max |e1i| / b_i.
+    pub barrier_usage_max: f64,
+    /// Samples at or past the barrier.
+    pub barrier_violations: u64,
+    /// max |τ| per joint, N·m.
+    pub torque_max_abs: [f64; 3],
+    /// Σ |τ_{k+1} − τ_k| per joint, N·m.
+    pub torque_total_variation: [f64; 3],
+    /// RMS of f − Φ per axis, N (how well the fuzzy system tracked the unknown dynamics).
+    pub approximation_error_rms: [f64; 3],
+    /// Faults with their times.
+    pub faults: Vec<FaultEntry>,
+}
+
+fn a(v: Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Summary {
+    /// Builds the summary of `r`.
+    pub fn new(s: &Scenario, r: &RunResult) -> Self {
+        let m = &r.metrics;
+        let (emin, emax) = if m.samples == 0 {
+            (Vector3::zeros(), Vector3::zeros())
+        } else {
+            (m.error_min, m.error_max)
+        };
+        Summary {
+            scenario: s.name.clone(),
+            controller: r.controller.name(),
+            duration_s: s.simulation.duration_s,
+            steps: r.steps,
+            completed: r.completed,
+            error_min: a(emin),
+            error_max: a(emax),
+            error_rms: a(m.error_rms()),
+            barrier: a(m.bounds),
+            barrier_usage_max: m.barrier_usage_max,
+            barrier_violations: m.barrier_violations,
+            torque_max_abs: a(m.torque_max_abs),
+            torque_total_variation: a(m.torque_total_variation),
+            approximation_error_rms: a(m.approximation_rms()),
+            faults: r
+                .faults
+                .iter()
+                .map(|f| FaultEntry {
+                    time_s: f.time_ns as f64 / NS_PER_S as f64,
+                    kind: f.fault.kind(),
+                    message: f.fault.to_string(),
+                })
+                .collect(),
+        }
+    }
+
+    /// One line for the end of the log.
+    pub fn one_line(&self) -> String {
+        format!(
+            "{} {}: {} after {} steps; e1 x ({:.4}, {:.4}) y ({:.4}, {:.4}) z ({:.4}, {:.4}) m; barrier usage {:.3}; torque TV {:.1} {:.1} {:.1} N·m",
+            if self.completed { "completed" } else { "ended early" },
+            self.controller,
+            if self.completed { "ok" } else { "fault" },
+            self.steps,
+            self.error_min[0],
+            self.error_max[0],
+            self.error_min[1],
+            self.error_max[1],
+            self.error_min[2],
+            self.error_max[2],
+            self.barrier_usage_max,
+            self.torque_total_variation[0],
+            self.torque_total_variation[1],
+            self.torque_total_variation[2],
+        )
+    }
+
+    /// The terminal summary.
+    pub fn print(&self) {
+        let status = if self.completed {
+            "completed"
+        } else {
+            "ENDED IN A FAULT"
+        };
+        println!(
+            "scenario {} · controller {} · {} s · {} steps · {}",
+            self.scenario, self.controller, self.duration_s, self.steps, status
+        );
+        println!("  axis   e1 min (m)   e1 max (m)   e1 RMS (m)   |e1|/b max   max |τ| (N·m)   τ total variation (N·m)");
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            let usage = self.error_min[i].abs().max(self.error_max[i].abs()) / self.barrier[i];
+            println!(
+                "  {axis}   {:>11.6} {:>12.6} {:>12.6} {:>12.3} {:>15.3} {:>25.1}",
+                self.error_min[i],
+                self.error_max[i],
+                self.error_rms[i],
+                usage,
+                self.torque_max_abs[i],
+                self.torque_total_variation[i]
+            );
+        }
+        println!(
+            "  barrier ±b = ({}, {}, {}) m · max usage {:.3} · samples at or past the barrier: {}",
+            self.barrier[0],
+            self.barrier[1],
+            self.barrier[2],
+            self.barrier_usage_max,
+            self.barrier_violations
+        );
+        if self.faults.is_empty() {
+            println!("  faults: none");
+        }
+        for f in &self.faults {
+            println!(
+                "  fault at t = {:.3} s: {} ({})",
+                f.time_s, f.message, f.kind
+            );
+        }
+    }
+}
