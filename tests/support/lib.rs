@@ -32,3 +32,53 @@ pub fn skinbot_bin() -> PathBuf {
 pub fn workspace_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
+
+/// The output of one run of the binary.
+pub struct Output {
+    /// Exit code.
+    pub code: i32,
+    /// Standard output.
+    pub stdout: String,
+    /// Standard error.
+    pub stderr: String,
+}
+
+/// Runs `skinbot ARGS` in `dir` with `RUST_BACKTRACE=full` (so that a backtrace, if the
+/// binary ever printed one, would show).
+pub fn skinbot(dir: &std::path::Path, args: &[&str]) -> Output {
+    let out = std::process::Command::new(skinbot_bin())
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_BACKTRACE", "full")
+        .output()
+        .expect("the skinbot binary could not start");
+    Output {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// A fresh empty directory under the target directory for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = workspace_root().join("target").join("e2e").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch directory");
+    d
+}
+
+/// Asserts that an error output is one line, with no backtrace and no panic.
+pub fn assert_one_line_error(o: &Output) {
+    let lines: Vec<&str> = o.stderr.lines().collect();
+    assert_eq!(
+        lines.len(),
+        1,
+        "expected one line on stderr, got: {:?}",
+        o.stderr
+    );
+    assert!(
+        !o.stderr.contains("backtrace") && !o.stderr.contains("panicked"),
+        "{}",
+        o.stderr
+    );
+}

@@ -19,7 +19,7 @@ use skinbot_cli::{compare, inspect, plot, run};
 /// Units are SI throughout: metres, seconds, radians, newtons and newton-metres, except where
 /// an option or field name ends in `-deg`/`_deg` (degrees).
 #[derive(Parser, Debug)]
-#[command(name = "skinbot", version, about, long_about = None, after_help = EXIT_CODES)]
+#[command(name = "skinbot", version, after_help = EXIT_CODES)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -557,17 +557,31 @@ pub fn load_robot(path: &Path) -> Result<RobotParams<f64>, ScenarioError> {
 }
 
 fn parse<T: serde::de::DeserializeOwned>(text: &str, file: &str) -> Result<T, ScenarioError> {
+    let at = |e: &toml::de::Error| match e.span() {
+        Some(span) => {
+            let before = text.get(..span.start).unwrap_or("");
+            let line = before.matches('\n').count() + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!(" (line {line}, column {col})")
+        }
+        None => String::new(),
+    };
     let de = toml::Deserializer::parse(text).map_err(|e| ScenarioError::Parse {
         file: file.to_string(),
-        path: ".".to_string(),
-        message: one_line(&e.to_string()),
+        path: "(file)".to_string(),
+        message: format!("not valid TOML: {}{}", one_line(e.message()), at(&e)),
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
+        let inner = e.into_inner();
         ScenarioError::Parse {
             file: file.to_string(),
-            path,
-            message: one_line(&e.into_inner().to_string()),
+            path: if path == "." {
+                "(top level)".to_string()
+            } else {
+                path
+            },
+            message: format!("{}{}", one_line(inner.message()), at(&inner)),
         }
     })
 }
@@ -731,7 +745,11 @@ fn validate(raw: Raw, text: &str, ck: &Check<'_>) -> Result<Scenario, ScenarioEr
                 return Err(ck.bad(
                     "reference.durations",
                     format!("{} durations", durations.len()),
-                    &format!("{} durations (one per segment)", points.len() - 1),
+                    &format!(
+                        "one duration per segment: {} for {} points",
+                        points.len() - 1,
+                        points.len()
+                    ),
                 ));
             }
             for (i, p) in points.iter().enumerate() {
@@ -912,15 +930,18 @@ fn validate(raw: Raw, text: &str, ck: &Check<'_>) -> Result<Scenario, ScenarioEr
             qd: ji * (r0.vel + v3(dv)),
         }
     };
-    let field = if explicit {
-        "initial.q"
+    let (field, value) = if explicit {
+        ("initial.q", format!("{:?}", <[f64; 3]>::from(initial.q)))
     } else {
-        "initial.position_offset"
+        (
+            "initial.position_offset",
+            format!("{:?}", init.position_offset.unwrap_or([0.0; 3])),
+        )
     };
     model.check_q(&initial.q).map_err(|f| {
         ck.bad(
             field,
-            format!("{:?}", <[f64; 3]>::from(initial.q)),
+            value.clone(),
             &format!("a joint state inside the guards ({f})"),
         )
     })?;
@@ -928,7 +949,7 @@ fn validate(raw: Raw, text: &str, ck: &Check<'_>) -> Result<Scenario, ScenarioEr
     if let Some(i) = (0..3).find(|&i| e1[i].abs() >= blf.bounds()[i]) {
         return Err(ck.bad(
             field,
-            format!("{:?}", <[f64; 3]>::from(initial.q)),
+            value,
             &format!(
                 "a start inside the barrier: |e1[{i}](0)| = {} m, b = {} m",
                 e1[i].abs(),

@@ -1,0 +1,45 @@
+//! The binary starts, documents its units and exit codes, and rejects unknown commands with
+//! a usage error. (Its presence also makes `cargo test` build the real `skinbot` binary that
+//! the workspace-level tests in the root `tests/` run.)
+
+use std::process::Command;
+
+#[test]
+fn help_documents_units_and_exit_codes() {
+    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for word in [
+        "inspect",
+        "check",
+        "run",
+        "compare",
+        "plot",
+        "Exit codes",
+        "radians",
+    ] {
+        assert!(text.contains(word), "--help lacks {word:?}:\n{text}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
+        .args(["inspect", "--help"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("RADIANS") && text.contains("DEGREES"),
+        "{text}"
+    );
+}
+
+#[test]
+fn unknown_subcommand_is_a_usage_error() {
+    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
+        .arg("fly")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("Usage"));
+}

@@ -1,0 +1,120 @@
+//! The paper's closed loop (MODEL.md section 7) and the other shipped scenarios, against
+//! the paper's Table 1 and the barrier invariant.
+
+use skinbot_sim::{ControllerKind, Scenario, Simulation};
+use skinbot_workspace::workspace_root;
+
+fn load(name: &str) -> Scenario {
+    Scenario::load(&workspace_root().join(name)).expect("valid scenario")
+}
+
+/// Table 1, backstepping with output constraint: (min, max) of e1 per axis, m.
+const PAPER_BLF: [[f64; 2]; 3] = [[-0.002, 0.002], [-0.002, 0.005], [-0.003, 0.004]];
+
+#[test]
+fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
+    let s = load("scenarios/paper.toml");
+    let b = s.blf.bounds();
+    let mut samples = 0u64;
+    let r = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|smp| {
+        samples += 1;
+        for i in 0..3 {
+            assert!(
+                smp.out.e1[i].abs() < b[i],
+                "|e1| ≥ b at t = {} on axis {i}",
+                smp.t
+            );
+        }
+    });
+    assert!(r.completed, "{:?}", r.faults);
+    assert_eq!(samples, 20_000);
+    assert_eq!(r.metrics.barrier_violations, 0);
+    for (i, paper) in PAPER_BLF.iter().enumerate() {
+        let ours = r.metrics.error_min[i]
+            .abs()
+            .max(r.metrics.error_max[i].abs());
+        let theirs = paper[0].abs().max(paper[1].abs());
+        // "of the size the paper reports": within a factor 3 of the published envelope,
+        // and well clear of both zero and the barrier
+        assert!(
+            ours > theirs / 3.0 && ours < theirs * 3.0,
+            "axis {i}: max |e1| {ours} m vs paper {theirs} m"
+        );
+        assert!(ours < 0.8 * b[i]);
+    }
+    assert!(r.metrics.barrier_usage_max > 0.2 && r.metrics.barrier_usage_max < 0.8);
+}
+
+#[test]
+fn smc_chatters_far_more_than_blf() {
+    let s = load("scenarios/paper.toml");
+    let blf = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
+    let smc = Simulation::new(&s, ControllerKind::Smc).run(|_| {});
+    assert!(blf.completed && smc.completed);
+    for i in 0..3 {
+        let (a, c) = (
+            blf.metrics.torque_total_variation[i],
+            smc.metrics.torque_total_variation[i],
+        );
+        assert!(
+            c > 100.0 * a,
+            "joint {i}: SMC total variation {c} vs BLF {a}"
+        );
+    }
+    // the SMC scenario file selects the same law
+    let smc_file = load("scenarios/paper-smc.toml");
+    assert_eq!(smc_file.kind, ControllerKind::Smc);
+    let again = Simulation::new(&smc_file, smc_file.kind).run(|_| {});
+    assert_eq!(
+        again.metrics, smc.metrics,
+        "paper-smc.toml is the paper scenario under SMC"
+    );
+}
+
+#[test]
+fn changing_slope_is_followed_inside_the_barrier() {
+    let s = load("scenarios/changing-slope.toml");
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let r = Simulation::new(&s, s.kind).run(|smp| {
+        lo = lo.min(smp.slope);
+        hi = hi.max(smp.slope);
+    });
+    assert!(r.completed, "{:?}", r.faults);
+    assert_eq!(r.metrics.barrier_violations, 0);
+    assert!(
+        (lo.to_degrees() - 15.0).abs() < 0.1 && (hi.to_degrees() - 45.0).abs() < 0.1,
+        "{lo} {hi}"
+    );
+}
+
+#[test]
+fn inspection_path_ends_at_its_last_waypoint() {
+    let s = load("scenarios/inspection-path.toml");
+    let mut last = None;
+    let r = Simulation::new(&s, s.kind).run(|smp| last = Some(smp.out.x));
+    assert!(r.completed && r.metrics.barrier_violations == 0);
+    let x = last.unwrap();
+    assert!(
+        (x - nalgebra::Vector3::new(1.0, 1.0, 1.0)).norm() < 0.005,
+        "{x:?}"
+    );
+}
+
+#[test]
+fn a_run_past_the_pitch_guard_ends_in_a_fault() {
+    let s = load("tests/fixtures/faulting.toml");
+    let r = Simulation::new(&s, s.kind).run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
+    assert!(!r.completed);
+    assert_eq!(r.faults.len(), 1);
+    assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");
+    assert!(r.steps > 100 && r.steps < 4000, "{}", r.steps);
+}
+
+#[test]
+fn runs_are_bit_for_bit_reproducible() {
+    let s = load("scenarios/paper.toml");
+    let a = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
+    let b = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
+    assert_eq!(a.final_state, b.final_state);
+    assert_eq!(a.metrics, b.metrics);
+}

@@ -1,0 +1,265 @@
+//! MCAP logs written by `skinbot run`, read back with the `mcap` crate and with an
+//! independent reader (the Python `mcap` package, with every JSON message validated against
+//! its schema) when `SKINBOT_PYTHON` names a Python that has `mcap` and `jsonschema`
+//! (`scripts/test.sh` and `.ci/run` set it up; under `CI=true` it is required).
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use serde_json::Value;
+use skinbot_workspace::{scratch, skinbot, workspace_root};
+
+const TOPICS: [(&str, &str); 6] = [
+    ("/robot/joint_state", "skinbot.JointState"),
+    ("/robot/cartesian", "skinbot.Cartesian"),
+    ("/controller", "skinbot.Controller"),
+    ("/tf", "foxglove.FrameTransforms"),
+    ("/scene", "foxglove.SceneUpdate"),
+    ("/log", "foxglove.Log"),
+];
+
+struct Read {
+    counts: BTreeMap<String, u64>,
+    logs: Vec<String>,
+    last_time: u64,
+}
+
+fn read_back(path: &Path) -> Read {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section (seekable)");
+    assert!(
+        !summary.chunk_indexes.is_empty(),
+        "chunk indexes for seeking"
+    );
+    let topics: HashMap<&str, &str> = TOPICS.into_iter().collect();
+    let mut seen = BTreeMap::new();
+    for ch in summary.channels.values() {
+        let schema = ch.schema.as_ref().expect("every channel has a schema");
+        assert_eq!(
+            topics.get(ch.topic.as_str()),
+            Some(&schema.name.as_str()),
+            "{}",
+            ch.topic
+        );
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(ch.message_encoding, "json");
+        let doc: Value = serde_json::from_slice(&schema.data).expect("schema is JSON");
+        assert_eq!(doc["type"], "object");
+        seen.insert(ch.topic.clone(), 0u64);
+    }
+    assert_eq!(seen.len(), TOPICS.len(), "channels: {seen:?}");
+    let mut logs = Vec::new();
+    let mut last_per: HashMap<String, u64> = HashMap::new();
+    let mut last_time = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let v: Value = serde_json::from_slice(&m.data).expect("every message is JSON");
+        assert_eq!(m.log_time, m.publish_time);
+        let prev = last_per
+            .insert(m.channel.topic.clone(), m.log_time)
+            .unwrap_or(0);
+        assert!(m.log_time >= prev, "{}: time went back", m.channel.topic);
+        if let Some(ts) = v.get("timestamp") {
+            let ns = ts["sec"].as_u64().unwrap() * 1_000_000_000 + ts["nsec"].as_u64().unwrap();
+            assert_eq!(ns, m.log_time, "timestamp field equals log_time");
+        }
+        if m.channel.topic == "/log" {
+            logs.push(v["message"].as_str().unwrap().to_string());
+        }
+        *seen.get_mut(&m.channel.topic).unwrap() += 1;
+        last_time = last_time.max(m.log_time);
+    }
+    let stats = summary.stats.expect("statistics");
+    assert_eq!(stats.message_count, seen.values().sum::<u64>());
+    Read {
+        counts: seen,
+        logs,
+        last_time,
+    }
+}
+
+fn python_check(log: &Path, every: u32) {
+    let py = match std::env::var("SKINBOT_PYTHON") {
+        Ok(p) if !p.is_empty() => p,
+        _ => {
+            assert!(
+                std::env::var("CI").is_err(),
+                "CI must set SKINBOT_PYTHON (see .ci/run)"
+            );
+            eprintln!("note: SKINBOT_PYTHON not set; the independent Python reader was not run (scripts/test.sh sets it)");
+            return;
+        }
+    };
+    let script = workspace_root().join("tests/python/check_mcap.py");
+    let out = std::process::Command::new(py)
+        .arg(script)
+        .arg(log)
+        .args(["--every", &every.to_string()])
+        .output()
+        .expect("python could not start");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "python reader failed:\n{text}");
+    assert!(text.contains(" passed, 0 failed"), "{text}");
+}
+
+#[test]
+fn paper_log_reads_back_with_every_channel_and_exact_counts() {
+    let dir = scratch("mcap_paper");
+    let paper = workspace_root().join("scenarios/paper.toml");
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            paper.to_str().unwrap(),
+            "-o",
+            "p100.mcap",
+            "--log-rate",
+            "100",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(!dir.join("p100.mcap.partial").exists());
+    let r = read_back(&dir.join("p100.mcap"));
+    for t in [
+        "/robot/joint_state",
+        "/robot/cartesian",
+        "/controller",
+        "/tf",
+    ] {
+        assert_eq!(r.counts[t], 2000, "{t}: 20 s × 100 Hz");
+    }
+    assert_eq!(r.counts["/scene"], 1 + 200, "static scene + 10 Hz updates");
+    assert!(r
+        .logs
+        .first()
+        .unwrap()
+        .starts_with("run start: scenario paper"));
+    assert!(r.logs.last().unwrap().starts_with("run end: completed"));
+    assert_eq!(
+        r.last_time, 20_000_000_000,
+        "the end message is at t = 20 s"
+    );
+    // metadata and the scenario attachment
+    let bytes = std::fs::read(dir.join("p100.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let att = summary
+        .attachment_indexes
+        .first()
+        .expect("scenario attached");
+    let a = mcap::read::attachment(&bytes, att).unwrap();
+    assert_eq!(a.name, "paper.toml");
+    assert_eq!(&*a.data, std::fs::read(&paper).unwrap().as_slice());
+    let mi = summary.metadata_indexes.first().expect("metadata");
+    let md = mcap::read::metadata(&bytes, mi).unwrap();
+    assert_eq!(md.name, "skinbot");
+    assert_eq!(md.metadata["skinbot_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(md.metadata["scenario"], "paper");
+    python_check(&dir.join("p100.mcap"), 1);
+}
+
+#[test]
+fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
+    let dir = scratch("mcap_default");
+    let paper = workspace_root().join("scenarios/paper.toml");
+    let o = skinbot(&dir, &["run", paper.to_str().unwrap()]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let r = read_back(&dir.join("paper.mcap"));
+    assert_eq!(
+        r.counts["/robot/cartesian"], 20_000,
+        "default log rate = control rate"
+    );
+    assert_eq!(r.counts["/controller"], 20_000);
+    std::fs::create_dir_all(dir.join("again")).unwrap();
+    let o = skinbot(&dir.join("again"), &["run", paper.to_str().unwrap()]);
+    assert_eq!(o.code, 0);
+    let (a, b) = (
+        std::fs::read(dir.join("paper.mcap")).unwrap(),
+        std::fs::read(dir.join("again/paper.mcap")).unwrap(),
+    );
+    assert!(
+        a == b,
+        "the same scenario must give the same file, byte for byte"
+    );
+    python_check(&dir.join("paper.mcap"), 50);
+    // --no-log writes nothing; a log rate that does not divide the control rate is refused
+    let empty = scratch("mcap_nolog");
+    let o = skinbot(&empty, &["run", paper.to_str().unwrap(), "--no-log"]);
+    assert_eq!(o.code, 0);
+    assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
+    let o = skinbot(
+        &empty,
+        &["run", paper.to_str().unwrap(), "--log-rate", "300"],
+    );
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr
+            .contains("--log-rate 300: must be a divisor of the control rate 1000 Hz"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
+    let dir = scratch("mcap_fault");
+    let f = workspace_root().join("tests/fixtures/faulting.toml");
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            f.to_str().unwrap(),
+            "--summary",
+            "s.json",
+            "--log-rate",
+            "100",
+        ],
+    );
+    assert_eq!(o.code, 3, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("the run ended in a fault: pitch"),
+        "{}",
+        o.stderr
+    );
+    let r = read_back(&dir.join("faulting.mcap"));
+    assert!(
+        r.logs
+            .iter()
+            .any(|l| l.starts_with("fault (pitch guard): pitch")),
+        "{:?}",
+        r.logs
+    );
+    assert!(r.logs.last().unwrap().starts_with("run end: ended early"));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
+    assert_eq!(s["completed"], false);
+    assert_eq!(s["faults"][0]["kind"], "pitch_out_of_range");
+    let steps = s["steps"].as_u64().unwrap();
+    assert!(steps > 0 && steps < 4000);
+    assert!((s["faults"][0]["time_s"].as_f64().unwrap() - steps as f64 / 1000.0).abs() < 1e-9);
+    assert_eq!(r.counts["/controller"], steps.div_ceil(10));
+    for k in [
+        "scenario",
+        "controller",
+        "duration_s",
+        "steps",
+        "completed",
+        "error_min",
+        "error_max",
+        "error_rms",
+        "barrier",
+        "barrier_usage_max",
+        "barrier_violations",
+        "torque_max_abs",
+        "torque_total_variation",
+        "faults",
+    ] {
+        assert!(s.get(k).is_some(), "summary lacks {k}");
+    }
+    python_check(&dir.join("faulting.mcap"), 1);
+}

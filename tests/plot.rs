@@ -1,0 +1,131 @@
+//! `skinbot plot` on a real log, and `skinbot compare --plot`: every figure file exists,
+//! SVGs are well-formed XML with titles and axis labels, PNGs decode to a non-blank image.
+
+use std::path::Path;
+
+use skinbot_workspace::{scratch, skinbot, workspace_root};
+
+fn check_svg(p: &Path, title: &str) {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let doc = roxmltree::Document::parse(&text)
+        .unwrap_or_else(|e| panic!("{}: not XML: {e}", p.display()));
+    assert_eq!(doc.root_element().tag_name().name(), "svg");
+    let texts: String = doc
+        .descendants()
+        .filter(|n| n.is_text())
+        .map(|n| n.text().unwrap_or(""))
+        .collect();
+    assert!(texts.contains(title), "{}: no title {title:?}", p.display());
+}
+
+fn check_png(p: &Path) {
+    let file = std::fs::File::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let mut dec = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .expect("a PNG");
+    let mut buf = vec![0; dec.output_buffer_size()];
+    let info = dec.next_frame(&mut buf).expect("PNG decodes");
+    assert_eq!((info.width, info.height), (1000, 900));
+    let px = info.line_size / info.width as usize;
+    let distinct: std::collections::HashSet<&[u8]> = buf[..info.buffer_size()].chunks(px).collect();
+    assert!(
+        distinct.len() > 20,
+        "{}: looks blank ({} colours)",
+        p.display(),
+        distinct.len()
+    );
+}
+
+#[test]
+fn plot_renders_every_figure_from_a_log() {
+    let dir = scratch("plot");
+    let paper = workspace_root().join("scenarios/paper.toml");
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            paper.to_str().unwrap(),
+            "-o",
+            "p.mcap",
+            "--log-rate",
+            "200",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = skinbot(&dir, &["plot", "p.mcap", "-o", "figs"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    for (name, title) in [
+        ("fig4_trajectory", "Fig. 4"),
+        ("fig4_trajectory_3d", "Fig. 4"),
+        ("fig5_errors", "Fig. 5"),
+        ("fig6_torques", "Fig. 6"),
+        ("fig7_fuzzy", "Fig. 7"),
+    ] {
+        check_svg(&dir.join(format!("figs/{name}.svg")), title);
+        check_png(&dir.join(format!("figs/{name}.png")));
+    }
+    let svg = std::fs::read_to_string(dir.join("figs/fig5_errors.svg")).unwrap();
+    assert!(
+        svg.contains("time t (s)") && svg.contains("e1 x (m)"),
+        "axis labels with units"
+    );
+    let o = skinbot(&dir, &["plot", "missing.mcap"]);
+    assert_eq!(o.code, 2);
+    std::fs::write(dir.join("junk.mcap"), b"not an mcap").unwrap();
+    let o = skinbot(&dir, &["plot", "junk.mcap"]);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("junk.mcap"), "{}", o.stderr);
+}
+
+#[test]
+fn compare_prints_table_1_and_draws_both_controllers() {
+    let dir = scratch("compare");
+    let paper = workspace_root().join("scenarios/paper.toml");
+    let o = skinbot(
+        &dir,
+        &[
+            "compare",
+            paper.to_str().unwrap(),
+            "--plot",
+            "figs",
+            "--log-rate",
+            "100",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    for part in [
+        "Table 1",
+        "(0, 0.06) m",
+        "(-0.002, 0.005) m",
+        "total variation",
+        "MODEL.md section 6",
+    ] {
+        assert!(
+            o.stdout.contains(part),
+            "compare output lacks {part:?}:\n{}",
+            o.stdout
+        );
+    }
+    for name in [
+        "fig5_errors_compare",
+        "fig6_torques_compare",
+        "fig4_trajectory_3d_compare",
+    ] {
+        check_svg(&dir.join(format!("figs/{name}.svg")), "Fig.");
+        check_png(&dir.join(format!("figs/{name}.png")));
+    }
+    assert!(dir.join("paper-blf-fuzzy.mcap").exists() && dir.join("paper-smc.mcap").exists());
+    let o = skinbot(
+        &dir,
+        &["compare", paper.to_str().unwrap(), "--json", "--no-log"],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let j: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    assert_eq!(j["table_1"].as_array().unwrap().len(), 3);
+    assert_eq!(j["table_1"][1]["paper_blf"][1], 0.005);
+    let tv_blf = j["torque_total_variation"]["blf_fuzzy"][0]
+        .as_f64()
+        .unwrap();
+    let tv_smc = j["torque_total_variation"]["smc"][0].as_f64().unwrap();
+    assert!(tv_smc > 100.0 * tv_blf);
+}
