@@ -90,7 +90,8 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
         for (li, ci) in l.iter_mut().zip(self.centres.iter()) {
             let mut acc = T::zero();
             for xj in x.iter() {
-                let d = (xj.clamp(self.lo, self.hi) - *ci) / self.width;
+                // max then min, not clamp: clamp asserts lo <= hi, a panic path firmware must not link
+                let d = (xj.max(self.lo).min(self.hi) - *ci) / self.width;
                 acc += d * d;
             }
             *li = -half * acc;

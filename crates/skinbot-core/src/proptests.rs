@@ -216,3 +216,40 @@ proptest! {
         }
     }
 }
+
+/// Replays the fuzzer's seeds (`fuzz/seeds/`) and every recorded crash input
+/// (`fuzz/regressions/`) through the same property: fault or finite, never a panic. The
+/// byte layout is the fuzz target's: 16 little-endian f64 (q, q̇, x_d, ẋ_d, ẍ_d, h), then
+/// a step count.
+#[test]
+fn fuzz_inputs_replay() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
+    let mut n = 0;
+    for dir in ["seeds", "regressions"] {
+        let Ok(entries) = std::fs::read_dir(root.join(dir)) else {
+            continue;
+        };
+        for e in entries {
+            let path = e.unwrap().path();
+            if path
+                .file_name()
+                .is_some_and(|f| f.to_string_lossy().starts_with('.'))
+            {
+                continue;
+            }
+            let data = std::fs::read(&path).unwrap();
+            let f = |i: usize| {
+                let mut b = [0u8; 8];
+                for (j, x) in b.iter_mut().enumerate() {
+                    *x = data.get(i * 8 + j).copied().unwrap_or(0);
+                }
+                f64::from_le_bytes(b)
+            };
+            let v3 = |i: usize| [f(i), f(i + 1), f(i + 2)];
+            check_controller::<f64>(v3(0), v3(3), v3(6), v3(9), v3(12), f(15));
+            check_controller::<f32>(v3(0), v3(3), v3(6), v3(9), v3(12), f(15));
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "expected the fuzz seeds in {}", root.display());
+}

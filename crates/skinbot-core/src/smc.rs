@@ -103,7 +103,7 @@ impl<T: Real> SmcConfig<T> {
 #[inline]
 fn sat<T: Real>(s: T, delta: T) -> T {
     if delta > T::zero() {
-        (s / delta).clamp(-T::one(), T::one())
+        (s / delta).max(-T::one()).min(T::one())
     } else if s > T::zero() {
         T::one()
     } else if s < T::zero() {

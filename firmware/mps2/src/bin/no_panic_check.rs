@@ -1,0 +1,75 @@
+//! Link-time proof that the controller step cannot panic: the panic handler calls a symbol
+//! that is defined nowhere, so if any panic path in `BlfConfig::step`, `SmcConfig::step`,
+//! the guarded kinematics or the Cartesian dynamics survives optimisation, this binary fails
+//! to link (`undefined symbol: skinbot_core_can_panic`). Inputs come from volatile reads, so
+//! the optimiser cannot specialise the code to known values. It is built, never run.
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::entry;
+use nalgebra::Vector3;
+use skinbot_core::blf::BlfConfig;
+use skinbot_core::reference::RefSample;
+use skinbot_core::smc::{SmcConfig, SmcGains};
+use skinbot_core::{ControlInput, Controller, Model};
+
+static mut INPUT: [f32; 16] = [0.0; 16];
+static mut OUTPUT: [f32; 8] = [0.0; 8];
+
+fn read(i: usize) -> f32 {
+    // SAFETY: a volatile read of a static the program never writes concurrently.
+    unsafe { core::ptr::read_volatile(core::ptr::addr_of!(INPUT).cast::<f32>().add(i % 16)) }
+}
+
+fn write(i: usize, v: f32) {
+    // SAFETY: a volatile write of a static the program never reads concurrently.
+    unsafe { core::ptr::write_volatile(core::ptr::addr_of_mut!(OUTPUT).cast::<f32>().add(i % 8), v) }
+}
+
+fn v3(o: usize) -> Vector3<f32> {
+    Vector3::new(read(o), read(o + 1), read(o + 2))
+}
+
+#[entry]
+fn main() -> ! {
+    let model = Model::<f32>::paper();
+    let blf = BlfConfig::paper(model);
+    let smc = SmcConfig::try_new(model, SmcGains::paper());
+    loop {
+        let input = ControlInput {
+            q: v3(0),
+            qd: v3(3),
+            reference: RefSample { pos: v3(6), vel: v3(9), acc: v3(12) },
+            dt: read(15),
+        };
+        if let Ok(blf) = &blf {
+            let mut st = blf.init_state();
+            match blf.step(&mut st, &input) {
+                Ok(o) => write(0, o.tau.x + o.tau.y + o.tau.z),
+                Err(f) => write(1, f.kind().len() as f32),
+            }
+        }
+        if let Ok(smc) = &smc {
+            let mut st = smc.init_state();
+            if let Ok(o) = smc.step(&mut st, &input) {
+                write(2, o.tau.x);
+            }
+        }
+        if let Ok(cd) = model.cartesian(&input.q, &input.qd) {
+            write(3, cd.mass.m11 + cd.coriolis.m22 + cd.gravity.z);
+        }
+        if let Ok(q) = model.inverse(&input.reference.pos) {
+            write(4, q.x);
+        }
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    extern "C" {
+        /// Defined nowhere: referencing it makes any reachable panic a link error.
+        fn skinbot_core_can_panic() -> !;
+    }
+    // SAFETY: never called in a correct build; the link fails if it is reachable at all.
+    unsafe { skinbot_core_can_panic() }
+}
