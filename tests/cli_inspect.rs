@@ -1,5 +1,7 @@
 //! `skinbot inspect` through the built binary, checked against formulas written out here
 //! (MODEL.md sections 2-4), not against the library.
+// Matrix algebra by index reads like the formulas it checks.
+#![allow(clippy::needless_range_loop)]
 
 use serde_json::Value;
 use skinbot_workspace::{assert_one_line_error, scratch, skinbot};

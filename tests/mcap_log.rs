@@ -126,14 +126,10 @@ fn paper_log_reads_back_with_every_channel_and_exact_counts() {
     assert_eq!(o.code, 0, "{}", o.stderr);
     assert!(!dir.join("p100.mcap.partial").exists());
     let r = read_back(&dir.join("p100.mcap"));
-    for t in [
-        "/robot/joint_state",
-        "/robot/cartesian",
-        "/controller",
-        "/tf",
-    ] {
+    for t in ["/robot/joint_state", "/robot/cartesian", "/controller"] {
         assert_eq!(r.counts[t], 2000, "{t}: 20 s × 100 Hz");
     }
+    assert_eq!(r.counts["/tf"], 1000, "/tf at min(log rate, 50 Hz)");
     assert_eq!(r.counts["/scene"], 1 + 200, "static scene + 10 Hz updates");
     assert!(r
         .logs
@@ -175,6 +171,10 @@ fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
         "default log rate = control rate"
     );
     assert_eq!(r.counts["/controller"], 20_000);
+    assert_eq!(
+        r.counts["/tf"], 1000,
+        "the 3D view needs no more than 50 Hz"
+    );
     std::fs::create_dir_all(dir.join("again")).unwrap();
     let o = skinbot(&dir.join("again"), &["run", paper.to_str().unwrap()]);
     assert_eq!(o.code, 0);

@@ -36,7 +36,9 @@ pub const TOPICS: [&str; 6] = [
     "/log",
 ];
 
-/// How often the 3D scene is refreshed at most, Hz (the plots use the full log rate).
+/// Rate of `/tf` at most, Hz: the 3D view needs no more (the plots use the full log rate).
+const TF_RATE_HZ: u64 = 50;
+/// Rate of the `/scene` updates (a new segment of the travelled path, the arm length), Hz.
 const SCENE_RATE_HZ: u64 = 10;
 /// Spacing of the points of the travelled path, ns (50 Hz).
 const PATH_SPACING_NS: u64 = 20_000_000;
@@ -222,7 +224,7 @@ struct KeyValue {
 struct Entity<'a> {
     timestamp: Time,
     frame_id: &'a str,
-    id: &'a str,
+    id: String,
     lifetime: Time,
     frame_locked: bool,
     metadata: Vec<KeyValue>,
@@ -237,11 +239,11 @@ struct Entity<'a> {
 }
 
 impl<'a> Entity<'a> {
-    fn new(ns: u64, frame_id: &'a str, id: &'a str) -> Self {
+    fn new(ns: u64, frame_id: &'a str, id: &str) -> Self {
         Entity {
             timestamp: time(ns),
             frame_id,
-            id,
+            id: id.to_string(),
             lifetime: time(0),
             frame_locked: true,
             metadata: Vec::new(),
@@ -308,15 +310,23 @@ struct Channels {
 
 /// Writes one run's MCAP log.
 pub struct Logger {
-    writer: Writer<BufWriter<File>>,
+    /// The MCAP writer runs on its own thread (compression is most of a logged run's time,
+    /// profiled); messages reach it in order, in batches.
+    sink: Option<std::sync::mpsc::SyncSender<Batch>>,
+    thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
+    batch: Batch,
     ch: Channels,
     partial: PathBuf,
     target: PathBuf,
     seq: u32,
     buf: Vec<u8>,
     every: u64,
+    last_tf_ns: Option<u64>,
     last_scene_ns: Option<u64>,
+    /// Points of the travelled path since the last scene update (the first is the last
+    /// point of the previous segment, so segments join).
     path: Vec<Xyz>,
+    segment: u32,
     last_path_ns: Option<u64>,
     controller: &'static str,
     error: Option<anyhow::Error>,
@@ -341,7 +351,11 @@ impl Logger {
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
             .library(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
-            .chunk_size(Some(1 << 20));
+            .chunk_size(Some(4 << 20))
+            // level 1: most of a logged run's time is compression (profiled); a fixed thread
+            // count keeps the bytes the same on every machine
+            .compression_level(1)
+            .compression_threads(2);
         let mut w = opts
             .create(BufWriter::new(file))
             .context("cannot start the MCAP file")?;
@@ -394,16 +408,25 @@ impl Logger {
             media_type: "application/toml".to_string(),
             data: std::borrow::Cow::Borrowed(scenario.source.as_bytes()),
         })?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(8);
+        let thread = std::thread::Builder::new()
+            .name("mcap-writer".into())
+            .spawn(move || write_batches(w, rx))
+            .context("cannot start the log writer thread")?;
         let mut lg = Logger {
-            writer: w,
+            sink: Some(tx),
+            thread: Some(thread),
+            batch: Batch::default(),
             ch,
             partial,
             target: target.to_path_buf(),
             seq: 0,
             buf: Vec::with_capacity(4096),
             every: every.max(1),
+            last_tf_ns: None,
             last_scene_ns: None,
             path: Vec::new(),
+            segment: 0,
             last_path_ns: None,
             controller,
             error: None,
@@ -416,16 +439,20 @@ impl Logger {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, msg)?;
         self.seq += 1;
-        self.writer.write_to_known_channel(
-            &MessageHeader {
-                channel_id: channel,
-                sequence: self.seq,
-                log_time: ns,
-                publish_time: ns,
-            },
-            &self.buf,
-        )?;
+        self.batch.push(channel, self.seq, ns, &self.buf);
+        if self.batch.data.len() >= BATCH_BYTES {
+            self.send()?;
+        }
         Ok(())
+    }
+
+    fn send(&mut self) -> anyhow::Result<()> {
+        let batch = std::mem::take(&mut self.batch);
+        match &self.sink {
+            Some(tx) if tx.send(batch).is_ok() => Ok(()),
+            // the writer thread stopped: its error comes out of `finish`
+            _ => Err(anyhow::anyhow!("the log writer stopped")),
+        }
     }
 
     /// A message on `/log`.
@@ -585,28 +612,42 @@ impl Logger {
                 slope_deg: s.slope.to_degrees(),
             },
         )?;
-        // world → surface (tilted by α about world y) → base (O1) → robot (point A, arm axes)
-        let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -s.slope);
-        let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
-        let tf = FrameTransforms {
-            transforms: vec![
-                FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: "world",
-                    child_frame_id: "surface",
-                    translation: Vector3::zeros().into(),
-                    rotation: tilt.into(),
-                },
-                FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: "surface",
-                    child_frame_id: "robot",
-                    translation: o.x.into(),
-                    rotation: arm.into(),
-                },
-            ],
-        };
-        self.write(tc, ns, &tf)?;
+        // world → surface (tilted by α about world y) → robot (point A, axes along the arm);
+        // surface → reference (x_d, carries the barrier box)
+        if self
+            .last_tf_ns
+            .is_none_or(|t| ns >= t + 1_000_000_000 / TF_RATE_HZ)
+        {
+            self.last_tf_ns = Some(ns);
+            let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -s.slope);
+            let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
+            let tf = FrameTransforms {
+                transforms: vec![
+                    FrameTransform {
+                        timestamp: ts,
+                        parent_frame_id: "world",
+                        child_frame_id: "surface",
+                        translation: Vector3::zeros().into(),
+                        rotation: tilt.into(),
+                    },
+                    FrameTransform {
+                        timestamp: ts,
+                        parent_frame_id: "surface",
+                        child_frame_id: "robot",
+                        translation: o.x.into(),
+                        rotation: arm.into(),
+                    },
+                    FrameTransform {
+                        timestamp: ts,
+                        parent_frame_id: "surface",
+                        child_frame_id: "reference",
+                        translation: s.reference.pos.into(),
+                        rotation: IDENTITY,
+                    },
+                ],
+            };
+            self.write(tc, ns, &tf)?;
+        }
         if self.last_path_ns.is_none_or(|t| ns >= t + PATH_SPACING_NS) {
             self.path.push(o.x.into());
             self.last_path_ns = Some(ns);
@@ -616,9 +657,13 @@ impl Logger {
             .is_none_or(|t| ns >= t + 1_000_000_000 / SCENE_RATE_HZ)
         {
             self.last_scene_ns = Some(ns);
-            let mut travelled = Entity::new(ns, "surface", "travelled_path");
-            let mut pts = self.path.clone();
+            // a new segment of the travelled path (kept: earlier segments stay in the scene)
+            self.segment += 1;
+            let mut pts = std::mem::take(&mut self.path);
             pts.push(o.x.into());
+            let joint = pts.last().copied();
+            let mut travelled =
+                Entity::new(ns, "surface", &format!("travelled_path/{}", self.segment));
             travelled.lines.push(line(
                 pts,
                 2.0,
@@ -629,42 +674,18 @@ impl Logger {
                     a: 1.0,
                 },
             ));
-            let mut barrier = Entity::new(ns, "surface", "barrier");
-            barrier.cubes.push(Cube {
-                pose: Pose {
-                    position: s.reference.pos.into(),
-                    orientation: IDENTITY,
-                },
-                size: (s.bounds * 2.0).into(),
-                color: Color {
-                    r: 1.0,
-                    g: 0.1,
-                    b: 0.1,
-                    a: 0.35,
-                },
-            });
-            barrier.metadata.push(KeyValue {
-                key: "what",
-                value: "the barrier box x_d ± b".to_string(),
-            });
-            let mut body = Entity::new(ns, "robot", "robot_body");
-            body.cubes.push(Cube {
-                pose: ORIGIN,
-                size: Xyz {
-                    x: 0.12,
-                    y: 0.08,
-                    z: 0.04,
-                },
-                color: Color {
-                    r: 0.9,
-                    g: 0.8,
-                    b: 0.2,
-                    a: 0.9,
-                },
-            });
-            let mut arm_line = Entity::new(ns, "surface", "arm");
+            // the arm, from point A back to the base (r along −x of the robot frame)
+            let r = o.x.norm();
+            let mut arm_line = Entity::new(ns, "robot", "arm");
             arm_line.lines.push(line(
-                vec![Vector3::zeros().into(), o.x.into()],
+                vec![
+                    Vector3::zeros().into(),
+                    Xyz {
+                        x: -r,
+                        y: 0.0,
+                        z: 0.0,
+                    },
+                ],
                 3.0,
                 Color {
                     r: 0.3,
@@ -675,9 +696,10 @@ impl Logger {
             ));
             let upd = SceneUpdate {
                 deletions: [],
-                entities: vec![travelled, barrier, body, arm_line],
+                entities: vec![travelled, arm_line],
             };
             self.write(sc, ns, &upd)?;
+            self.path.extend(joint);
         }
         Ok(())
     }
@@ -685,39 +707,75 @@ impl Logger {
     /// Finishes the file (summary, indexes) and renames it to its final name. A sample error
     /// met earlier is returned here; the partial file is then removed.
     pub fn finish(mut self) -> anyhow::Result<PathBuf> {
-        let result = match self.error.take() {
+        let sent = match self.error.take() {
             Some(e) => Err(e),
-            None => self
-                .writer
-                .finish()
-                .map(|_| ())
-                .context("cannot finish the MCAP file"),
+            None => self.send(),
         };
-        let Logger {
-            writer,
-            partial,
-            target,
-            ..
-        } = self;
-        let inner = writer.into_inner();
-        let flushed = inner
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot flush {}: {}", partial.display(), e.error()));
-        match result.and(flushed.map(|_| ())) {
+        drop(self.sink.take()); // closes the channel: the writer thread finishes the file
+        let written = match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => Err(anyhow::anyhow!("the log writer thread panicked")),
+            None => Err(anyhow::anyhow!("the log writer was not running")),
+        };
+        // the writer's own error explains a failed send better than the send does
+        match written.and(sent) {
             Ok(()) => {
-                std::fs::rename(&partial, &target).with_context(|| {
+                std::fs::rename(&self.partial, &self.target).with_context(|| {
                     format!(
                         "cannot rename {} to {}",
-                        partial.display(),
-                        target.display()
+                        self.partial.display(),
+                        self.target.display()
                     )
                 })?;
-                Ok(target)
+                Ok(self.target.clone())
             }
             Err(e) => {
-                let _ = std::fs::remove_file(&partial);
+                let _ = std::fs::remove_file(&self.partial);
                 Err(e)
             }
         }
     }
+}
+
+/// Messages bound for the writer thread, in order.
+#[derive(Default)]
+struct Batch {
+    headers: Vec<(MessageHeader, usize)>,
+    data: Vec<u8>,
+}
+
+/// A batch is sent to the writer when it holds this many bytes of JSON.
+const BATCH_BYTES: usize = 256 * 1024;
+
+impl Batch {
+    fn push(&mut self, channel_id: u16, sequence: u32, ns: u64, bytes: &[u8]) {
+        self.data.extend_from_slice(bytes);
+        let header = MessageHeader {
+            channel_id,
+            sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.headers.push((header, self.data.len()));
+    }
+}
+
+/// The writer thread: writes every batch in order, then finishes and flushes the file.
+fn write_batches(
+    mut w: Writer<BufWriter<File>>,
+    rx: std::sync::mpsc::Receiver<Batch>,
+) -> anyhow::Result<()> {
+    for batch in rx {
+        let mut start = 0;
+        for (header, end) in &batch.headers {
+            let bytes = batch.data.get(start..*end).unwrap_or_default();
+            w.write_to_known_channel(header, bytes)?;
+            start = *end;
+        }
+    }
+    w.finish().context("cannot finish the MCAP file")?;
+    w.into_inner()
+        .into_inner()
+        .map_err(|e| anyhow::anyhow!("cannot flush the MCAP file: {}", e.error()))?;
+    Ok(())
 }

@@ -6,7 +6,8 @@
 //! with ξ e2 held constant over the period, so it is advanced by its exact solution:
 //! θ ← e^{−2ah} θ + γ (1 − e^{−2ah})/(2a) e2 ξᵀ (and θ ← θ + γ h e2 ξᵀ when a = 0). This is
 //! stable for every h, unlike explicit Euler when 2ah > 2. Φ in the output of a sample uses
-//! θ from before that sample's update.
+//! θ from before that sample's update. Entries of θ below 1e-15 in magnitude are set to 0
+//! (and ξ drops weights below e^-40), so that f32 does not compute with subnormal numbers.
 //!
 //! At the barrier (|e1i| ≥ b_i) the barrier term is undefined: `step` returns
 //! [`Fault::BarrierReached`], leaves θ untouched and produces no torque. The last finite
@@ -230,7 +231,16 @@ impl<T: Real, const R: usize> Controller<T> for BlfConfig<T, R> {
         } else {
             (T::one(), h)
         };
-        let theta = state.theta * decay + tr.e2 * xi.transpose() * (self.gamma * gain);
+        let mut theta = state.theta * decay + tr.e2 * xi.transpose() * (self.gamma * gain);
+        // Entries below 1e-15 (at most 1e-15 N each in Φ) are set to 0: left alone, the decay
+        // drives them, and their products with ξ, into f32's subnormal range, where every
+        // multiply costs ~100× on common CPUs (measured: the f32 step took twice the f64 one).
+        let tiny: T = c(1e-15);
+        theta.apply(|v| {
+            if v.abs() < tiny {
+                *v = T::zero()
+            }
+        });
         let out = finish(ControlOutput {
             tau,
             fx,

@@ -104,8 +104,7 @@ pub(crate) fn tracking<T: Real>(
         return Err(Fault::NonFinite { input: "reference" });
     }
     model.check_q(&input.q)?;
-    let jacobian = model.jacobian(&input.q);
-    let x = model.forward(&input.q);
+    let (x, jacobian) = model.forward_and_jacobian(&input.q);
     let xdot = jacobian * input.qd;
     let e1 = x - r.pos;
     let alpha = r.vel - k1.component_mul(&e1);

@@ -19,10 +19,14 @@ impl<T: Real> Model<T> {
     /// Forward kinematics, eq. (8): x = r cosθp cosθr, y = r cosθp sinθr, z = r sinθp with
     /// r = k θs. (The paper writes z = hypot(x, y) tanθp, which equals r sinθp.)
     pub fn forward(&self, q: &Vector3<T>) -> Vector3<T> {
-        let r = self.params.k * q.y;
-        let (sr, cr) = q.x.sin_cos();
-        let (sp, cp) = q.z.sin_cos();
-        Vector3::new(r * cp * cr, r * cp * sr, r * sp)
+        Trig::of(self, q).forward()
+    }
+
+    /// x and J together, sharing one evaluation of the sines and cosines (what a controller
+    /// needs each sample; on a Cortex-M4F the trigonometry is most of the cost).
+    pub fn forward_and_jacobian(&self, q: &Vector3<T>) -> (Vector3<T>, Matrix3<T>) {
+        let t = Trig::of(self, q);
+        (t.forward(), t.jacobian())
     }
 
     /// Inverse kinematics, eq. (9), corrected by MODEL.md E6: r = |x|, θs = r / k,
@@ -40,17 +44,7 @@ impl<T: Real> Model<T> {
 
     /// Jacobian J = ∂x/∂q, eq. (10), corrected by MODEL.md E5 (the slide column carries k).
     pub fn jacobian(&self, q: &Vector3<T>) -> Matrix3<T> {
-        let k = self.params.k;
-        let r = k * q.y;
-        let (sr, cr) = q.x.sin_cos();
-        let (sp, cp) = q.z.sin_cos();
-        #[rustfmt::skip]
-        let j = Matrix3::new(
-            -r * sr * cp, k * cr * cp, -r * sp * cr,
-             r * cr * cp, k * sr * cp, -r * sp * sr,
-             T::zero(),   k * sp,       r * cp,
-        );
-        j
+        Trig::of(self, q).jacobian()
     }
 
     /// det J = -k r² cosθp (MODEL.md section 2). Zero at r = 0 and θp = ±90°.
@@ -103,6 +97,58 @@ impl<T: Real> Model<T> {
              rd * cp - r * wp * sp,
         );
         jd
+    }
+}
+
+/// The sines and cosines of θr and θp with r = k θs, computed once.
+struct Trig<T> {
+    k: T,
+    r: T,
+    sr: T,
+    cr: T,
+    sp: T,
+    cp: T,
+}
+
+impl<T: Real> Trig<T> {
+    fn of(m: &Model<T>, q: &Vector3<T>) -> Self {
+        let (sr, cr) = q.x.sin_cos();
+        let (sp, cp) = q.z.sin_cos();
+        Self {
+            k: m.params.k,
+            r: m.params.k * q.y,
+            sr,
+            cr,
+            sp,
+            cp,
+        }
+    }
+
+    /// Eq. (8).
+    fn forward(&self) -> Vector3<T> {
+        let Self {
+            r, sr, cr, sp, cp, ..
+        } = *self;
+        Vector3::new(r * cp * cr, r * cp * sr, r * sp)
+    }
+
+    /// Eq. (10) with MODEL.md E5.
+    fn jacobian(&self) -> Matrix3<T> {
+        let Self {
+            k,
+            r,
+            sr,
+            cr,
+            sp,
+            cp,
+        } = *self;
+        #[rustfmt::skip]
+        let j = Matrix3::new(
+            -r * sr * cp, k * cr * cp, -r * sp * cr,
+             r * cr * cp, k * sr * cp, -r * sp * sr,
+             T::zero(),   k * sp,       r * cp,
+        );
+        j
     }
 }
 
