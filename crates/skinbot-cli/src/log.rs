@@ -56,39 +56,46 @@ fn time(ns: u64) -> Time {
     }
 }
 
+/// Logged values are rounded to f32 (7 significant digits, more than a plot or the 3D view
+/// can show): it halves the JSON, and so the time a logged run takes (profiled). The summary
+/// and the metrics are computed in f64 from the simulation, not from the log.
 #[derive(Serialize, Clone, Copy)]
 struct Xyz {
-    x: f64,
-    y: f64,
-    z: f64,
+    x: f32,
+    y: f32,
+    z: f32,
+}
+
+fn xyz(x: f64, y: f64, z: f64) -> Xyz {
+    Xyz {
+        x: x as f32,
+        y: y as f32,
+        z: z as f32,
+    }
 }
 
 impl From<Vector3<f64>> for Xyz {
     fn from(v: Vector3<f64>) -> Self {
-        Xyz {
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        }
+        xyz(v.x, v.y, v.z)
     }
 }
 
 #[derive(Serialize, Clone, Copy)]
 struct Joint {
     /// rotation θr
-    r: f64,
+    r: f32,
     /// slide θs
-    s: f64,
+    s: f32,
     /// pitch θp
-    p: f64,
+    p: f32,
 }
 
 impl From<Vector3<f64>> for Joint {
     fn from(v: Vector3<f64>) -> Self {
         Joint {
-            r: v.x,
-            s: v.y,
-            p: v.z,
+            r: v.x as f32,
+            s: v.y as f32,
+            p: v.z as f32,
         }
     }
 }
@@ -122,13 +129,13 @@ struct ControllerMsg {
     damping: Xyz,
     switching: Xyz,
     f_true: Xyz,
-    v1: f64,
+    v1: f32,
     barrier_usage: Xyz,
     b: Xyz,
     minus_b: Xyz,
-    theta_norm: f64,
+    theta_norm: f32,
     alpha_virtual: Xyz,
-    slope_deg: f64,
+    slope_deg: f32,
 }
 
 #[derive(Serialize, Clone, Copy)]
@@ -352,10 +359,11 @@ impl Logger {
             .profile("")
             .library(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(4 << 20))
-            // level 1: most of a logged run's time is compression (profiled); a fixed thread
-            // count keeps the bytes the same on every machine
+            // level 1: most of a logged run's time is compression (profiled). zstd runs on
+            // the writer thread itself (0 workers): more threads only contend for 2 cores, and
+            // a fixed count keeps the bytes the same on every machine
             .compression_level(1)
-            .compression_threads(2);
+            .compression_threads(0);
         let mut w = opts
             .create(BufWriter::new(file))
             .context("cannot start the MCAP file")?;
@@ -491,8 +499,8 @@ impl Logger {
             ),
             |(lo, hi), p| {
                 (
-                    lo.inf(&Vector3::new(p.x, p.y, p.z)),
-                    hi.sup(&Vector3::new(p.x, p.y, p.z)),
+                    lo.inf(&Vector3::new(p.x, p.y, p.z).cast::<f64>()),
+                    hi.sup(&Vector3::new(p.x, p.y, p.z).cast::<f64>()),
                 )
             },
         );
@@ -503,18 +511,10 @@ impl Logger {
         let centre = (lo + hi) / 2.0;
         surface.cubes.push(Cube {
             pose: Pose {
-                position: Xyz {
-                    x: centre.x,
-                    y: centre.y,
-                    z: -0.005,
-                },
+                position: xyz(centre.x, centre.y, -0.005),
                 orientation: IDENTITY,
             },
-            size: Xyz {
-                x: hi.x - lo.x + 0.5,
-                y: hi.y - lo.y + 0.5,
-                z: 0.01,
-            },
+            size: xyz(hi.x - lo.x + 0.5, hi.y - lo.y + 0.5, 0.01),
             color: Color {
                 r: 0.6,
                 g: 0.65,
@@ -603,13 +603,13 @@ impl Logger {
                 damping: o.damping.into(),
                 switching: o.switching.into(),
                 f_true: s.f_true.into(),
-                v1: o.v1,
+                v1: o.v1 as f32,
                 barrier_usage: o.e1.abs().component_div(&s.bounds).into(),
                 b: s.bounds.into(),
                 minus_b: (-s.bounds).into(),
-                theta_norm: o.theta_norm,
+                theta_norm: o.theta_norm as f32,
                 alpha_virtual: o.alpha.into(),
-                slope_deg: s.slope.to_degrees(),
+                slope_deg: s.slope.to_degrees() as f32,
             },
         )?;
         // world → surface (tilted by α about world y) → robot (point A, axes along the arm);
@@ -678,14 +678,7 @@ impl Logger {
             let r = o.x.norm();
             let mut arm_line = Entity::new(ns, "robot", "arm");
             arm_line.lines.push(line(
-                vec![
-                    Vector3::zeros().into(),
-                    Xyz {
-                        x: -r,
-                        y: 0.0,
-                        z: 0.0,
-                    },
-                ],
+                vec![Vector3::zeros().into(), xyz(-r, 0.0, 0.0)],
                 3.0,
                 Color {
                     r: 0.3,
