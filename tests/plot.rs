@@ -95,8 +95,8 @@ fn compare_prints_table_1_and_draws_both_controllers() {
     assert_eq!(o.code, 0, "{}", o.stderr);
     for part in [
         "Table 1",
-        "(0, 0.06) m",
-        "(-0.002, 0.005) m",
+        "(0, 0.06)",
+        "(-0.002, 0.005)",
         "total variation",
         "MODEL.md section 6",
     ] {

@@ -103,15 +103,23 @@ pub fn main(a: Args) -> Result<(), CliError> {
             "Table 1: position tracking errors, scenario {} ({} s)",
             s.name, s.simulation.duration_s
         );
+        let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
+        let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);
         println!(
-            "  error   sliding mode (this run)   paper          BLF-fuzzy (this run)       paper"
+            "  {:<6} {:<24} {:<16} {:<24} paper",
+            "error", "sliding mode, this run", "paper", "BLF-fuzzy, this run"
         );
         for (i, (axis, p_smc, p_blf)) in PAPER_TABLE_1.iter().enumerate() {
             println!(
-                "  {axis}     ({:>8.5}, {:>8.5}) m    ({}, {}) m   ({:>8.5}, {:>8.5}) m     ({}, {}) m",
-                smc.error_min[i], smc.error_max[i], p_smc[0], p_smc[1], blf.error_min[i], blf.error_max[i], p_blf[0], p_blf[1]
+                "  {:<6} {:<24} {:<16} {:<24} {}",
+                axis,
+                range(smc.error_min[i], smc.error_max[i]),
+                paper(p_smc),
+                range(blf.error_min[i], blf.error_max[i]),
+                paper(p_blf)
             );
         }
+        println!("  (error ranges in m)");
         println!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
         for r in [blf, smc] {
             println!(
