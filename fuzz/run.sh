@@ -15,4 +15,14 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
 fi
 mkdir -p corpus/controller_step
 cp seeds/* corpus/controller_step/ 2>/dev/null || true
-cargo +nightly fuzz run controller_step --release -- -max_total_time="${FUZZ_SECONDS:-60}" -rss_limit_mb=2048
+log=target/fuzz-controller_step.log
+mkdir -p target
+echo "fuzzing controller_step for ${FUZZ_SECONDS:-60} s (libFuzzer output: fuzz/$log)"
+if cargo +nightly fuzz run controller_step --release -- -max_total_time="${FUZZ_SECONDS:-60}" \
+    -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1; then
+  grep -E "^Done|stat::number_of_executed_units|stat::peak_rss" "$log" || tail -n 3 "$log"
+else
+  tail -n 60 "$log"
+  echo "the fuzzer found a crash: see fuzz/artifacts/controller_step/ and fuzz/README.md" >&2
+  exit 1
+fi

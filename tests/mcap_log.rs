@@ -263,3 +263,22 @@ fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
     }
     python_check(&dir.join("faulting.mcap"), 1);
 }
+
+#[test]
+fn an_unwritable_log_is_an_io_error_and_leaves_nothing() {
+    let dir = scratch("mcap_io");
+    let paper = workspace_root().join("scenarios/paper.toml");
+    let o = skinbot(
+        &dir,
+        &["run", paper.to_str().unwrap(), "-o", "missing/dir/x.mcap"],
+    );
+    assert_eq!(o.code, 1, "I/O errors exit with 1: {}", o.stderr);
+    skinbot_workspace::assert_one_line_error(&o);
+    assert!(
+        o.stderr
+            .contains("cannot create missing/dir/x.mcap.partial"),
+        "{}",
+        o.stderr
+    );
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+}

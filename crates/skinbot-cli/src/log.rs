@@ -326,7 +326,6 @@ pub struct Logger {
     partial: PathBuf,
     target: PathBuf,
     seq: u32,
-    buf: Vec<u8>,
     every: u64,
     last_tf_ns: Option<u64>,
     last_scene_ns: Option<u64>,
@@ -354,6 +353,19 @@ impl Logger {
         let partial = PathBuf::from(partial);
         let file = File::create(&partial)
             .with_context(|| format!("cannot create {}", partial.display()))?;
+        Self::start(file, partial.clone(), target, scenario, controller, every).inspect_err(|_| {
+            let _ = std::fs::remove_file(&partial);
+        })
+    }
+
+    fn start(
+        file: File,
+        partial: PathBuf,
+        target: &Path,
+        scenario: &Scenario,
+        controller: &'static str,
+        every: u64,
+    ) -> anyhow::Result<Self> {
         let opts = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
@@ -429,7 +441,6 @@ impl Logger {
             partial,
             target: target.to_path_buf(),
             seq: 0,
-            buf: Vec::with_capacity(4096),
             every: every.max(1),
             last_tf_ns: None,
             last_scene_ns: None,
@@ -444,10 +455,9 @@ impl Logger {
     }
 
     fn write<T: Serialize>(&mut self, channel: u16, ns: u64, msg: &T) -> anyhow::Result<()> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg)?;
+        serde_json::to_writer(&mut self.batch.data, msg)?;
         self.seq += 1;
-        self.batch.push(channel, self.seq, ns, &self.buf);
+        self.batch.push(channel, self.seq, ns);
         if self.batch.data.len() >= BATCH_BYTES {
             self.send()?;
         }
@@ -730,6 +740,18 @@ impl Logger {
     }
 }
 
+impl Drop for Logger {
+    /// A logger dropped without [`Logger::finish`] (an error on the way) stops its writer and
+    /// removes the partial file: no half-written log is left behind.
+    fn drop(&mut self) {
+        if let Some(t) = self.thread.take() {
+            drop(self.sink.take());
+            let _ = t.join();
+            let _ = std::fs::remove_file(&self.partial);
+        }
+    }
+}
+
 /// Messages bound for the writer thread, in order.
 #[derive(Default)]
 struct Batch {
@@ -741,8 +763,8 @@ struct Batch {
 const BATCH_BYTES: usize = 256 * 1024;
 
 impl Batch {
-    fn push(&mut self, channel_id: u16, sequence: u32, ns: u64, bytes: &[u8]) {
-        self.data.extend_from_slice(bytes);
+    /// Records the header of the message just serialised onto the end of `data`.
+    fn push(&mut self, channel_id: u16, sequence: u32, ns: u64) {
         let header = MessageHeader {
             channel_id,
             sequence,
