@@ -19,7 +19,7 @@ use nalgebra::{SMatrix, Vector3};
 use crate::controller::{finish, tracking, ControlInput, ControlOutput, Controller};
 use crate::fault::{Axis, Fault, ParamError};
 use crate::fuzzy::FuzzyBasis;
-use crate::params::Model;
+use crate::params::{all_above, non_negative, Model};
 use crate::{c, to_f32, Real};
 
 /// Validated configuration of the BLF-fuzzy controller with `R` fuzzy rules.
@@ -75,34 +75,6 @@ pub struct BlfState<T, const R: usize = 7> {
     pub last_tau: Vector3<T>,
 }
 
-fn check_vec<T: Real>(
-    field: &'static str,
-    v: &Vector3<T>,
-    min: T,
-    allowed: &'static str,
-) -> Result<(), ParamError> {
-    match v.iter().find(|x| !(x.is_finite() && **x > min)) {
-        Some(bad) => Err(ParamError {
-            field,
-            value: to_f32(*bad),
-            allowed,
-        }),
-        None => Ok(()),
-    }
-}
-
-fn check_scalar<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
-    if v.is_finite() && v >= T::zero() {
-        Ok(())
-    } else {
-        Err(ParamError {
-            field,
-            value: to_f32(v),
-            allowed: "finite and >= 0",
-        })
-    }
-}
-
 impl<T: Real, const R: usize> BlfConfig<T, R> {
     /// Validated construction.
     pub fn try_new(
@@ -110,17 +82,17 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         gains: BlfGains<T>,
         fuzzy: FuzzyBasis<T, R>,
     ) -> Result<Self, ParamError> {
-        check_vec("k1", &gains.k1, T::zero(), "finite and > 0")?;
-        check_vec(
+        all_above("k1", &gains.k1, T::zero(), "finite and > 0")?;
+        all_above(
             "k2",
             &gains.k2,
             c(0.5),
             "finite and > 0.5 (lambda_min(K2 - I/2) > 0)",
         )?;
-        check_vec("b", &gains.b, T::zero(), "finite and > 0")?;
-        check_scalar("l", gains.l)?;
-        check_scalar("gamma", gains.gamma)?;
-        check_scalar("a", gains.a)?;
+        all_above("b", &gains.b, T::zero(), "finite and > 0")?;
+        non_negative("l", gains.l)?;
+        non_negative("gamma", gains.gamma)?;
+        non_negative("a", gains.a)?;
         Ok(Self {
             model,
             k1: gains.k1,

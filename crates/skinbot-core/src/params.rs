@@ -202,7 +202,7 @@ impl<T: Real> Model<T> {
     }
 }
 
-fn positive<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
+pub(crate) fn positive<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
     if v.is_finite() && v > T::zero() {
         Ok(())
     } else {
@@ -214,7 +214,7 @@ fn positive<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
     }
 }
 
-fn non_negative<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
+pub(crate) fn non_negative<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
     if v.is_finite() && v >= T::zero() {
         Ok(())
     } else {
@@ -224,6 +224,31 @@ fn non_negative<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
             allowed: "finite and >= 0",
         })
     }
+}
+
+/// Every component finite and strictly above `min`; the error carries the first bad one.
+pub(crate) fn all_above<T: Real>(
+    field: &'static str,
+    v: &nalgebra::Vector3<T>,
+    min: T,
+    allowed: &'static str,
+) -> Result<(), ParamError> {
+    match v.iter().find(|x| !(x.is_finite() && **x > min)) {
+        Some(bad) => Err(ParamError {
+            field,
+            value: to_f32(*bad),
+            allowed,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Every component finite and ≥ 0.
+pub(crate) fn all_non_negative<T: Real>(
+    field: &'static str,
+    v: &nalgebra::Vector3<T>,
+) -> Result<(), ParamError> {
+    v.iter().try_for_each(|x| non_negative(field, *x))
 }
 
 #[cfg(test)]

@@ -11,8 +11,8 @@ use nalgebra::Vector3;
 use crate::blf::barrier_check;
 use crate::controller::{finish, tracking, ControlInput, ControlOutput, Controller};
 use crate::fault::{Fault, ParamError};
-use crate::params::Model;
-use crate::{c, to_f32, Real};
+use crate::params::{all_above, all_non_negative, Model};
+use crate::{c, Real};
 
 /// Validated configuration of the sliding-mode controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,36 +50,13 @@ impl<T: Real> SmcGains<T> {
     }
 }
 
-fn check<T: Real>(field: &'static str, v: &Vector3<T>, strict: bool) -> Result<(), ParamError> {
-    let ok = |x: &T| {
-        x.is_finite()
-            && if strict {
-                *x > T::zero()
-            } else {
-                *x >= T::zero()
-            }
-    };
-    match v.iter().find(|x| !ok(x)) {
-        Some(bad) => Err(ParamError {
-            field,
-            value: to_f32(*bad),
-            allowed: if strict {
-                "finite and > 0"
-            } else {
-                "finite and >= 0"
-            },
-        }),
-        None => Ok(()),
-    }
-}
-
 impl<T: Real> SmcConfig<T> {
     /// Validated construction.
     pub fn try_new(model: Model<T>, gains: SmcGains<T>) -> Result<Self, ParamError> {
-        check("lambda", &gains.lambda, true)?;
-        check("ks", &gains.ks, false)?;
-        check("gamma", &gains.gamma, false)?;
-        check("delta", &gains.delta, false)?;
+        all_above("lambda", &gains.lambda, T::zero(), "finite and > 0")?;
+        all_non_negative("ks", &gains.ks)?;
+        all_non_negative("gamma", &gains.gamma)?;
+        all_non_negative("delta", &gains.delta)?;
         Ok(Self {
             model,
             lambda: gains.lambda,
@@ -93,7 +70,7 @@ impl<T: Real> SmcConfig<T> {
     /// Also report [`Fault::BarrierReached`] when |e1i| ≥ `bound_i` (m). Off by default: the
     /// sliding-mode law has no barrier, and the comparison of Table 1 lets it run past ±b.
     pub fn with_error_limit(mut self, bound: Vector3<T>) -> Result<Self, ParamError> {
-        check("error_limit", &bound, true)?;
+        all_above("error_limit", &bound, T::zero(), "finite and > 0")?;
         self.stop_at = Some(bound);
         Ok(self)
     }

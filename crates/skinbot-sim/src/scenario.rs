@@ -594,23 +594,7 @@ fn validate(raw: Raw, text: &str, ck: &Check<'_>) -> Result<Scenario, ScenarioEr
             "a non-empty name without path separators",
         ));
     }
-    // robot
-    let r = raw.robot;
-    ck.positive("robot.m1", r.m1)?;
-    ck.non_negative("robot.r1", r.r1)?;
-    ck.positive("robot.length", r.length)?;
-    ck.positive("robot.k", r.k)?;
-    ck.non_negative("robot.g", r.g)?;
-    ck.range(
-        "robot.alpha_deg",
-        r.alpha_deg,
-        -90.0,
-        90.0,
-        false,
-        "finite, in [-90, 90] degrees",
-    )?;
-    let params = RobotParams::try_new(r.m1, r.r1, r.length, r.k, r.g, r.alpha_deg.to_radians())
-        .map_err(|e| ck.core("robot", e))?;
+    let params = raw.robot.validate(ck.file, "robot")?;
     // guards
     let g = &raw.guards;
     ck.range(
