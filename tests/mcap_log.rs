@@ -156,6 +156,10 @@ fn paper_log_reads_back_with_every_channel_and_exact_counts() {
     assert_eq!(md.name, "skinbot");
     assert_eq!(md.metadata["skinbot_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(md.metadata["scenario"], "paper");
+    assert_eq!(
+        md.metadata["scenario_toml"].as_bytes(),
+        std::fs::read(&paper).unwrap().as_slice()
+    );
     python_check(&dir.join("p100.mcap"), 1);
 }
 

@@ -405,6 +405,7 @@ impl Logger {
             env!("CARGO_PKG_VERSION").to_string(),
         );
         meta.insert("scenario".to_string(), scenario.name.clone());
+        meta.insert("scenario_toml".to_string(), scenario.source.clone());
         meta.insert("description".to_string(), scenario.description.clone());
         meta.insert("controller".to_string(), controller.to_string());
         meta.insert("duration_s".to_string(), sim.duration_s.to_string());

@@ -435,7 +435,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d",
-        &format!("Fig. 4: trajectory in 3-D{who} (m)"),
+        &format!("Fig. 4: trajectory in 3-D{who}: x, y horizontal, z up (m)"),
         &[s],
     )?);
     let fig5 = Figure {
@@ -543,7 +543,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d_compare",
-        "Fig. 4: trajectories in 3-D (m)",
+        "Fig. 4: trajectories in 3-D: x, y horizontal, z up (m)",
         &[blf, smc],
     )?);
     Ok(files)
