@@ -51,6 +51,10 @@ fn main() -> ExitCode {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
+        // `skinbot ... | head` closes stdout early: that is the reader's choice, not an error
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(0);
+        }
         eprintln!("skinbot: internal error: {msg} (please report this)");
     }));
     let cli = Cli::parse();
