@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use serde_json::Value;
-use skinbot_workspace::{scratch, skinbot, workspace_root};
+use skinbot_workspace::{paper_scenario, scratch, skinbot_with, workspace_root};
 
 const TOPICS: [(&str, &str); 6] = [
     ("/robot/joint_state", "skinbot.JointState"),
@@ -111,17 +111,12 @@ fn python_check(log: &Path, every: u32) {
 #[test]
 fn paper_log_reads_back_with_every_channel_and_exact_counts() {
     let dir = scratch("mcap_paper");
-    let paper = workspace_root().join("scenarios/paper.toml");
-    let o = skinbot(
+    let paper = paper_scenario();
+    let o = skinbot_with(
         &dir,
-        &[
-            "run",
-            paper.to_str().unwrap(),
-            "-o",
-            "p100.mcap",
-            "--log-rate",
-            "100",
-        ],
+        "run",
+        &paper,
+        &["-o", "p100.mcap", "--log-rate", "100"],
     );
     assert_eq!(o.code, 0, "{}", o.stderr);
     assert!(!dir.join("p100.mcap.partial").exists());
@@ -166,8 +161,8 @@ fn paper_log_reads_back_with_every_channel_and_exact_counts() {
 #[test]
 fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
     let dir = scratch("mcap_default");
-    let paper = workspace_root().join("scenarios/paper.toml");
-    let o = skinbot(&dir, &["run", paper.to_str().unwrap()]);
+    let paper = paper_scenario();
+    let o = skinbot_with(&dir, "run", &paper, &[]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     let r = read_back(&dir.join("paper.mcap"));
     assert_eq!(
@@ -180,7 +175,7 @@ fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
         "the 3D view needs no more than 50 Hz"
     );
     std::fs::create_dir_all(dir.join("again")).unwrap();
-    let o = skinbot(&dir.join("again"), &["run", paper.to_str().unwrap()]);
+    let o = skinbot_with(&dir.join("again"), "run", &paper, &[]);
     assert_eq!(o.code, 0);
     let (a, b) = (
         std::fs::read(dir.join("paper.mcap")).unwrap(),
@@ -193,13 +188,10 @@ fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
     python_check(&dir.join("paper.mcap"), 50);
     // --no-log writes nothing; a log rate that does not divide the control rate is refused
     let empty = scratch("mcap_nolog");
-    let o = skinbot(&empty, &["run", paper.to_str().unwrap(), "--no-log"]);
+    let o = skinbot_with(&empty, "run", &paper, &["--no-log"]);
     assert_eq!(o.code, 0);
     assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
-    let o = skinbot(
-        &empty,
-        &["run", paper.to_str().unwrap(), "--log-rate", "300"],
-    );
+    let o = skinbot_with(&empty, "run", &paper, &["--log-rate", "300"]);
     assert_eq!(o.code, 2);
     assert!(
         o.stderr
@@ -213,16 +205,11 @@ fn default_log_is_full_rate_named_after_the_scenario_and_reproducible() {
 fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
     let dir = scratch("mcap_fault");
     let f = workspace_root().join("tests/fixtures/faulting.toml");
-    let o = skinbot(
+    let o = skinbot_with(
         &dir,
-        &[
-            "run",
-            f.to_str().unwrap(),
-            "--summary",
-            "s.json",
-            "--log-rate",
-            "100",
-        ],
+        "run",
+        &f,
+        &["--summary", "s.json", "--log-rate", "100"],
     );
     assert_eq!(o.code, 3, "{}", o.stderr);
     assert!(
@@ -271,11 +258,8 @@ fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
 #[test]
 fn an_unwritable_log_is_an_io_error_and_leaves_nothing() {
     let dir = scratch("mcap_io");
-    let paper = workspace_root().join("scenarios/paper.toml");
-    let o = skinbot(
-        &dir,
-        &["run", paper.to_str().unwrap(), "-o", "missing/dir/x.mcap"],
-    );
+    let paper = paper_scenario();
+    let o = skinbot_with(&dir, "run", &paper, &["-o", "missing/dir/x.mcap"]);
     assert_eq!(o.code, 1, "I/O errors exit with 1: {}", o.stderr);
     skinbot_workspace::assert_one_line_error(&o);
     assert!(

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use skinbot_workspace::{scratch, skinbot, workspace_root};
+use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
 fn check_svg(p: &Path, title: &str) {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
@@ -39,18 +39,8 @@ fn check_png(p: &Path) {
 #[test]
 fn plot_renders_every_figure_from_a_log() {
     let dir = scratch("plot");
-    let paper = workspace_root().join("scenarios/paper.toml");
-    let o = skinbot(
-        &dir,
-        &[
-            "run",
-            paper.to_str().unwrap(),
-            "-o",
-            "p.mcap",
-            "--log-rate",
-            "200",
-        ],
-    );
+    let paper = paper_scenario();
+    let o = skinbot_with(&dir, "run", &paper, &["-o", "p.mcap", "--log-rate", "200"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     let o = skinbot(&dir, &["plot", "p.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
@@ -80,17 +70,12 @@ fn plot_renders_every_figure_from_a_log() {
 #[test]
 fn compare_prints_table_1_and_draws_both_controllers() {
     let dir = scratch("compare");
-    let paper = workspace_root().join("scenarios/paper.toml");
-    let o = skinbot(
+    let paper = paper_scenario();
+    let o = skinbot_with(
         &dir,
-        &[
-            "compare",
-            paper.to_str().unwrap(),
-            "--plot",
-            "figs",
-            "--log-rate",
-            "100",
-        ],
+        "compare",
+        &paper,
+        &["--plot", "figs", "--log-rate", "100"],
     );
     assert_eq!(o.code, 0, "{}", o.stderr);
     for part in [
@@ -115,10 +100,7 @@ fn compare_prints_table_1_and_draws_both_controllers() {
         check_png(&dir.join(format!("figs/{name}.png")));
     }
     assert!(dir.join("paper-blf-fuzzy.mcap").exists() && dir.join("paper-smc.mcap").exists());
-    let o = skinbot(
-        &dir,
-        &["compare", paper.to_str().unwrap(), "--json", "--no-log"],
-    );
+    let o = skinbot_with(&dir, "compare", &paper, &["--json", "--no-log"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     let j: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
     assert_eq!(j["table_1"].as_array().unwrap().len(), 3);

@@ -2,7 +2,7 @@
 //! refused with exit code 2 and the one-line message its `# expect:` header names; every
 //! shipped scenario passes.
 
-use skinbot_workspace::{assert_one_line_error, scratch, skinbot, workspace_root};
+use skinbot_workspace::{assert_one_line_error, scratch, skinbot, skinbot_with, workspace_root};
 
 #[test]
 fn bad_scenarios_are_refused_with_their_message() {
@@ -42,7 +42,7 @@ fn bad_scenarios_are_refused_with_their_message() {
 fn a_bad_scenario_is_not_run_and_writes_nothing() {
     let dir = scratch("bad_run");
     let bad = workspace_root().join("tests/bad_scenarios/negative_mass.toml");
-    let o = skinbot(&dir, &["run", bad.to_str().unwrap(), "--summary", "s.json"]);
+    let o = skinbot_with(&dir, "run", &bad, &["--summary", "s.json"]);
     assert_eq!(o.code, 2);
     assert_one_line_error(&o);
     assert_eq!(

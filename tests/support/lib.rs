@@ -82,3 +82,21 @@ pub fn assert_one_line_error(o: &Output) {
         o.stderr
     );
 }
+
+/// The paper scenario shipped in `scenarios/`.
+pub fn paper_scenario() -> PathBuf {
+    workspace_root().join("scenarios/paper.toml")
+}
+
+/// Runs `skinbot CMD SCENARIO ARGS...` in `dir` (see [`skinbot`]).
+pub fn skinbot_with(
+    dir: &std::path::Path,
+    cmd: &str,
+    scenario: &std::path::Path,
+    args: &[&str],
+) -> Output {
+    let scenario = scenario.to_str().expect("a UTF-8 path");
+    let mut all = vec![cmd, scenario];
+    all.extend_from_slice(args);
+    skinbot(dir, &all)
+}

@@ -132,7 +132,7 @@ impl Simulation {
             ControllerKind::Smc => Ctl::Smc(scenario.smc, scenario.smc.init_state()),
         };
         let sim = &scenario.simulation;
-        let period_ns = NS_PER_S / u64::from(sim.control_rate_hz);
+        let period_ns = sim.period_ns();
         let h = period_ns as f64 / NS_PER_S as f64 / f64::from(sim.substeps);
         Self {
             plant: scenario.plant.clone(),
