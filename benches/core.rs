@@ -9,14 +9,11 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
-use skinbot_core::blf::BlfConfig;
-use skinbot_core::reference::{Sinusoid, Trajectory};
-use skinbot_core::smc::{SmcConfig, SmcGains};
-use skinbot_core::{ControlInput, Controller, Model, Real};
+use skinbot_core::{BlfConfig, ControlInput, Model, Real, Sinusoid, SmcConfig, Time, Trajectory};
 use skinbot_sim::{ControllerKind, Rk4, Scenario, Simulation};
 
 fn input<T: Real>(model: &Model<T>) -> ControlInput<T> {
-    let reference = Sinusoid::<T>::paper().sample(nalgebra::convert(1.3));
+    let reference = Sinusoid::<T>::paper().sample(Time::from_nanos(1_300_000_000));
     let off = Vector3::new(
         nalgebra::convert(1e-3),
         nalgebra::convert(-5e-4),
@@ -26,12 +23,7 @@ fn input<T: Real>(model: &Model<T>) -> ControlInput<T> {
         .inverse(&(reference.pos + off))
         .expect("inside the guards");
     let qd = model.jacobian_inv(&q).expect("inside the guards") * reference.vel;
-    ControlInput {
-        q,
-        qd,
-        reference,
-        dt: nalgebra::convert(1e-3),
-    }
+    ControlInput { q, qd, reference }
 }
 
 fn controller_steps(c: &mut Criterion) {
@@ -43,7 +35,7 @@ fn controller_steps(c: &mut Criterion) {
         c.bench_function(&format!("blf_step_{name}"), |b| {
             b.iter(|| blf.step(&mut st, black_box(&inp)))
         });
-        let smc = SmcConfig::try_new(m, SmcGains::paper()).expect("paper gains are valid");
+        let smc = SmcConfig::paper(m).expect("paper gains are valid");
         let mut ss = smc.init_state();
         c.bench_function(&format!("smc_step_{name}"), |b| {
             b.iter(|| smc.step(&mut ss, black_box(&inp)))

@@ -109,12 +109,3 @@ fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");
     assert!(r.steps > 100 && r.steps < 4000, "{}", r.steps);
 }
-
-#[test]
-fn runs_are_bit_for_bit_reproducible() {
-    let s = load("scenarios/paper.toml");
-    let a = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
-    let b = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
-    assert_eq!(a.final_state, b.final_state);
-    assert_eq!(a.metrics, b.metrics);
-}

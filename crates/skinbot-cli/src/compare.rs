@@ -101,7 +101,8 @@ pub fn main(a: Args) -> Result<(), CliError> {
     } else {
         println!(
             "Table 1: position tracking errors, scenario {} ({} s)",
-            s.name, s.simulation.duration_s
+            s.name,
+            s.simulation.duration_s()
         );
         let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
         let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);

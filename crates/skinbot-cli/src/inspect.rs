@@ -70,15 +70,15 @@ pub fn main(a: Args) -> Result<(), CliError> {
         None => RobotParams::paper(),
     };
     if let Some(deg) = a.alpha_deg {
-        params = params.with_alpha(deg.to_radians());
-        params.validate().map_err(|_| {
-            CliError::Input(format!(
-                "--alpha-deg {deg}: must be finite, in [-90, 90] degrees"
-            ))
+        params = params.with_alpha(deg.to_radians()).map_err(|e| {
+            let mut msg = String::from("--alpha-deg ");
+            // the core's words for the value and the limit, in degrees as the flag is
+            let _ = e.write_value_and_limit(&mut msg, "");
+            CliError::Input(msg)
         })?;
     }
     let model =
-        Model::try_new(params, Guards::default()).map_err(|e| CliError::Input(e.to_string()))?;
+        Model::try_new(params, Guards::paper()).map_err(|e| CliError::Input(e.to_string()))?;
     let q = a.q;
     let qd = a.qd.unwrap_or_else(Vector3::zeros);
     // The guards first: everything below needs J⁻¹.
@@ -105,23 +105,23 @@ pub fn main(a: Args) -> Result<(), CliError> {
         println!("{out}");
         return Ok(());
     }
-    let p = &model.params;
+    let p = model.params();
     println!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
     println!(
         "robot: m1 = {} kg, r1 = {} m, L = {} m, k = {} m/rad, g = {} m/s², α = {:.3}°",
-        p.m1,
-        p.r1,
-        p.length,
-        p.k,
-        p.g,
-        p.alpha.to_degrees()
+        p.m1(),
+        p.r1(),
+        p.length(),
+        p.k(),
+        p.g(),
+        p.alpha().to_degrees()
     );
     println!(
         "guards: |θp| = {:.3}° ≤ {:.0}°, r = {:.6} m ≥ {} m: OK",
         q.z.to_degrees().abs(),
-        model.guards.pitch_max.to_degrees(),
-        p.k * q.y,
-        model.guards.r_min
+        model.guards().pitch_max().to_degrees(),
+        p.k() * q.y,
+        model.guards().r_min()
     );
     println!();
     vec_line("q (rad)", &q);

@@ -7,6 +7,7 @@ pub mod log;
 pub mod plot;
 pub mod run;
 pub mod summary;
+pub mod topics;
 
 /// An error with its exit code. Messages are one line.
 #[derive(Debug, thiserror::Error)]

@@ -49,8 +49,8 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
         a.scenario.display(),
         s.name,
         s.kind.name(),
-        s.simulation.duration_s,
-        s.simulation.control_rate_hz,
+        s.simulation.duration_s(),
+        s.simulation.control_rate_hz(),
         s.simulation.steps()
     );
     Ok(())
@@ -58,7 +58,7 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
 
 /// The log decimation for `--log-rate`, or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
-    let control = s.simulation.control_rate_hz;
+    let control = s.simulation.control_rate_hz();
     match log_rate {
         None => Ok(1),
         Some(r) if r > 0 && r <= control && control % r == 0 => Ok(u64::from(control / r)),
@@ -90,8 +90,8 @@ pub fn run_logged(
                 s.name,
                 s.description,
                 kind.name(),
-                s.simulation.duration_s,
-                s.simulation.control_rate_hz
+                s.simulation.duration_s(),
+                s.simulation.control_rate_hz()
             ),
         )?;
     }

@@ -67,7 +67,7 @@ impl Summary {
         Summary {
             scenario: s.name.clone(),
             controller: r.controller.name(),
-            duration_s: s.simulation.duration_s,
+            duration_s: s.simulation.duration_s(),
             steps: r.steps,
             completed: r.completed,
             error_min: a(emin),

@@ -5,6 +5,7 @@ use nalgebra::{Matrix3, Vector3};
 use crate::fault::Fault;
 use crate::params::Model;
 use crate::reference::RefSample;
+use crate::time::Period;
 use crate::Real;
 
 /// One sample of controller input.
@@ -16,8 +17,6 @@ pub struct ControlInput<T> {
     pub qd: Vector3<T>,
     /// Reference x_d, ẋ_d, ẍ_d (m, m/s, m/s²).
     pub reference: RefSample<T>,
-    /// Sample period h, s (> 0).
-    pub dt: T,
 }
 
 /// What a controller did in one sample, term by term, so that a simulator or firmware can
@@ -55,14 +54,29 @@ pub struct ControlOutput<T> {
     pub theta_norm: T,
 }
 
-/// A position controller: validated configuration (`self`) kept apart from mutable state.
+/// What every controller's state offers, whatever else it holds: the torque to hold after a
+/// fault.
+pub trait ControllerState<T: Real>: Copy {
+    /// The torque of the last sample that succeeded (zero before the first), N·m. After a
+    /// [`Fault`] a loop holds this for at most a few samples while it brings the robot to a
+    /// safe stop.
+    fn last_tau(&self) -> Vector3<T>;
+}
+
+/// A position controller: validated configuration (`self`, including the sample period)
+/// kept apart from mutable state. The controllers also have inherent `init_state` and
+/// `step` methods, so code for one controller needs no trait import; this trait is for
+/// loops written once over every controller.
 pub trait Controller<T: Real> {
-    /// The mutable state (adaptive weights, last output).
-    type State;
+    /// The mutable state (adaptive weights, last torque).
+    type State: ControllerState<T>;
+    /// The sample period the configuration was built for.
+    fn period(&self) -> Period;
     /// A fresh state (θ(0) = 0 for the BLF-fuzzy controller).
     fn init_state(&self) -> Self::State;
     /// One sample. On `Err` the state is left as it was and no torque is produced: see
-    /// [`Fault`] for what the caller should do.
+    /// [`Fault`] for what the caller should do, and [`ControllerState::last_tau`] for the
+    /// torque to hold.
     fn step(
         &self,
         state: &mut Self::State,
@@ -93,9 +107,6 @@ pub(crate) fn tracking<T: Real>(
     k1: &Vector3<T>,
     input: &ControlInput<T>,
 ) -> Result<Tracking<T>, Fault> {
-    if !(input.dt.is_finite() && input.dt > T::zero()) {
-        return Err(Fault::InvalidPeriod);
-    }
     if !finite(&input.qd) {
         return Err(Fault::NonFinite { input: "qd" });
     }

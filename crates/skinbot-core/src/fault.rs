@@ -1,7 +1,8 @@
-//! Faults reported by the model and the controllers, and parameter errors.
+//! Faults reported by the model and the controllers at run time (parameter errors, found
+//! at construction, are [`crate::ParamError`]).
 //!
-//! Both are small `Copy` enums with no heap data, so they can be returned from a control
-//! loop on a microcontroller. Values in them are `f32` in SI units (angles in radians);
+//! A fault is a small `Copy` enum with no heap data, so it can be returned from a control
+//! loop on a microcontroller. Values in it are `f32` in SI units (angles in radians);
 //! `Display` shows angles in degrees for people.
 
 use core::fmt;
@@ -78,8 +79,6 @@ pub enum Fault {
         /// The bound b in metres.
         bound: f32,
     },
-    /// The sample period was not finite and positive.
-    InvalidPeriod,
 }
 
 impl Fault {
@@ -91,14 +90,13 @@ impl Fault {
             Fault::RadiusTooSmall { .. } => "radius_too_small",
             Fault::SlideOutOfRange { .. } => "slide_out_of_range",
             Fault::BarrierReached { .. } => "barrier_reached",
-            Fault::InvalidPeriod => "invalid_period",
         }
     }
 
     /// The name of the guard a fault concerns (`pitch`, `radius`, `slide`, `barrier`, `input`).
     pub fn guard(&self) -> &'static str {
         match self {
-            Fault::NonFinite { .. } | Fault::InvalidPeriod => "input",
+            Fault::NonFinite { .. } => "input",
             Fault::PitchOutOfRange { .. } => "pitch",
             Fault::RadiusTooSmall { .. } => "radius",
             Fault::SlideOutOfRange { .. } => "slide",
@@ -129,32 +127,8 @@ impl fmt::Display for Fault {
                 error.abs(),
                 bound
             ),
-            Fault::InvalidPeriod => write!(f, "sample period must be finite and > 0"),
         }
     }
 }
 
 impl core::error::Error for Fault {}
-
-/// A parameter or configuration value was refused at construction.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ParamError {
-    /// The field's name, as in the TOML scenario format (`m1`, `length`, `b`, ...).
-    pub field: &'static str,
-    /// The refused value (`NaN` when the value itself is not a number).
-    pub value: f32,
-    /// What is allowed, in words (`"finite and > 0"`).
-    pub allowed: &'static str,
-}
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} = {}: must be {}",
-            self.field, self.value, self.allowed
-        )
-    }
-}
-
-impl core::error::Error for ParamError {}

@@ -7,8 +7,8 @@
 
 use nalgebra::SVector;
 
-use crate::fault::ParamError;
-use crate::{c, to_f32, Real};
+use crate::validate::{check, check_count, check_each, Limit, ParamError};
+use crate::{c, Real};
 
 /// Rule base: `R` rules, rule i centred at `centres[i]` on every input, common width σ.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,27 +35,9 @@ impl<T: Real> FuzzyBasis<T, 7> {
 impl<T: Real, const R: usize> FuzzyBasis<T, R> {
     /// Validated construction: at least one rule, finite centres, width finite and > 0.
     pub fn try_new(centres: [T; R], width: T) -> Result<Self, ParamError> {
-        if R == 0 {
-            return Err(ParamError {
-                field: "rules",
-                value: 0.0,
-                allowed: "at least 1",
-            });
-        }
-        if let Some(bad) = centres.iter().find(|v| !v.is_finite()) {
-            return Err(ParamError {
-                field: "centres",
-                value: to_f32(*bad),
-                allowed: "finite",
-            });
-        }
-        if !(width.is_finite() && width > T::zero()) {
-            return Err(ParamError {
-                field: "width",
-                value: to_f32(width),
-                allowed: "finite and > 0",
-            });
-        }
+        check_count("centres", R, 1, u32::MAX)?;
+        check_each("centres", centres.iter(), Limit::Finite)?;
+        check("width", width, Limit::POSITIVE)?;
         Ok(Self::build(centres, width))
     }
 
@@ -179,21 +161,22 @@ mod tests {
 
     #[test]
     fn refuses_bad_rule_base() {
+        use std::string::ToString;
         assert_eq!(
             FuzzyBasis::<f64, 3>::try_new([0.0, 1.0, 2.0], 0.0)
                 .unwrap_err()
-                .field,
+                .param,
             "width"
         );
         assert_eq!(
             FuzzyBasis::<f64, 2>::try_new([0.0, f64::NAN], 1.0)
                 .unwrap_err()
-                .field,
-            "centres"
+                .to_string(),
+            "centres[1] = NaN: must be finite"
         );
         assert_eq!(
-            FuzzyBasis::<f64, 0>::try_new([], 1.0).unwrap_err().field,
-            "rules"
+            FuzzyBasis::<f64, 0>::try_new([], 1.0).unwrap_err().param,
+            "centres"
         );
     }
 }

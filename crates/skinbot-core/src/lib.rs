@@ -28,11 +28,23 @@ pub mod kinematics;
 pub mod params;
 pub mod reference;
 pub mod smc;
+pub mod time;
+pub mod validate;
 
-pub use controller::{ControlInput, ControlOutput, Controller};
+#[cfg(any(test, feature = "fuzzing"))]
+pub mod property;
+
+// What a firmware author needs, at the crate root.
+pub use blf::{BlfConfig, BlfGains, BlfState};
+pub use controller::{ControlInput, ControlOutput, Controller, ControllerState};
 pub use dynamics::CartesianDynamics;
-pub use fault::{Axis, Fault, ParamError};
+pub use fault::{Axis, Fault};
+pub use fuzzy::FuzzyBasis;
 pub use params::{Guards, Model, RobotParams};
+pub use reference::{Hold, RefSample, Sinusoid, Trajectory, Waypoints};
+pub use smc::{SmcConfig, SmcGains, SmcState};
+pub use time::{Period, Time};
+pub use validate::{Limit, ParamError};
 
 /// Scalar type of every model function: `f32` on a Cortex-M4F, `f64` on a desktop.
 pub trait Real: nalgebra::RealField + Copy {}
@@ -44,14 +56,17 @@ pub(crate) fn c<T: Real>(v: f64) -> T {
     nalgebra::convert(v)
 }
 
+/// Converts a scalar to `f64` for error reports (exact for `f32` and `f64`).
+#[inline]
+pub(crate) fn to_f64<T: Real>(v: T) -> f64 {
+    let w: Option<f64> = v.to_subset();
+    w.unwrap_or(f64::NAN)
+}
+
 /// Converts a scalar to `f32` for fault reports (values in faults are for humans, not maths).
 #[inline]
 pub(crate) fn to_f32<T: Real>(v: T) -> f32 {
-    let w: Option<f64> = v.to_subset();
-    match w {
-        Some(x) => x as f32,
-        None => f32::NAN,
-    }
+    to_f64(v) as f32
 }
 
 #[cfg(test)]

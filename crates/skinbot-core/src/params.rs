@@ -1,27 +1,42 @@
 //! Robot parameters (MODEL.md section 1), range guards (section 2) and the [`Model`] that
 //! joins them.
 
-use crate::fault::{Fault, ParamError};
+use crate::fault::Fault;
+use crate::validate::{check, Limit, ParamError};
 use crate::{c, to_f32, Real};
 
-/// Physical parameters of the inner frame (MODEL.md section 1, paper Section 5).
-///
-/// Build with [`RobotParams::try_new`]; the fields are public for reading, and a value built
-/// by hand should be passed through [`RobotParams::validate`].
+/// The limit on an inclination α: |α| ≤ 90°.
+pub const INCLINATION: Limit = Limit::Within {
+    lo: -core::f64::consts::FRAC_PI_2,
+    hi: core::f64::consts::FRAC_PI_2,
+    lo_open: false,
+    hi_open: false,
+};
+
+/// The limit on the pitch guard: 0 < θp_max < 90° (cos θp > 0 keeps J invertible).
+pub const PITCH_MAX: Limit = Limit::Within {
+    lo: 0.0,
+    hi: core::f64::consts::FRAC_PI_2,
+    lo_open: true,
+    hi_open: true,
+};
+
+/// Checks an inclination α (rad) of the plane: finite, |α| ≤ 90°. The rule used by
+/// [`RobotParams`] and by every slope built from it.
+pub fn check_inclination<T: Real>(alpha: T) -> Result<T, ParamError> {
+    check("alpha", alpha, INCLINATION).map_err(ParamError::in_radians)
+}
+
+/// Physical parameters of the inner frame (MODEL.md section 1, paper Section 5), validated:
+/// a value of this type always holds finite, physically meaningful numbers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotParams<T> {
-    /// m1: mass of the sliding inner frame, kg (> 0).
-    pub m1: T,
-    /// r1: distance from point A to the fixed end of the ball screw, m (≥ 0).
-    pub r1: T,
-    /// L: total sliding distance, m (> 0). λ = m1 / L (eq. 2).
-    pub length: T,
-    /// k: ball-screw lead, m/rad (> 0): r = k θs.
-    pub k: T,
-    /// g: gravitational acceleration, m/s² (≥ 0).
-    pub g: T,
-    /// α: inclination of the equivalent plane, rad (|α| ≤ π/2).
-    pub alpha: T,
+    pub(crate) m1: T,
+    pub(crate) r1: T,
+    pub(crate) length: T,
+    pub(crate) k: T,
+    pub(crate) g: T,
+    pub(crate) alpha: T,
 }
 
 impl<T: Real> RobotParams<T> {
@@ -38,35 +53,53 @@ impl<T: Real> RobotParams<T> {
         }
     }
 
-    /// Validated construction: refuses non-finite or non-positive masses, lengths and leads.
+    /// Validated construction: m1 > 0 kg, r1 ≥ 0 m, L > 0 m, k > 0 m/rad, g ≥ 0 m/s²,
+    /// |α| ≤ 90°, all finite. The error names the first bad parameter.
     pub fn try_new(m1: T, r1: T, length: T, k: T, g: T, alpha: T) -> Result<Self, ParamError> {
-        let p = Self {
-            m1,
-            r1,
-            length,
-            k,
-            g,
-            alpha,
-        };
-        p.validate()?;
-        Ok(p)
+        Ok(Self {
+            m1: check("m1", m1, Limit::POSITIVE)?,
+            r1: check("r1", r1, Limit::NON_NEGATIVE)?,
+            length: check("length", length, Limit::POSITIVE)?,
+            k: check("k", k, Limit::POSITIVE)?,
+            g: check("g", g, Limit::NON_NEGATIVE)?,
+            alpha: check_inclination(alpha)?,
+        })
     }
 
-    /// Checks every field; the error names the first bad field.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        positive("m1", self.m1)?;
-        non_negative("r1", self.r1)?;
-        positive("length", self.length)?;
-        positive("k", self.k)?;
-        non_negative("g", self.g)?;
-        if !(self.alpha.is_finite() && self.alpha.abs() <= T::frac_pi_2()) {
-            return Err(ParamError {
-                field: "alpha",
-                value: to_f32(self.alpha),
-                allowed: "finite with |alpha| <= 90°",
-            });
-        }
-        Ok(())
+    /// m1: mass of the sliding inner frame, kg.
+    #[inline]
+    pub fn m1(&self) -> T {
+        self.m1
+    }
+
+    /// r1: distance from point A to the fixed end of the ball screw, m.
+    #[inline]
+    pub fn r1(&self) -> T {
+        self.r1
+    }
+
+    /// L: total sliding distance, m.
+    #[inline]
+    pub fn length(&self) -> T {
+        self.length
+    }
+
+    /// k: ball-screw lead, m/rad (r = k θs).
+    #[inline]
+    pub fn k(&self) -> T {
+        self.k
+    }
+
+    /// g: gravitational acceleration, m/s².
+    #[inline]
+    pub fn g(&self) -> T {
+        self.g
+    }
+
+    /// α: inclination of the equivalent plane, rad.
+    #[inline]
+    pub fn alpha(&self) -> T {
+        self.alpha
     }
 
     /// λ = m1 / L, the equivalent mass density (eq. 2), kg/m.
@@ -75,98 +108,132 @@ impl<T: Real> RobotParams<T> {
         self.m1 / self.length
     }
 
-    /// The same robot on a plane of inclination `alpha` (rad); used for a changing slope.
+    /// The same robot on a plane of inclination `alpha` (rad), checked like
+    /// [`RobotParams::try_new`] checks it; used for a changing slope.
     #[inline]
-    pub fn with_alpha(mut self, alpha: T) -> Self {
-        self.alpha = alpha;
-        self
+    pub fn with_alpha(mut self, alpha: T) -> Result<Self, ParamError> {
+        self.alpha = check_inclination(alpha)?;
+        Ok(self)
     }
 }
 
-/// Range guards of the kinematics (MODEL.md section 2).
+/// Range guards of the kinematics (MODEL.md section 2), validated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Guards<T> {
-    /// Largest |θp| allowed, rad, in (0, π/2). Default 60° (paper, after eq. 10).
-    pub pitch_max: T,
-    /// Smallest radius r = k θs allowed, m, > 0. Default 1 mm.
-    pub r_min: T,
-    /// Optional slide-stroke limits (θs_min, θs_max), rad. Off by default: the paper's own
-    /// trajectory runs far past its L = 0.2 m.
-    pub slide: Option<(T, T)>,
+    pub(crate) pitch_max: T,
+    pub(crate) r_min: T,
+    pub(crate) slide: Option<(T, T)>,
 }
 
 impl<T: Real> Default for Guards<T> {
     fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl<T: Real> Guards<T> {
+    /// The paper's guards: |θp| ≤ 60° (after eq. 10), r ≥ 1 mm, no slide stroke limits.
+    pub fn paper() -> Self {
         Self {
             pitch_max: T::frac_pi_3(),
             r_min: c(1e-3),
             slide: None,
         }
     }
-}
 
-impl<T: Real> Guards<T> {
-    /// Validated construction.
+    /// Validated construction: 0 < `pitch_max` < 90° (rad), `r_min` > 0 m, and the optional
+    /// slide stroke (θs_min, θs_max) in rad finite with min < max.
     pub fn try_new(pitch_max: T, r_min: T, slide: Option<(T, T)>) -> Result<Self, ParamError> {
-        let g = Self {
+        let pitch_max = check("pitch_max", pitch_max, PITCH_MAX).map_err(ParamError::in_radians)?;
+        let r_min = check("r_min", r_min, Limit::POSITIVE)?;
+        if let Some((lo, hi)) = slide {
+            check("slide", lo, Limit::Finite).map_err(|e| e.at(0))?;
+            check("slide", hi, Limit::Finite).map_err(|e| e.at(1))?;
+            if hi <= lo {
+                return Err(ParamError::new("slide", crate::to_f64(hi), Limit::Increasing).at(1));
+            }
+        }
+        Ok(Self {
             pitch_max,
             r_min,
             slide,
-        };
-        g.validate()?;
-        Ok(g)
+        })
     }
 
-    /// Checks every field.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        if !(self.pitch_max.is_finite()
-            && self.pitch_max > T::zero()
-            && self.pitch_max < T::frac_pi_2())
-        {
-            return Err(ParamError {
-                field: "pitch_max",
-                value: to_f32(self.pitch_max),
-                allowed: "finite, > 0 and < 90°",
-            });
-        }
-        positive("r_min", self.r_min)?;
-        if let Some((lo, hi)) = self.slide {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(ParamError {
-                    field: "slide",
-                    value: to_f32(lo),
-                    allowed: "finite with min < max",
-                });
-            }
-        }
-        Ok(())
+    /// Largest |θp| allowed, rad.
+    #[inline]
+    pub fn pitch_max(&self) -> T {
+        self.pitch_max
+    }
+
+    /// Smallest radius r = k θs allowed, m.
+    #[inline]
+    pub fn r_min(&self) -> T {
+        self.r_min
+    }
+
+    /// The slide-stroke limits (θs_min, θs_max), rad, when set. Off by default: the paper's
+    /// own trajectory runs far past its L = 0.2 m.
+    #[inline]
+    pub fn slide(&self) -> Option<(T, T)> {
+        self.slide
     }
 }
 
-/// The robot model: parameters and guards together. Every kinematic and dynamic quantity of
-/// MODEL.md sections 2-4 is a method (see [`crate::kinematics`] and [`crate::dynamics`]).
+/// The robot model: validated parameters and guards together. Every kinematic and dynamic
+/// quantity of MODEL.md sections 2-4 is a method (see [`crate::kinematics`] and
+/// [`crate::dynamics`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Model<T> {
-    /// Physical parameters.
-    pub params: RobotParams<T>,
-    /// Range guards.
-    pub guards: Guards<T>,
+    pub(crate) params: RobotParams<T>,
+    pub(crate) guards: Guards<T>,
 }
 
 impl<T: Real> Model<T> {
-    /// Validated construction.
+    /// Joins parameters and guards, refusing a slide stroke that allows no state at all
+    /// (k θs_max < r_min, so every θs fails the radius guard).
     pub fn try_new(params: RobotParams<T>, guards: Guards<T>) -> Result<Self, ParamError> {
-        params.validate()?;
-        guards.validate()?;
+        if let Some((_, hi)) = guards.slide {
+            let r_max = params.k * hi;
+            if r_max < guards.r_min {
+                return Err(ParamError::new(
+                    "slide",
+                    crate::to_f64(hi),
+                    Limit::AtLeast(crate::to_f64(guards.r_min / params.k)),
+                )
+                .at(1)
+                .because("k θs_max must reach r_min"));
+            }
+        }
         Ok(Self { params, guards })
     }
 
-    /// The paper's robot with the default guards.
+    /// The paper's robot with the paper's guards.
     pub fn paper() -> Self {
         Self {
             params: RobotParams::paper(),
-            guards: Guards::default(),
+            guards: Guards::paper(),
         }
+    }
+
+    /// The physical parameters.
+    #[inline]
+    pub fn params(&self) -> &RobotParams<T> {
+        &self.params
+    }
+
+    /// The range guards.
+    #[inline]
+    pub fn guards(&self) -> &Guards<T> {
+        &self.guards
+    }
+
+    /// The same model on a plane of inclination `alpha` (rad): see
+    /// [`RobotParams::with_alpha`].
+    #[inline]
+    pub fn with_alpha(mut self, alpha: T) -> Result<Self, ParamError> {
+        self.params = self.params.with_alpha(alpha)?;
+        Ok(self)
     }
 
     /// Checks a joint position against the guards (finite, pitch, radius, slide stroke).
@@ -202,61 +269,14 @@ impl<T: Real> Model<T> {
     }
 }
 
-pub(crate) fn positive<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
-    if v.is_finite() && v > T::zero() {
-        Ok(())
-    } else {
-        Err(ParamError {
-            field,
-            value: to_f32(v),
-            allowed: "finite and > 0",
-        })
-    }
-}
-
-pub(crate) fn non_negative<T: Real>(field: &'static str, v: T) -> Result<(), ParamError> {
-    if v.is_finite() && v >= T::zero() {
-        Ok(())
-    } else {
-        Err(ParamError {
-            field,
-            value: to_f32(v),
-            allowed: "finite and >= 0",
-        })
-    }
-}
-
-/// Every component finite and strictly above `min`; the error carries the first bad one.
-pub(crate) fn all_above<T: Real>(
-    field: &'static str,
-    v: &nalgebra::Vector3<T>,
-    min: T,
-    allowed: &'static str,
-) -> Result<(), ParamError> {
-    match v.iter().find(|x| !(x.is_finite() && **x > min)) {
-        Some(bad) => Err(ParamError {
-            field,
-            value: to_f32(*bad),
-            allowed,
-        }),
-        None => Ok(()),
-    }
-}
-
-/// Every component finite and ≥ 0.
-pub(crate) fn all_non_negative<T: Real>(
-    field: &'static str,
-    v: &nalgebra::Vector3<T>,
-) -> Result<(), ParamError> {
-    v.iter().try_for_each(|x| non_negative(field, *x))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::string::ToString;
 
     fn refuses<T: Real>() {
         let p = RobotParams::<T>::paper();
+        let (m1, r1, l, k, g, a) = (p.m1(), p.r1(), p.length(), p.k(), p.g(), p.alpha());
         let bad = [
             T::zero(),
             -T::one(),
@@ -264,36 +284,42 @@ mod tests {
             T::from_subset(&f64::INFINITY),
         ];
         for v in bad {
-            let e = RobotParams::try_new(v, p.r1, p.length, p.k, p.g, p.alpha).unwrap_err();
-            assert_eq!(e.field, "m1");
-            let e = RobotParams::try_new(p.m1, p.r1, v, p.k, p.g, p.alpha).unwrap_err();
-            assert_eq!(e.field, "length");
-            let e = RobotParams::try_new(p.m1, p.r1, p.length, v, p.g, p.alpha).unwrap_err();
-            assert_eq!(e.field, "k");
+            let e = RobotParams::try_new(v, r1, l, k, g, a).unwrap_err();
+            assert_eq!(e.param, "m1");
+            let e = RobotParams::try_new(m1, r1, v, k, g, a).unwrap_err();
+            assert_eq!(e.param, "length");
+            let e = RobotParams::try_new(m1, r1, l, v, g, a).unwrap_err();
+            assert_eq!(e.param, "k");
         }
-        let e = RobotParams::try_new(p.m1, -T::one(), p.length, p.k, p.g, p.alpha).unwrap_err();
-        assert_eq!(e.field, "r1");
-        let e = RobotParams::try_new(p.m1, p.r1, p.length, p.k, p.g, c(2.0)).unwrap_err();
-        assert_eq!(e.field, "alpha");
-        assert!(RobotParams::try_new(p.m1, p.r1, p.length, p.k, p.g, p.alpha).is_ok());
-        assert_eq!(
-            Guards::<T>::try_new(c(1.6), c(1e-3), None)
-                .unwrap_err()
-                .field,
-            "pitch_max"
-        );
+        let e = RobotParams::try_new(m1, -T::one(), l, k, g, a).unwrap_err();
+        assert_eq!(e.param, "r1");
+        let e = RobotParams::try_new(m1, r1, l, k, -T::one(), a).unwrap_err();
+        assert_eq!(e.param, "g");
+        // r1 = 0 and g = 0 are allowed (≥ 0), α = ±90° is the edge of the range
+        assert!(RobotParams::try_new(m1, T::zero(), l, k, T::zero(), T::frac_pi_2()).is_ok());
+        let e = RobotParams::try_new(m1, r1, l, k, g, c(1.58)).unwrap_err();
+        assert!(e.param == "alpha" && e.angle);
+        assert_eq!(p.with_alpha(c(-1.58)).unwrap_err().param, "alpha");
+        assert_eq!(p.with_alpha(c(0.25)).unwrap().alpha(), c(0.25));
+        assert_eq!(RobotParams::try_new(m1, r1, l, k, g, a), Ok(p));
+        let pitch = |v: f64| Guards::<T>::try_new(c(v), c(1e-3), None).map_err(|e| e.param);
+        assert_eq!(pitch(1.6), Err("pitch_max"));
+        assert_eq!(pitch(0.0), Err("pitch_max"));
+        assert_eq!(pitch(core::f64::consts::FRAC_PI_2), Err("pitch_max"));
+        assert!(pitch(1.5).is_ok());
         assert_eq!(
             Guards::<T>::try_new(c(1.0), T::zero(), None)
                 .unwrap_err()
-                .field,
+                .param,
             "r_min"
         );
-        assert_eq!(
-            Guards::<T>::try_new(c(1.0), c(1e-3), Some((c(1.0), c(0.5))))
-                .unwrap_err()
-                .field,
-            "slide"
-        );
+        let e = Guards::<T>::try_new(c(1.0), c(1e-3), Some((c(1.0), c(0.5)))).unwrap_err();
+        assert_eq!((e.param, e.index), ("slide", Some(1)));
+        // a stroke that never reaches r_min leaves no valid state
+        let g = Guards::<T>::try_new(c(1.0), c(1e-3), Some((c(1e-4), c(5e-4)))).unwrap();
+        assert_eq!(Model::try_new(p, g).unwrap_err().param, "slide");
+        let g = Guards::<T>::try_new(c(1.0), c(1e-3), Some((c(1e-4), c(0.5)))).unwrap();
+        assert!(Model::try_new(p, g).is_ok());
     }
 
     #[test]
@@ -309,7 +335,11 @@ mod tests {
     #[test]
     fn param_error_names_field() {
         let e = RobotParams::<f64>::try_new(-6.0, 0.05, 0.2, 1.0, 9.81, 0.5).unwrap_err();
-        let s = std::format!("{e}");
-        assert!(s.starts_with("m1 = -6"), "{s}");
+        assert_eq!(e.to_string(), "m1 = -6: must be finite and > 0");
+        let e = Guards::<f64>::try_new(3.0, 1e-3, None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "pitch_max = 171.88734°: must be finite, in (0°, 90°)"
+        );
     }
 }

@@ -7,10 +7,9 @@ use proptest::prelude::*;
 use std::vec;
 
 use crate::blf::BlfConfig;
-use crate::reference::RefSample;
-use crate::smc::{SmcConfig, SmcGains};
+use crate::property;
 use crate::testutil::*;
-use crate::{c, ControlInput, Controller, Fault, Model, Real};
+use crate::{c, ControlInput, Fault, Model, Real};
 
 fn guarded_q() -> impl Strategy<Value = [f64; 3]> {
     (-3.1f64..3.1, 0.05f64..3.0, -1.0f64..1.0).prop_map(|(a, b, c)| [a, b, c])
@@ -119,97 +118,34 @@ fn wild3() -> impl Strategy<Value = [f64; 3]> {
     prop::array::uniform3(wild())
 }
 
-/// A result is acceptable when it is a fault, or when every number in it is finite.
-fn check_controller<T: Real>(
-    q: [f64; 3],
-    qd: [f64; 3],
-    xd: [f64; 3],
-    vd: [f64; 3],
-    ad: [f64; 3],
-    dt: f64,
-) {
-    let m = Model::<T>::paper();
-    let input = ControlInput {
-        q: v3(q),
-        qd: v3(qd),
-        reference: RefSample {
-            pos: v3(xd),
-            vel: v3(vd),
-            acc: v3(ad),
-        },
-        dt: c(dt),
-    };
-    let blf = BlfConfig::paper(m).unwrap();
-    let mut st = blf.init_state();
-    for _ in 0..3 {
-        let before = st;
-        match blf.step(&mut st, &input) {
-            Ok(o) => {
-                assert!(o
-                    .tau
-                    .iter()
-                    .chain(o.fx.iter())
-                    .chain(o.phi.iter())
-                    .all(|v| v.is_finite()));
-                assert!(st.theta.iter().all(|v| v.is_finite()));
-            }
-            Err(_) => assert_eq!(st, before),
-        }
-    }
-    let smc = SmcConfig::try_new(m, SmcGains::paper()).unwrap();
-    let mut s = smc.init_state();
-    if let Ok(o) = smc.step(&mut s, &input) {
-        assert!(o.tau.iter().all(|v| v.is_finite()));
-    }
-    // model functions: the guarded ones fault or give finite numbers
-    match m.cartesian(&input.q, &input.qd) {
-        Ok(cd) => assert!(cd
-            .mass
-            .iter()
-            .chain(cd.coriolis.iter())
-            .chain(cd.gravity.iter())
-            .chain(cd.jacobian_inv.iter())
-            .all(|v| v.is_finite())),
-        Err(f) => assert!(!f.kind().is_empty()),
-    }
-    if let Ok(ji) = m.jacobian_inv(&input.q) {
-        assert!(
-            ji.iter().all(|v| v.is_finite()),
-            "J⁻¹ finite whenever granted"
-        );
-    }
-    if let Ok(qq) = m.inverse(&input.reference.pos) {
-        assert!(qq.iter().all(|v| v.is_finite()));
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
     #[test]
-    fn no_input_panics_f64(q in wild3(), qd in wild3(), xd in wild3(), vd in wild3(), ad in wild3(), dt in wild()) {
-        check_controller::<f64>(q, qd, xd, vd, ad, dt);
-    }
-
-    #[test]
-    fn no_input_panics_f32(q in wild3(), qd in wild3(), xd in wild3(), vd in wild3(), ad in wild3(), dt in wild()) {
-        check_controller::<f32>(q, qd, xd, vd, ad, dt);
+    fn no_input_panics(q in wild3(), qd in wild3(), xd in wild3(), vd in wild3(), ad in wild3(), h in wild(), steps in 1usize..4) {
+        let mut v = [0.0; 16];
+        for (slot, x) in v.iter_mut().zip(q.iter().chain(&qd).chain(&xd).chain(&vd).chain(&ad).chain([h].iter())) {
+            *slot = *x;
+        }
+        prop_assert_eq!(property::check_both(&v, steps), Ok(()));
     }
 
     /// Near the reference, where the controller actually produces torques (the wild
     /// strategy above mostly exercises the fault paths).
     #[test]
     fn near_reference_gives_finite_torque(
-        t in 0.0f64..20.0, off in prop::array::uniform3(-4.9e-3f64..4.9e-3), dv in vel(), dt in 1e-5f64..0.1
+        t_ns in 0u64..20_000_000_000, off in prop::array::uniform3(-4.9e-3f64..4.9e-3), dv in vel(), h_us in 10u64..100_000
     ) {
         use crate::reference::{Sinusoid, Trajectory};
+        use crate::{BlfGains, FuzzyBasis, Period, Time};
         let m = Model::<f64>::paper();
-        let r = Sinusoid::<f64>::paper().sample(t);
+        let r = Sinusoid::<f64>::paper().sample(Time::from_nanos(t_ns));
         let q = m.inverse(&(r.pos + Vector3::from(off))).unwrap();
         let qd = m.jacobian_inv(&q).unwrap() * (r.vel + Vector3::from(dv));
-        let blf = BlfConfig::paper(m).unwrap();
+        let period = Period::from_nanos(h_us * 1000).unwrap();
+        let blf = BlfConfig::try_new(m, BlfGains::paper(), FuzzyBasis::paper(), period).unwrap();
         let mut st = blf.init_state();
-        let out = blf.step(&mut st, &ControlInput { q, qd, reference: r, dt });
+        let out = blf.step(&mut st, &ControlInput { q, qd, reference: r });
         match out {
             Ok(o) => prop_assert!(o.tau.iter().all(|v| v.is_finite())),
             Err(f) => prop_assert!(matches!(f, Fault::BarrierReached { .. }), "{f:?}"),
@@ -219,8 +155,7 @@ proptest! {
 
 /// Replays the fuzzer's seeds (`fuzz/seeds/`) and every recorded crash input
 /// (`fuzz/regressions/`) through the same property: fault or finite, never a panic. The
-/// byte layout is the fuzz target's: 16 little-endian f64 (q, q̇, x_d, ẋ_d, ẍ_d, h), then
-/// a step count.
+/// byte layout is the fuzz target's ([`property::decode`]).
 #[test]
 fn fuzz_inputs_replay() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
@@ -238,16 +173,13 @@ fn fuzz_inputs_replay() {
                 continue;
             }
             let data = std::fs::read(&path).unwrap();
-            let f = |i: usize| {
-                let mut b = [0u8; 8];
-                for (j, x) in b.iter_mut().enumerate() {
-                    *x = data.get(i * 8 + j).copied().unwrap_or(0);
-                }
-                f64::from_le_bytes(b)
-            };
-            let v3 = |i: usize| [f(i), f(i + 1), f(i + 2)];
-            check_controller::<f64>(v3(0), v3(3), v3(6), v3(9), v3(12), f(15));
-            check_controller::<f32>(v3(0), v3(3), v3(6), v3(9), v3(12), f(15));
+            let (v, steps) = property::decode(&data);
+            assert_eq!(
+                property::check_both(&v, steps),
+                Ok(()),
+                "{}",
+                path.display()
+            );
             n += 1;
         }
     }

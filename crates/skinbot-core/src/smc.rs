@@ -9,19 +9,21 @@
 use nalgebra::Vector3;
 
 use crate::blf::barrier_check;
-use crate::controller::{finish, tracking, ControlInput, ControlOutput, Controller};
-use crate::fault::{Fault, ParamError};
-use crate::params::{all_above, all_non_negative, Model};
+use crate::controller::{
+    finish, tracking, ControlInput, ControlOutput, Controller, ControllerState,
+};
+use crate::fault::Fault;
+use crate::params::Model;
+use crate::time::Period;
+use crate::validate::{check_each, Limit, ParamError};
 use crate::{c, Real};
 
-/// Validated configuration of the sliding-mode controller.
+/// Validated configuration of the sliding-mode controller at a fixed sample period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmcConfig<T> {
     model: Model<T>,
-    lambda: Vector3<T>,
-    ks: Vector3<T>,
-    gamma: Vector3<T>,
-    delta: Vector3<T>,
+    gains: SmcGains<T>,
+    period: Period,
     stop_at: Option<Vector3<T>>,
 }
 
@@ -48,75 +50,113 @@ impl<T: Real> SmcGains<T> {
             delta: Vector3::repeat(c(0.002)),
         }
     }
+
+    /// Checks every gain; the error names the first bad one (with its index).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_each("lambda", self.lambda.iter(), Limit::POSITIVE)?;
+        check_each("ks", self.ks.iter(), Limit::NON_NEGATIVE)?;
+        check_each("gamma", self.gamma.iter(), Limit::NON_NEGATIVE)?;
+        check_each("delta", self.delta.iter(), Limit::NON_NEGATIVE)?;
+        Ok(())
+    }
+}
+
+/// The sliding-mode law keeps no memory but the last torque.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmcState<T> {
+    last_tau: Vector3<T>,
+}
+
+impl<T: Real> SmcState<T> {
+    /// The torque of the last sample that succeeded (zero before the first), N·m.
+    #[inline]
+    pub fn last_tau(&self) -> Vector3<T> {
+        self.last_tau
+    }
+}
+
+impl<T: Real> ControllerState<T> for SmcState<T> {
+    #[inline]
+    fn last_tau(&self) -> Vector3<T> {
+        self.last_tau
+    }
 }
 
 impl<T: Real> SmcConfig<T> {
-    /// Validated construction.
-    pub fn try_new(model: Model<T>, gains: SmcGains<T>) -> Result<Self, ParamError> {
-        all_above("lambda", &gains.lambda, T::zero(), "finite and > 0")?;
-        all_non_negative("ks", &gains.ks)?;
-        all_non_negative("gamma", &gains.gamma)?;
-        all_non_negative("delta", &gains.delta)?;
+    /// Validated construction (see [`SmcGains`] for the limits) at sample period h.
+    pub fn try_new(
+        model: Model<T>,
+        gains: SmcGains<T>,
+        period: Period,
+    ) -> Result<Self, ParamError> {
+        gains.validate()?;
         Ok(Self {
             model,
-            lambda: gains.lambda,
-            ks: gains.ks,
-            gamma: gains.gamma,
-            delta: gains.delta,
+            gains,
+            period,
             stop_at: None,
         })
+    }
+
+    /// MODEL.md section 6's controller with Section 5's values on `model` at 1 kHz.
+    pub fn paper(model: Model<T>) -> Result<Self, ParamError> {
+        Self::try_new(model, SmcGains::paper(), Period::PAPER)
     }
 
     /// Also report [`Fault::BarrierReached`] when |e1i| ≥ `bound_i` (m). Off by default: the
     /// sliding-mode law has no barrier, and the comparison of Table 1 lets it run past ±b.
     pub fn with_error_limit(mut self, bound: Vector3<T>) -> Result<Self, ParamError> {
-        all_above("error_limit", &bound, T::zero(), "finite and > 0")?;
+        check_each("error_limit", bound.iter(), Limit::POSITIVE)?;
         self.stop_at = Some(bound);
         Ok(self)
     }
-}
 
-/// sat(u) = clamp(u, −1, 1); sign(s) when the layer δ is 0 (sign(0) = 0).
-#[inline]
-fn sat<T: Real>(s: T, delta: T) -> T {
-    if delta > T::zero() {
-        (s / delta).max(-T::one()).min(T::one())
-    } else if s > T::zero() {
-        T::one()
-    } else if s < T::zero() {
-        -T::one()
-    } else {
-        T::zero()
-    }
-}
-
-impl<T: Real> Controller<T> for SmcConfig<T> {
-    /// The sliding-mode law keeps no memory but the last torque.
-    type State = Vector3<T>;
-
-    fn init_state(&self) -> Vector3<T> {
-        Vector3::zeros()
+    /// The gains.
+    #[inline]
+    pub fn gains(&self) -> &SmcGains<T> {
+        &self.gains
     }
 
-    fn step(
+    /// The model the controller uses for its kinematics.
+    #[inline]
+    pub fn model(&self) -> &Model<T> {
+        &self.model
+    }
+
+    /// The sample period h.
+    #[inline]
+    pub fn period(&self) -> Period {
+        self.period
+    }
+
+    /// A fresh state (no torque yet).
+    pub fn init_state(&self) -> SmcState<T> {
+        SmcState {
+            last_tau: Vector3::zeros(),
+        }
+    }
+
+    /// One sample of the sliding-mode law. On `Err` the state is unchanged.
+    pub fn step(
         &self,
-        state: &mut Vector3<T>,
+        state: &mut SmcState<T>,
         input: &ControlInput<T>,
     ) -> Result<ControlOutput<T>, Fault> {
-        let tr = tracking(&self.model, &self.lambda, input)?;
+        let g = &self.gains;
+        let tr = tracking(&self.model, &g.lambda, input)?;
         if let Some(bound) = &self.stop_at {
             barrier_check(&tr.e1, bound)?;
         }
         let s = tr.e2; // ẋ − (ẋ_d − Λ e1) = (ẋ − ẋ_d) + Λ e1
-        let damping = -self.ks.component_mul(&s);
+        let damping = -g.ks.component_mul(&s);
         let mut switching = Vector3::zeros();
-        for (((o, si), g), d) in switching
+        for (((o, si), gm), d) in switching
             .iter_mut()
             .zip(s.iter())
-            .zip(self.gamma.iter())
-            .zip(self.delta.iter())
+            .zip(g.gamma.iter())
+            .zip(g.delta.iter())
         {
-            *o = -*g * sat(*si, *d);
+            *o = -*gm * sat(*si, *d);
         }
         let fx = damping + switching;
         let out = finish(ControlOutput {
@@ -135,8 +175,42 @@ impl<T: Real> Controller<T> for SmcConfig<T> {
             v1: T::zero(),
             theta_norm: T::zero(),
         })?;
-        *state = out.tau;
+        state.last_tau = out.tau;
         Ok(out)
+    }
+}
+
+/// sat(u) = clamp(u, −1, 1); sign(s) when the layer δ is 0 (sign(0) = 0).
+#[inline]
+fn sat<T: Real>(s: T, delta: T) -> T {
+    if delta > T::zero() {
+        (s / delta).max(-T::one()).min(T::one())
+    } else if s > T::zero() {
+        T::one()
+    } else if s < T::zero() {
+        -T::one()
+    } else {
+        T::zero()
+    }
+}
+
+impl<T: Real> Controller<T> for SmcConfig<T> {
+    type State = SmcState<T>;
+
+    fn period(&self) -> Period {
+        self.period
+    }
+
+    fn init_state(&self) -> SmcState<T> {
+        SmcConfig::init_state(self)
+    }
+
+    fn step(
+        &self,
+        state: &mut SmcState<T>,
+        input: &ControlInput<T>,
+    ) -> Result<ControlOutput<T>, Fault> {
+        SmcConfig::step(self, state, input)
     }
 }
 
@@ -145,26 +219,19 @@ mod tests {
     use super::*;
     use crate::reference::{Sinusoid, Trajectory};
     use crate::testutil::*;
+    use crate::time::Time;
 
     fn law<T: Real>(tol: f64) {
         let model = Model::<T>::paper();
-        let ctl = SmcConfig::try_new(model, SmcGains::paper()).unwrap();
-        let reference = Sinusoid::<T>::paper().sample(c(0.7));
+        let ctl = SmcConfig::paper(model).unwrap();
+        let reference = Sinusoid::<T>::paper().sample(Time::from_nanos(700_000_000));
         let q = model
             .inverse(&(reference.pos + Vector3::new(c(1e-5), c(-0.01), c(0.0))))
             .unwrap();
         let qd = model.jacobian_inv(&q).unwrap() * reference.vel;
         let mut st = ctl.init_state();
         let out = ctl
-            .step(
-                &mut st,
-                &ControlInput {
-                    q,
-                    qd,
-                    reference,
-                    dt: c(1e-3),
-                },
-            )
+            .step(&mut st, &ControlInput { q, qd, reference })
             .unwrap();
         // s = Λ e1 here (ẋ = ẋ_d): inside the layer on x, saturated on y, zero on z
         assert_close(out.e2.x, out.e1.x * c(10.0), tol, "s = ė1 + Λ e1");
@@ -178,7 +245,7 @@ mod tests {
         assert_close(out.fx.z, T::zero(), 10.0 * tol, "s = 0: no force");
         let tau = model.jacobian(&q).transpose() * out.fx;
         assert_close((out.tau - tau).norm(), T::zero(), tol, "τ = Jᵀ Fx");
-        assert_eq!(st, out.tau);
+        assert_eq!(st.last_tau(), out.tau);
     }
 
     gen_tests!(law, 1e-3, 1e-9);
@@ -194,11 +261,16 @@ mod tests {
     #[test]
     fn refuses_bad_gains() {
         let m = Model::<f64>::paper();
+        let p = Period::PAPER;
         let mut g = SmcGains::paper();
         g.delta.x = -1.0;
-        assert_eq!(SmcConfig::try_new(m, g).unwrap_err().field, "delta");
+        assert_eq!(SmcConfig::try_new(m, g, p).unwrap_err().param, "delta");
         let mut g = SmcGains::paper();
-        g.lambda.x = 0.0;
-        assert_eq!(SmcConfig::try_new(m, g).unwrap_err().field, "lambda");
+        g.lambda.y = 0.0;
+        let e = SmcConfig::try_new(m, g, p).unwrap_err();
+        assert_eq!((e.param, e.index), ("lambda", Some(1)));
+        let mut g = SmcGains::paper();
+        g.gamma.z = f64::NAN;
+        assert_eq!(SmcConfig::try_new(m, g, p).unwrap_err().param, "gamma");
     }
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use crate::run::Sample;
+use crate::sample::Sample;
 
 /// Accumulated metrics; feed it every control sample with [`Metrics::record`].
 #[derive(Clone, Debug, PartialEq)]

@@ -6,18 +6,17 @@
 //! with f_dis and F_f Cartesian forces as eq. (18) writes them (MODEL.md E11).
 
 use nalgebra::{SVector, Vector3};
-use skinbot_core::{Model, RobotParams};
+use skinbot_core::params::check_inclination;
+use skinbot_core::validate::{check, check_count, check_each, Limit};
+use skinbot_core::{Model, ParamError};
 
 use crate::rk4::Dynamics;
 
-/// Coulomb friction F_f(q̇) = c ⊙ sign(q̇), N (paper: c = 0.3 on each axis).
+/// Coulomb friction F_f(q̇) = c ⊙ sign(q̇), N (paper: c = 0.3 on each axis), validated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Friction {
-    /// Coefficient c per axis, N (≥ 0).
-    pub coulomb: Vector3<f64>,
-    /// `None`: the exact sign (sign(0) = 0). `Some(v)`: tanh(q̇/v), a smooth sign with
-    /// velocity scale v rad/s, for integrators that dislike the discontinuity.
-    pub smoothing_velocity: Option<f64>,
+    coulomb: Vector3<f64>,
+    smoothing_velocity: Option<f64>,
 }
 
 impl Friction {
@@ -35,6 +34,32 @@ impl Friction {
             coulomb: Vector3::repeat(0.3),
             smoothing_velocity: None,
         }
+    }
+
+    /// Coefficients c ≥ 0 per axis (N) and a smoothing velocity v ≥ 0 (rad/s): 0 gives the
+    /// exact sign (sign(0) = 0), v > 0 gives tanh(q̇/v), a smooth sign for integrators that
+    /// dislike the discontinuity.
+    pub fn try_new(coulomb: Vector3<f64>, smoothing_velocity: f64) -> Result<Self, ParamError> {
+        check_each("coulomb", coulomb.iter(), Limit::NON_NEGATIVE)?;
+        check(
+            "smoothing_velocity",
+            smoothing_velocity,
+            Limit::NON_NEGATIVE,
+        )?;
+        Ok(Self {
+            coulomb,
+            smoothing_velocity: (smoothing_velocity > 0.0).then_some(smoothing_velocity),
+        })
+    }
+
+    /// Coefficient c per axis, N.
+    pub fn coulomb(&self) -> Vector3<f64> {
+        self.coulomb
+    }
+
+    /// The smoothing velocity, rad/s (0: the exact sign).
+    pub fn smoothing_velocity(&self) -> f64 {
+        self.smoothing_velocity.unwrap_or(0.0)
     }
 
     /// F_f(q̇), N.
@@ -55,25 +80,59 @@ impl Friction {
     }
 }
 
-/// One term A ⊙ sin(ω ⊙ t + φ) of the disturbance, per axis.
+/// One term A ⊙ sin(ω ⊙ t + φ) of the disturbance, per axis, validated (all finite).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SineTerm {
+    amplitude: Vector3<f64>,
+    omega: Vector3<f64>,
+    phase: Vector3<f64>,
+}
+
+impl SineTerm {
+    /// Amplitude A (N), angular frequency ω (rad/s) and phase φ (rad), every one finite.
+    pub fn try_new(
+        amplitude: Vector3<f64>,
+        omega: Vector3<f64>,
+        phase: Vector3<f64>,
+    ) -> Result<Self, ParamError> {
+        check_each("amplitude", amplitude.iter(), Limit::Finite)?;
+        check_each("omega", omega.iter(), Limit::Finite)?;
+        check_each("phase", phase.iter(), Limit::Finite).map_err(ParamError::in_radians)?;
+        Ok(Self {
+            amplitude,
+            omega,
+            phase,
+        })
+    }
+
     /// Amplitude, N.
-    pub amplitude: Vector3<f64>,
+    pub fn amplitude(&self) -> Vector3<f64> {
+        self.amplitude
+    }
+
     /// Angular frequency, rad/s.
-    pub omega: Vector3<f64>,
+    pub fn omega(&self) -> Vector3<f64> {
+        self.omega
+    }
+
     /// Phase, rad.
-    pub phase: Vector3<f64>,
+    pub fn phase(&self) -> Vector3<f64> {
+        self.phase
+    }
 }
 
 /// f_dis(t) = Σ terms, N.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Disturbance {
-    /// The sine terms.
-    pub terms: Vec<SineTerm>,
+    terms: Vec<SineTerm>,
 }
 
 impl Disturbance {
+    /// The sum of `terms` (none: no disturbance).
+    pub fn new(terms: Vec<SineTerm>) -> Self {
+        Self { terms }
+    }
+
     /// The paper's f_dis (Section 5, MODEL.md section 4).
     pub fn paper() -> Self {
         use std::f64::consts::PI;
@@ -93,6 +152,11 @@ impl Disturbance {
         }
     }
 
+    /// The sine terms.
+    pub fn terms(&self) -> &[SineTerm] {
+        &self.terms
+    }
+
     /// f_dis(t), N.
     pub fn force(&self, t: f64) -> Vector3<f64> {
         self.terms.iter().fold(Vector3::zeros(), |acc, s| {
@@ -103,63 +167,120 @@ impl Disturbance {
     }
 }
 
-/// The plane's inclination α(t): constant, or piecewise linear through (time s, α rad)
-/// knots, held constant before the first and after the last.
+/// The plane's inclination α(t): piecewise linear through (time s, α rad) knots with
+/// strictly increasing times, held constant before the first and after the last; one knot
+/// is a constant slope. Validated: every α is a valid inclination (|α| ≤ 90°), and so is
+/// every interpolated value.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Slope {
-    /// α constant, rad.
-    Constant(f64),
-    /// Knots (t, α) with strictly increasing t, at least one.
-    Schedule(Vec<(f64, f64)>),
+pub struct Slope {
+    knots: Vec<(f64, f64)>,
 }
 
 impl Slope {
-    /// α(t), rad.
+    /// α constant, rad.
+    pub fn constant(alpha: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            knots: vec![(0.0, check_inclination(alpha)?)],
+        })
+    }
+
+    /// Knots (t s, α rad): at least one, times finite and strictly increasing. Errors name
+    /// `schedule[i][0]` (a time) or `schedule[i][1]` (an angle).
+    pub fn schedule(knots: Vec<(f64, f64)>) -> Result<Self, ParamError> {
+        check_count("schedule", knots.len(), 1, u32::MAX)?;
+        let mut prev = f64::NEG_INFINITY;
+        for (i, &(t, a)) in knots.iter().enumerate() {
+            check("schedule", t, Limit::Finite).map_err(|e| e.at2(i, 0))?;
+            if t <= prev {
+                return Err(ParamError::new("schedule", t, Limit::Increasing).at2(i, 0));
+            }
+            check_inclination(a).map_err(|e| {
+                let mut e = ParamError::new("schedule", e.value, e.limit).at2(i, 1);
+                e.angle = true;
+                e
+            })?;
+            prev = t;
+        }
+        Ok(Self { knots })
+    }
+
+    /// The knots (t s, α rad).
+    pub fn knots(&self) -> &[(f64, f64)] {
+        &self.knots
+    }
+
+    /// α(t), rad; between two knots it stays within their range, so it is always a valid
+    /// inclination.
     pub fn at(&self, t: f64) -> f64 {
-        match self {
-            Slope::Constant(a) => *a,
-            Slope::Schedule(knots) => {
-                let Some(&(t0, a0)) = knots.first() else {
-                    return 0.0;
-                };
-                if t <= t0 {
-                    return a0;
-                }
-                for w in knots.windows(2) {
-                    let ((ta, aa), (tb, ab)) = (w[0], w[1]);
-                    if t < tb {
-                        return aa + (ab - aa) * (t - ta) / (tb - ta);
-                    }
-                }
-                knots.last().map_or(a0, |k| k.1)
+        let Some(&(t0, a0)) = self.knots.first() else {
+            return 0.0;
+        };
+        if t <= t0 {
+            return a0;
+        }
+        for w in self.knots.windows(2) {
+            let ((ta, aa), (tb, ab)) = (w[0], w[1]);
+            if t < tb {
+                let a = aa + (ab - aa) * (t - ta) / (tb - ta);
+                return a.clamp(aa.min(ab), aa.max(ab));
             }
         }
+        self.knots.last().map_or(a0, |k| k.1)
     }
 }
 
-/// The simulated robot.
+/// The simulated robot: the true model, friction, disturbance and slope.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plant {
-    /// The true model (its `alpha` is replaced by the slope schedule at each instant).
-    pub model: Model<f64>,
-    /// Coulomb friction.
-    pub friction: Friction,
-    /// External disturbance.
-    pub disturbance: Disturbance,
-    /// Inclination of the plane.
-    pub slope: Slope,
+    model: Model<f64>,
+    friction: Friction,
+    disturbance: Disturbance,
+    slope: Slope,
 }
 
 impl Plant {
-    /// The true model at time t (α from the schedule).
-    pub fn model_at(&self, t: f64) -> Model<f64> {
-        Model {
-            params: RobotParams {
-                alpha: self.slope.at(t),
-                ..self.model.params
-            },
-            guards: self.model.guards,
+    /// The plant from validated parts (the model's own α is replaced by the slope's at each
+    /// instant).
+    pub fn new(
+        model: Model<f64>,
+        friction: Friction,
+        disturbance: Disturbance,
+        slope: Slope,
+    ) -> Self {
+        Self {
+            model,
+            friction,
+            disturbance,
+            slope,
         }
+    }
+
+    /// The true model (its α is the slope's at t = 0 only through [`Plant::model_at`]).
+    pub fn model(&self) -> &Model<f64> {
+        &self.model
+    }
+
+    /// Coulomb friction.
+    pub fn friction(&self) -> &Friction {
+        &self.friction
+    }
+
+    /// External disturbance.
+    pub fn disturbance(&self) -> &Disturbance {
+        &self.disturbance
+    }
+
+    /// Inclination of the plane.
+    pub fn slope(&self) -> &Slope {
+        &self.slope
+    }
+
+    /// The true model at time t (α from the slope).
+    pub fn model_at(&self, t: f64) -> Model<f64> {
+        // `Slope` holds only valid inclinations and interpolates within them.
+        self.model
+            .with_alpha(self.slope.at(t))
+            .unwrap_or(self.model)
     }
 
     /// q̈ for joint state (q, q̇) under torque τ at time t.
@@ -216,12 +337,12 @@ mod tests {
     use crate::rk4::Rk4;
 
     fn unforced() -> Plant {
-        Plant {
-            model: Model::paper(),
-            friction: Friction::none(),
-            disturbance: Disturbance::default(),
-            slope: Slope::Constant(std::f64::consts::FRAC_PI_6),
-        }
+        Plant::new(
+            Model::paper(),
+            Friction::none(),
+            Disturbance::default(),
+            Slope::constant(std::f64::consts::FRAC_PI_6).unwrap(),
+        )
     }
 
     fn simulate(p: &Plant, h: f64, t_end: f64, y0: JointState) -> (JointState, f64) {
@@ -249,7 +370,7 @@ mod tests {
         // the motion is not trivial: the state moved a lot ...
         assert!((split(&y).0 - q0).norm() > 0.5, "{y:?}");
         // ... and the energy stayed put to 1e-6 of its size
-        let scale = e0.abs().max(p.model.params.m1 * 9.81);
+        let scale = e0.abs().max(p.model().params().m1() * 9.81);
         assert!(
             drift < 1e-6 * scale,
             "energy drift {drift} J (scale {scale})"
@@ -273,11 +394,41 @@ mod tests {
 
     #[test]
     fn slope_schedule_interpolates_and_holds() {
-        let s = Slope::Schedule(vec![(0.0, 0.1), (10.0, 0.3), (20.0, 0.2)]);
+        let s = Slope::schedule(vec![(0.0, 0.1), (10.0, 0.3), (20.0, 0.2)]).unwrap();
         assert!((s.at(-1.0) - 0.1).abs() < 1e-15);
         assert!((s.at(5.0) - 0.2).abs() < 1e-15);
         assert!((s.at(15.0) - 0.25).abs() < 1e-15);
         assert!((s.at(99.0) - 0.2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn refused_values_name_themselves() {
+        let e = Slope::schedule(vec![(0.0, 0.1), (0.0, 0.3)]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "schedule[1][0] = 0: must be finite and greater than the value before it"
+        );
+        let e = Slope::schedule(vec![(0.0, 0.1), (1.0, 2.0)]).unwrap_err();
+        assert_eq!((e.index, e.component, e.angle), (Some(1), Some(1), true));
+        assert!(Slope::schedule(vec![]).is_err() && Slope::constant(-1.6).is_err());
+        // interpolation between ±90° never leaves the valid range
+        let s = Slope::schedule(vec![
+            (0.0, -std::f64::consts::FRAC_PI_2),
+            (3.0, std::f64::consts::FRAC_PI_2),
+        ])
+        .unwrap();
+        for i in 0..3000 {
+            assert!(s.at(f64::from(i) * 1e-3).abs() <= std::f64::consts::FRAC_PI_2);
+        }
+        let e = Friction::try_new(Vector3::new(0.3, -0.3, 0.3), 0.0).unwrap_err();
+        assert_eq!(e.to_string(), "coulomb[1] = -0.3: must be finite and >= 0");
+        let e = SineTerm::try_new(
+            Vector3::zeros(),
+            Vector3::new(1.0, f64::NAN, 1.0),
+            Vector3::zeros(),
+        )
+        .unwrap_err();
+        assert_eq!((e.param, e.index), ("omega", Some(1)));
     }
 
     #[test]
@@ -292,10 +443,7 @@ mod tests {
             0.12 * 1f64.sin() + 0.13 * (1.5 + pi / 4.0).sin(),
         );
         assert!((d - expect).norm() < 1e-15);
-        let smooth = Friction {
-            smoothing_velocity: Some(0.01),
-            ..Friction::paper()
-        };
+        let smooth = Friction::try_new(Vector3::repeat(0.3), 0.01).unwrap();
         assert!(
             (smooth.force(&Vector3::new(1.0, 0.005, 0.0))
                 - Vector3::new(0.3, 0.3 * 0.5f64.tanh(), 0.0))

@@ -7,13 +7,13 @@
 #![no_std]
 
 use nalgebra::Vector3;
-use skinbot_core::blf::{BlfConfig, BlfState};
-use skinbot_core::reference::{Sinusoid, Trajectory};
-use skinbot_core::smc::{SmcConfig, SmcGains};
-use skinbot_core::{ControlInput, ControlOutput, Controller, Fault, Model, Real};
+use skinbot_core::{
+    BlfConfig, BlfState, ControlInput, ControlOutput, Fault, Model, Period, Real, Sinusoid,
+    SmcConfig, Time, Trajectory,
+};
 
-/// Control period, s (1 kHz).
-pub const DT: f64 = 1e-3;
+/// Control period (1 kHz).
+pub const PERIOD: Period = Period::PAPER;
 
 fn c<T: Real>(v: f64) -> T {
     nalgebra::convert(v)
@@ -53,13 +53,12 @@ pub struct PaperLoop<T: Real = f32> {
     reference: Sinusoid<T>,
     q: Vector3<T>,
     qd: Vector3<T>,
-    k: u32,
-    last_tau: Vector3<T>,
+    k: u64,
 }
 
 /// The SMC baseline on the same model (for the instruction count of its step).
 pub fn paper_smc<T: Real>(model: Model<T>) -> Option<SmcConfig<T>> {
-    SmcConfig::try_new(model, SmcGains::paper()).ok()
+    SmcConfig::paper(model).ok()
 }
 
 impl<T: Real> PaperLoop<T> {
@@ -69,8 +68,10 @@ impl<T: Real> PaperLoop<T> {
         let model = Model::<T>::paper();
         let blf = BlfConfig::paper(model).ok()?;
         let reference = Sinusoid::paper();
-        let r0 = reference.sample(T::zero());
-        let q = model.inverse(&(r0.pos + Vector3::new(c(1e-3), c(-1e-3), c(1e-3)))).ok()?;
+        let r0 = reference.sample(Time::ZERO);
+        let q = model
+            .inverse(&(r0.pos + Vector3::new(c(1e-3), c(-1e-3), c(1e-3))))
+            .ok()?;
         let qd = model.jacobian_inv(&q).ok()? * r0.vel;
         Some(Self {
             model,
@@ -80,7 +81,6 @@ impl<T: Real> PaperLoop<T> {
             q,
             qd,
             k: 0,
-            last_tau: Vector3::zeros(),
         })
     }
 
@@ -90,13 +90,12 @@ impl<T: Real> PaperLoop<T> {
             q: self.q,
             qd: self.qd,
             reference: self.reference.sample(self.time()),
-            dt: c(DT),
         }
     }
 
-    /// t = k · h, s.
-    fn time(&self) -> T {
-        c::<T>(f64::from(self.k)) * c::<T>(DT)
+    /// t = k · h, exact.
+    fn time(&self) -> Time {
+        Time::at_tick(self.k, self.blf.period())
     }
 
     /// One controller step on the current state (what firmware calls each sample).
@@ -108,8 +107,9 @@ impl<T: Real> PaperLoop<T> {
     /// Advances the plant one period under `tau` (semi-implicit Euler:
     /// q̇ += h q̈(q, q̇, τ − Jᵀ(f_dis + F_f)), then q += h q̇).
     pub fn advance(&mut self, tau: &Vector3<T>) {
-        let h: T = c(DT);
-        let ext = disturbance(self.time()) + self.qd.map(|w| c::<T>(0.3) * sign(w));
+        let h: T = self.blf.period().secs();
+        let t: T = c(self.time().secs_f64());
+        let ext = disturbance(t) + self.qd.map(|w| c::<T>(0.3) * sign(w));
         let net = tau - self.model.jacobian(&self.q).tr_mul(&ext);
         let qdd = self.model.joint_acceleration(&self.q, &self.qd, &net);
         self.qd += qdd * h;
@@ -117,7 +117,8 @@ impl<T: Real> PaperLoop<T> {
         self.k += 1;
     }
 
-    /// Runs `steps` samples and reports. On a fault the last good torque is held.
+    /// Runs `steps` samples and reports. On a fault the last good torque (the controller
+    /// state's, as every `skinbot_core` controller keeps it) is held.
     pub fn run(mut self, steps: u32) -> LoopResult {
         let b = self.blf.bounds();
         let mut r = LoopResult {
@@ -140,11 +141,10 @@ impl<T: Real> PaperLoop<T> {
                 }
                 Err(_) => {
                     r.faults += 1;
-                    self.last_tau
+                    self.state.last_tau()
                 }
             };
             r.tau_checksum += tau.iter().map(|v| f64::from(f32_of(v.abs()))).sum::<f64>();
-            self.last_tau = tau;
             self.advance(&tau);
             r.steps += 1;
         }

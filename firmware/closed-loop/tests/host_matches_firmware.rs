@@ -17,7 +17,13 @@ fn parse(text: &str) -> LoopResult {
             .lines()
             .find(|l| l.split_whitespace().next() == Some(key))
             .unwrap_or_else(|| panic!("firmware output has no line {key:?}:\n{text}"));
-        line.split_whitespace().skip(1).map(|v| v.parse().unwrap_or_else(|_| panic!("{key}: {v:?} is not a number"))).collect()
+        line.split_whitespace()
+            .skip(1)
+            .map(|v| {
+                v.parse()
+                    .unwrap_or_else(|_| panic!("{key}: {v:?} is not a number"))
+            })
+            .collect()
     };
     let v3 = |k: &str| {
         let v = get(k);
@@ -34,27 +40,51 @@ fn parse(text: &str) -> LoopResult {
 }
 
 fn close(a: f64, b: f64, rel: f64, what: &str) {
-    assert!((a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-12), "{what}: firmware {a} vs host {b} (rel tol {rel})");
+    assert!(
+        (a - b).abs() <= rel * a.abs().max(b.abs()).max(1e-12),
+        "{what}: firmware {a} vs host {b} (rel tol {rel})"
+    );
 }
 
 #[test]
 fn firmware_results_match_the_host() {
     let Ok(path) = std::env::var("FIRMWARE_OUTPUT") else {
-        assert!(std::env::var("CI").is_err(), "CI must run this through firmware/run.sh");
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must run this through firmware/run.sh"
+        );
         eprintln!("note: FIRMWARE_OUTPUT not set: run firmware/run.sh to compare with QEMU");
         return;
     };
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    assert!(text.lines().any(|l| l == "done"), "the firmware did not finish:\n{text}");
+    assert!(
+        text.lines().any(|l| l == "done"),
+        "the firmware did not finish:\n{text}"
+    );
     let fw = parse(&text);
     let host = PaperLoop::<f32>::new().unwrap().run(STEPS);
     assert_eq!(fw.steps, host.steps);
     assert_eq!(fw.faults, host.faults);
     for i in 0..3 {
-        close(f64::from(fw.e1_final[i]), f64::from(host.e1_final[i]), REL_TOL, "e1_final");
-        close(f64::from(fw.e1_max_abs[i]), f64::from(host.e1_max_abs[i]), REL_TOL, "e1_max_abs");
+        close(
+            f64::from(fw.e1_final[i]),
+            f64::from(host.e1_final[i]),
+            REL_TOL,
+            "e1_final",
+        );
+        close(
+            f64::from(fw.e1_max_abs[i]),
+            f64::from(host.e1_max_abs[i]),
+            REL_TOL,
+            "e1_max_abs",
+        );
     }
-    close(f64::from(fw.usage_max), f64::from(host.usage_max), REL_TOL, "usage_max");
+    close(
+        f64::from(fw.usage_max),
+        f64::from(host.usage_max),
+        REL_TOL,
+        "usage_max",
+    );
     close(fw.tau_checksum, host.tau_checksum, REL_TOL, "tau_checksum");
 }
 
@@ -64,9 +94,22 @@ fn f32_loop_tracks_like_the_f64_loop() {
     let b = PaperLoop::<f64>::new().unwrap().run(STEPS);
     assert_eq!((a.faults, b.faults), (0, 0));
     assert!(a.usage_max < 1.0 && b.usage_max < 1.0);
-    close(f64::from(a.usage_max), f64::from(b.usage_max), 0.02, "barrier usage, f32 vs f64");
+    close(
+        f64::from(a.usage_max),
+        f64::from(b.usage_max),
+        0.02,
+        "barrier usage, f32 vs f64",
+    );
     for i in 0..3 {
-        assert!((a.e1_max_abs[i] - b.e1_max_abs[i]).abs() < 5e-5, "axis {i}: {a:?} vs {b:?}");
+        assert!(
+            (a.e1_max_abs[i] - b.e1_max_abs[i]).abs() < 5e-5,
+            "axis {i}: {a:?} vs {b:?}"
+        );
     }
-    close(a.tau_checksum, b.tau_checksum, 0.01, "torque checksum, f32 vs f64");
+    close(
+        a.tau_checksum,
+        b.tau_checksum,
+        0.01,
+        "torque checksum, f32 vs f64",
+    );
 }

@@ -11,7 +11,6 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use skinbot_core::Controller;
 use skinbot_fw_loop::{paper_smc, PaperLoop};
 
 /// Simulated time of the closed loop: 5 s at 1 kHz.
@@ -47,18 +46,35 @@ fn main() -> ! {
         asm!("1:", "nop", "nop", "subs {n}, {n}, #1", "bne 1b", n = inout(reg) calib_insns / 4 => _, options(nomem, nostack));
     });
 
-    let Some(lp) = PaperLoop::<f32>::new() else { fail("paper constants refused") };
+    let Some(lp) = PaperLoop::<f32>::new() else {
+        fail("paper constants refused")
+    };
     let r = lp.run(STEPS);
-    hprintln!("skinbot-fw: paper closed loop, BLF-fuzzy, f32, {} steps at 1 kHz", STEPS);
+    hprintln!(
+        "skinbot-fw: paper closed loop, BLF-fuzzy, f32, {} steps at 1 kHz",
+        STEPS
+    );
     hprintln!("steps {}", r.steps);
     hprintln!("faults {}", r.faults);
-    hprintln!("e1_final {:e} {:e} {:e}", r.e1_final[0], r.e1_final[1], r.e1_final[2]);
-    hprintln!("e1_max_abs {:e} {:e} {:e}", r.e1_max_abs[0], r.e1_max_abs[1], r.e1_max_abs[2]);
+    hprintln!(
+        "e1_final {:e} {:e} {:e}",
+        r.e1_final[0],
+        r.e1_final[1],
+        r.e1_final[2]
+    );
+    hprintln!(
+        "e1_max_abs {:e} {:e} {:e}",
+        r.e1_max_abs[0],
+        r.e1_max_abs[1],
+        r.e1_max_abs[2]
+    );
     hprintln!("usage_max {:e}", r.usage_max);
     hprintln!("tau_checksum {:e}", r.tau_checksum);
 
     // Instructions per controller step, BLF-fuzzy and SMC, on the loop's own inputs.
-    let Some(mut lp) = PaperLoop::<f32>::new() else { fail("paper constants refused") };
+    let Some(mut lp) = PaperLoop::<f32>::new() else {
+        fail("paper constants refused")
+    };
     let input = lp.input();
     let blf = lp.blf;
     let t_blf = ticks(&cp.SYST, || {
@@ -66,7 +82,9 @@ fn main() -> ! {
             let _ = core::hint::black_box(blf.step(&mut lp.state, core::hint::black_box(&input)));
         }
     });
-    let Some(smc) = paper_smc(lp.model) else { fail("smc gains refused") };
+    let Some(smc) = paper_smc(lp.model) else {
+        fail("smc gains refused")
+    };
     let mut ss = smc.init_state();
     let t_smc = ticks(&cp.SYST, || {
         for _ in 0..MEASURED {
@@ -78,24 +96,36 @@ fn main() -> ! {
             core::hint::black_box(&input);
         }
     });
-    hprintln!("calibration_insns {} ticks {} (expect {} per tick)", calib_insns, t_cal, INSNS_PER_TICK);
+    hprintln!(
+        "calibration_insns {} ticks {} (expect {} per tick)",
+        calib_insns,
+        t_cal,
+        INSNS_PER_TICK
+    );
     let per = |t: u32| (t.saturating_sub(t_empty) * INSNS_PER_TICK) / MEASURED;
     hprintln!("insns_per_blf_step {}", per(t_blf));
     hprintln!("insns_per_smc_step {}", per(t_smc));
     hprintln!("done");
     debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    halt()
 }
 
 fn fail(why: &str) -> ! {
     hprintln!("skinbot-fw: error: {}", why);
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    halt()
 }
 
 #[panic_handler]
 fn panic(info: &core::panic::PanicInfo) -> ! {
     hprintln!("skinbot-fw: panic: {}", info);
     debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    halt()
+}
+
+/// After a semihosting exit (which QEMU honours at once): wait for interrupts forever.
+fn halt() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
 }

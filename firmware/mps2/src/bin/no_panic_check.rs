@@ -1,17 +1,18 @@
 //! Link-time proof that the controller step cannot panic: the panic handler calls a symbol
 //! that is defined nowhere, so if any panic path in `BlfConfig::step`, `SmcConfig::step`,
-//! the guarded kinematics or the Cartesian dynamics survives optimisation, this binary fails
-//! to link (`undefined symbol: skinbot_core_can_panic`). Inputs come from volatile reads, so
+//! the configuration constructors, the reference sampling, the guarded kinematics or the
+//! Cartesian dynamics survives optimisation, this binary fails to link
+//! (`undefined symbol: skinbot_core_can_panic`). Inputs come from volatile reads, so
 //! the optimiser cannot specialise the code to known values. It is built, never run.
 #![no_std]
 #![no_main]
 
 use cortex_m_rt::entry;
 use nalgebra::Vector3;
-use skinbot_core::blf::BlfConfig;
-use skinbot_core::reference::RefSample;
-use skinbot_core::smc::{SmcConfig, SmcGains};
-use skinbot_core::{ControlInput, Controller, Model};
+use skinbot_core::{
+    BlfConfig, BlfGains, ControlInput, FuzzyBasis, Model, Period, RefSample, Sinusoid, SmcConfig,
+    Time, Trajectory,
+};
 
 static mut INPUT: [f32; 16] = [0.0; 16];
 static mut OUTPUT: [f32; 8] = [0.0; 8];
@@ -23,7 +24,9 @@ fn read(i: usize) -> f32 {
 
 fn write(i: usize, v: f32) {
     // SAFETY: a volatile write of a static the program never reads concurrently.
-    unsafe { core::ptr::write_volatile(core::ptr::addr_of_mut!(OUTPUT).cast::<f32>().add(i % 8), v) }
+    unsafe {
+        core::ptr::write_volatile(core::ptr::addr_of_mut!(OUTPUT).cast::<f32>().add(i % 8), v)
+    }
 }
 
 fn v3(o: usize) -> Vector3<f32> {
@@ -33,20 +36,28 @@ fn v3(o: usize) -> Vector3<f32> {
 #[entry]
 fn main() -> ! {
     let model = Model::<f32>::paper();
-    let blf = BlfConfig::paper(model);
-    let smc = SmcConfig::try_new(model, SmcGains::paper());
+    let smc = SmcConfig::paper(model);
+    let sinusoid = Sinusoid::<f32>::paper();
     loop {
         let input = ControlInput {
             q: v3(0),
             qd: v3(3),
-            reference: RefSample { pos: v3(6), vel: v3(9), acc: v3(12) },
-            dt: read(15),
+            reference: RefSample {
+                pos: v3(6),
+                vel: v3(9),
+                acc: v3(12),
+            },
         };
-        if let Ok(blf) = &blf {
+        // the constructors too, on gains and a period the optimiser cannot know
+        let mut gains = BlfGains::paper();
+        gains.b = v3(13);
+        gains.gamma = read(12);
+        let period = Period::from_secs_f64(f64::from(read(15))).unwrap_or(Period::PAPER);
+        if let Ok(blf) = BlfConfig::try_new(model, gains, FuzzyBasis::paper(), period) {
             let mut st = blf.init_state();
             match blf.step(&mut st, &input) {
                 Ok(o) => write(0, o.tau.x + o.tau.y + o.tau.z),
-                Err(f) => write(1, f.kind().len() as f32),
+                Err(f) => write(1, f.kind().len() as f32 + st.last_tau().x),
             }
         }
         if let Ok(smc) = &smc {
@@ -55,6 +66,8 @@ fn main() -> ! {
                 write(2, o.tau.x);
             }
         }
+        let tick = u64::from(read(14).to_bits()) << 20;
+        write(5, sinusoid.sample(Time::at_tick(tick, Period::PAPER)).pos.y);
         if let Ok(cd) = model.cartesian(&input.q, &input.qd) {
             write(3, cd.mass.m11 + cd.coriolis.m22 + cd.gravity.z);
         }

@@ -1,9 +1,4 @@
-//! The MCAP log of a run: JSON messages (schema encoding `jsonschema`) that Foxglove opens
-//! as they are. Channels and fields are documented in `docs/log.md`.
-//!
-//! The file is written under `<name>.partial` and renamed when `Writer::finish` succeeded;
-//! every time in it is simulation time in integer nanoseconds, so the same scenario gives
-//! the same bytes.
+//! The [`Logger`]: channels, metadata, batches of messages and the writer thread.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -17,302 +12,17 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use skinbot_sim::{Sample, Scenario};
 
-/// Foxglove's JSON schemas, unchanged (MIT, see `schemas/foxglove/LICENSE`).
-const FRAME_TRANSFORMS: &str = include_str!("../schemas/foxglove/FrameTransforms.json");
-const SCENE_UPDATE: &str = include_str!("../schemas/foxglove/SceneUpdate.json");
-const LOG: &str = include_str!("../schemas/foxglove/Log.json");
-/// skinbot's own plot schemas.
-const JOINT_STATE: &str = include_str!("../schemas/skinbot.JointState.json");
-const CARTESIAN: &str = include_str!("../schemas/skinbot.Cartesian.json");
-const CONTROLLER: &str = include_str!("../schemas/skinbot.Controller.json");
+use super::messages::*;
+use super::*;
+use crate::topics;
 
-/// Topic names.
-pub const TOPICS: [&str; 6] = [
-    "/robot/joint_state",
-    "/robot/cartesian",
-    "/controller",
-    "/tf",
-    "/scene",
-    "/log",
-];
-
-/// Rate of `/tf` at most, Hz: the 3D view needs no more (the plots use the full log rate).
-const TF_RATE_HZ: u64 = 50;
-/// Rate of the `/scene` updates (a new segment of the travelled path, the arm length), Hz.
-const SCENE_RATE_HZ: u64 = 10;
-/// Spacing of the points of the travelled path, ns (50 Hz).
-const PATH_SPACING_NS: u64 = 20_000_000;
-
-#[derive(Serialize, Clone, Copy)]
-struct Time {
-    sec: u32,
-    nsec: u32,
-}
-
-fn time(ns: u64) -> Time {
-    Time {
-        sec: (ns / 1_000_000_000) as u32,
-        nsec: (ns % 1_000_000_000) as u32,
-    }
-}
-
-/// Logged values are rounded to f32 (7 significant digits, more than a plot or the 3D view
-/// can show): it halves the JSON, and so the time a logged run takes (profiled). The summary
-/// and the metrics are computed in f64 from the simulation, not from the log.
-#[derive(Serialize, Clone, Copy)]
-struct Xyz {
-    x: f32,
-    y: f32,
-    z: f32,
-}
-
-fn xyz(x: f64, y: f64, z: f64) -> Xyz {
-    Xyz {
-        x: x as f32,
-        y: y as f32,
-        z: z as f32,
-    }
-}
-
-impl From<Vector3<f64>> for Xyz {
-    fn from(v: Vector3<f64>) -> Self {
-        xyz(v.x, v.y, v.z)
-    }
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Joint {
-    /// rotation θr
-    r: f32,
-    /// slide θs
-    s: f32,
-    /// pitch θp
-    p: f32,
-}
-
-impl From<Vector3<f64>> for Joint {
-    fn from(v: Vector3<f64>) -> Self {
-        Joint {
-            r: v.x as f32,
-            s: v.y as f32,
-            p: v.z as f32,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct JointStateMsg {
-    timestamp: Time,
-    q: Joint,
-    qd: Joint,
-    tau: Joint,
-}
-
-#[derive(Serialize)]
-struct CartesianMsg {
-    timestamp: Time,
-    x: Xyz,
-    xdot: Xyz,
-    x_d: Xyz,
-    xdot_d: Xyz,
-    e1: Xyz,
-    e2: Xyz,
-}
-
-#[derive(Serialize)]
-struct ControllerMsg {
-    timestamp: Time,
-    controller: &'static str,
-    fx: Xyz,
-    barrier: Xyz,
-    phi: Xyz,
-    damping: Xyz,
-    switching: Xyz,
-    f_true: Xyz,
-    v1: f32,
-    barrier_usage: Xyz,
-    b: Xyz,
-    minus_b: Xyz,
-    theta_norm: f32,
-    alpha_virtual: Xyz,
-    slope_deg: f32,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Quat {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-impl From<UnitQuaternion<f64>> for Quat {
-    fn from(q: UnitQuaternion<f64>) -> Self {
-        Quat {
-            x: q.i,
-            y: q.j,
-            z: q.k,
-            w: q.w,
-        }
-    }
-}
-
-const IDENTITY: Quat = Quat {
-    x: 0.0,
-    y: 0.0,
-    z: 0.0,
-    w: 1.0,
-};
-
-#[derive(Serialize)]
-struct FrameTransform<'a> {
-    timestamp: Time,
-    parent_frame_id: &'a str,
-    child_frame_id: &'a str,
-    translation: Xyz,
-    rotation: Quat,
-}
-
-#[derive(Serialize)]
-struct FrameTransforms<'a> {
-    transforms: Vec<FrameTransform<'a>>,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Color {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Pose {
-    position: Xyz,
-    orientation: Quat,
-}
-
-const ORIGIN: Pose = Pose {
-    position: Xyz {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-    },
-    orientation: IDENTITY,
-};
-
-#[derive(Serialize)]
-struct Cube {
-    pose: Pose,
-    size: Xyz,
-    color: Color,
-}
-
-#[derive(Serialize)]
-struct Line {
-    #[serde(rename = "type")]
-    kind: u8,
-    pose: Pose,
-    thickness: f64,
-    scale_invariant: bool,
-    points: Vec<Xyz>,
-    color: Color,
-    colors: [Color; 0],
-    indices: [u32; 0],
-}
-
-#[derive(Serialize)]
-struct KeyValue {
-    key: &'static str,
-    value: String,
-}
-
-#[derive(Serialize)]
-struct Entity<'a> {
-    timestamp: Time,
-    frame_id: &'a str,
-    id: String,
-    lifetime: Time,
-    frame_locked: bool,
-    metadata: Vec<KeyValue>,
-    arrows: [u8; 0],
-    cubes: Vec<Cube>,
-    spheres: [u8; 0],
-    cylinders: [u8; 0],
-    lines: Vec<Line>,
-    triangles: [u8; 0],
-    texts: [u8; 0],
-    models: [u8; 0],
-}
-
-impl<'a> Entity<'a> {
-    fn new(ns: u64, frame_id: &'a str, id: &str) -> Self {
-        Entity {
-            timestamp: time(ns),
-            frame_id,
-            id: id.to_string(),
-            lifetime: time(0),
-            frame_locked: true,
-            metadata: Vec::new(),
-            arrows: [],
-            cubes: Vec::new(),
-            spheres: [],
-            cylinders: [],
-            lines: Vec::new(),
-            triangles: [],
-            texts: [],
-            models: [],
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct SceneUpdate<'a> {
-    deletions: [u8; 0],
-    entities: Vec<Entity<'a>>,
-}
-
-#[derive(Serialize)]
-struct LogMsg<'a> {
-    timestamp: Time,
-    level: u8,
-    message: &'a str,
-    name: &'a str,
-    file: &'a str,
-    line: u32,
-}
-
-/// Foxglove log levels.
-#[derive(Clone, Copy)]
-pub enum Level {
-    /// INFO
-    Info = 2,
-    /// WARNING
-    Warning = 3,
-    /// ERROR
-    Error = 4,
-}
-
-fn line(points: Vec<Xyz>, thickness: f64, color: Color) -> Line {
-    Line {
-        kind: 0,
-        pose: ORIGIN,
-        thickness,
-        scale_invariant: true,
-        points,
-        color,
-        colors: [],
-        indices: [],
-    }
-}
-
-struct Channels {
-    joint: u16,
-    cartesian: u16,
-    controller: u16,
-    tf: u16,
-    scene: u16,
-    log: u16,
+pub(super) struct Channels {
+    pub(super) joint: u16,
+    pub(super) cartesian: u16,
+    pub(super) controller: u16,
+    pub(super) tf: u16,
+    pub(super) scene: u16,
+    pub(super) log: u16,
 }
 
 /// Writes one run's MCAP log.
@@ -322,7 +32,7 @@ pub struct Logger {
     sink: Option<std::sync::mpsc::SyncSender<Batch>>,
     thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
     batch: Batch,
-    ch: Channels,
+    pub(super) ch: Channels,
     partial: PathBuf,
     target: PathBuf,
     seq: u32,
@@ -386,17 +96,22 @@ impl Logger {
                 Ok(w.add_channel(sid, topic, "json", &none)?)
             };
         let ch = Channels {
-            joint: channel(&mut w, TOPICS[0], "skinbot.JointState", JOINT_STATE)?,
-            cartesian: channel(&mut w, TOPICS[1], "skinbot.Cartesian", CARTESIAN)?,
-            controller: channel(&mut w, TOPICS[2], "skinbot.Controller", CONTROLLER)?,
+            joint: channel(
+                &mut w,
+                topics::JOINT_STATE,
+                "skinbot.JointState",
+                JOINT_STATE,
+            )?,
+            cartesian: channel(&mut w, topics::CARTESIAN, "skinbot.Cartesian", CARTESIAN)?,
+            controller: channel(&mut w, topics::CONTROLLER, "skinbot.Controller", CONTROLLER)?,
             tf: channel(
                 &mut w,
-                TOPICS[3],
+                topics::TF,
                 "foxglove.FrameTransforms",
                 FRAME_TRANSFORMS,
             )?,
-            scene: channel(&mut w, TOPICS[4], "foxglove.SceneUpdate", SCENE_UPDATE)?,
-            log: channel(&mut w, TOPICS[5], "foxglove.Log", LOG)?,
+            scene: channel(&mut w, topics::SCENE, "foxglove.SceneUpdate", SCENE_UPDATE)?,
+            log: channel(&mut w, topics::LOG, "foxglove.Log", LOG)?,
         };
         let sim = &scenario.simulation;
         let mut meta = BTreeMap::new();
@@ -408,16 +123,16 @@ impl Logger {
         meta.insert("scenario_toml".to_string(), scenario.source.clone());
         meta.insert("description".to_string(), scenario.description.clone());
         meta.insert("controller".to_string(), controller.to_string());
-        meta.insert("duration_s".to_string(), sim.duration_s.to_string());
+        meta.insert("duration_s".to_string(), sim.duration_s().to_string());
         meta.insert(
             "control_rate_hz".to_string(),
-            sim.control_rate_hz.to_string(),
+            sim.control_rate_hz().to_string(),
         );
         meta.insert(
             "log_rate_hz".to_string(),
-            (u64::from(sim.control_rate_hz) / every).to_string(),
+            (u64::from(sim.control_rate_hz()) / every).to_string(),
         );
-        meta.insert("substeps".to_string(), sim.substeps.to_string());
+        meta.insert("substeps".to_string(), sim.substeps().to_string());
         w.write_metadata(&Metadata {
             name: "skinbot".to_string(),
             metadata: meta,
@@ -455,7 +170,12 @@ impl Logger {
         Ok(lg)
     }
 
-    fn write<T: Serialize>(&mut self, channel: u16, ns: u64, msg: &T) -> anyhow::Result<()> {
+    pub(super) fn write<T: Serialize>(
+        &mut self,
+        channel: u16,
+        ns: u64,
+        msg: &T,
+    ) -> anyhow::Result<()> {
         serde_json::to_writer(&mut self.batch.data, msg)?;
         self.seq += 1;
         self.batch.push(channel, self.seq, ns);
@@ -486,74 +206,6 @@ impl Logger {
         };
         let ch = self.ch.log;
         self.write(ch, ns, &m)
-    }
-
-    /// The surface and the desired path: sent once, kept until replaced.
-    fn static_scene(&mut self, scenario: &Scenario) -> anyhow::Result<()> {
-        use skinbot_core::reference::Trajectory;
-        let sim = &scenario.simulation;
-        let n = 600usize;
-        let dur = sim.duration_s;
-        let pts: Vec<Xyz> = (0..=n)
-            .map(|i| {
-                scenario
-                    .reference
-                    .sample(dur * i as f64 / n as f64)
-                    .pos
-                    .into()
-            })
-            .collect();
-        let (lo, hi) = pts.iter().fold(
-            (
-                Vector3::repeat(f64::INFINITY),
-                Vector3::repeat(f64::NEG_INFINITY),
-            ),
-            |(lo, hi), p| {
-                (
-                    lo.inf(&Vector3::new(p.x, p.y, p.z).cast::<f64>()),
-                    hi.sup(&Vector3::new(p.x, p.y, p.z).cast::<f64>()),
-                )
-            },
-        );
-        let mut surface = Entity::new(0, "surface", "surface");
-        // the plane z = 0 of the surface frame, under the whole workspace and the base
-        let lo = lo.inf(&Vector3::zeros());
-        let hi = hi.sup(&Vector3::zeros());
-        let centre = (lo + hi) / 2.0;
-        surface.cubes.push(Cube {
-            pose: Pose {
-                position: xyz(centre.x, centre.y, -0.005),
-                orientation: IDENTITY,
-            },
-            size: xyz(hi.x - lo.x + 0.5, hi.y - lo.y + 0.5, 0.01),
-            color: Color {
-                r: 0.6,
-                g: 0.65,
-                b: 0.7,
-                a: 0.5,
-            },
-        });
-        surface.metadata.push(KeyValue {
-            key: "what",
-            value: "the equivalent inclined plane (aircraft skin), tilted by alpha about the world y axis".to_string(),
-        });
-        let mut desired = Entity::new(0, "surface", "desired_path");
-        desired.lines.push(line(
-            pts,
-            2.0,
-            Color {
-                r: 0.2,
-                g: 0.5,
-                b: 1.0,
-                a: 1.0,
-            },
-        ));
-        let upd = SceneUpdate {
-            deletions: [],
-            entities: vec![surface, desired],
-        };
-        let ch = self.ch.scene;
-        self.write(ch, 0, &upd)
     }
 
     /// Logs one control sample (every `every`-th tick is written). Errors are kept and

@@ -1,0 +1,233 @@
+//! Drawing: the font, figure panels with their traces, the 3-D path, SVG and PNG files.
+
+use anyhow::{anyhow, Context};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+use super::Series;
+
+pub(super) const FONT: &str = "DejaVu Sans";
+pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
+pub(super) const JOINTS: [&str; 3] = ["τr (rotation)", "τs (slide)", "τp (pitch)"];
+
+pub(super) fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The bundled font is valid TTF; a failure would only lose text, so it is ignored.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
+    });
+}
+
+/// One line of a panel.
+pub(super) struct Trace {
+    pub(super) label: String,
+    pub(super) points: Vec<(f64, f64)>,
+    pub(super) color: RGBColor,
+    pub(super) dashed: bool,
+}
+
+/// A figure: a title and stacked panels (y label, traces).
+pub(super) struct Figure {
+    pub(super) title: String,
+    pub(super) panels: Vec<(String, Vec<Trace>)>,
+}
+
+pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("drawing failed: {e:?}")
+}
+
+pub(super) fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(&fig.title, (FONT, 22)).map_err(err)?;
+    let areas = root.split_evenly((fig.panels.len(), 1));
+    for (area, (ylabel, traces)) in areas.iter().zip(&fig.panels) {
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for tr in traces {
+            for (x, y) in &tr.points {
+                x0 = x0.min(*x);
+                x1 = x1.max(*x);
+                y0 = y0.min(*y);
+                y1 = y1.max(*y);
+            }
+        }
+        if !(x0.is_finite() && y0.is_finite()) {
+            continue;
+        }
+        if x1 <= x0 {
+            x1 = x0 + 1.0;
+        }
+        let pad = ((y1 - y0) * 0.08).max(1e-9);
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(38)
+            .y_label_area_size(78)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("time t (s)")
+            .y_desc(ylabel.as_str())
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .draw()
+            .map_err(err)?;
+        for tr in traces {
+            let color = tr.color;
+            let style = ShapeStyle::from(&color).stroke_width(if tr.dashed { 1 } else { 2 });
+            let series = if tr.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        tr.points.iter().copied(),
+                        6,
+                        4,
+                        style,
+                    ))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(tr.points.iter().copied(), style))
+                    .map_err(err)?
+            };
+            if !tr.label.is_empty() {
+                series.label(tr.label.as_str()).legend(move |(x, y)| {
+                    PathElement::new(
+                        vec![(x, y), (x + 18, y)],
+                        ShapeStyle::from(&color).stroke_width(2),
+                    )
+                });
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 12))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(err)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// The 3-D projection of Fig. 4 (reference and actual path).
+pub(super) fn draw_3d<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    runs: &[&Series],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, (FONT, 22)).map_err(err)?;
+    let all = runs.iter().flat_map(|s| s.x.iter().chain(s.x_d.iter()));
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in all {
+        for i in 0..3 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    }
+    let r = |i: usize| (lo[i] - 0.05)..(hi[i] + 0.05);
+    let mut chart = ChartBuilder::on(&root)
+        .margin(20)
+        .build_cartesian_3d(r(0), r(2), r(1))
+        .map_err(err)?;
+    chart.with_projection(|mut p| {
+        p.yaw = 0.6;
+        p.pitch = 0.35;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style((FONT, 12))
+        .max_light_lines(3)
+        .draw()
+        .map_err(err)?;
+    let colors = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
+    let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
+    let st = first.stride();
+    chart
+        .draw_series(LineSeries::new(
+            first.x_d.iter().step_by(st).map(|p| (p[0], p[2], p[1])),
+            ShapeStyle::from(&BLUE).stroke_width(2),
+        ))
+        .map_err(err)?
+        .label("reference x_d")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE));
+    for (s, c) in runs.iter().zip(colors) {
+        chart
+            .draw_series(LineSeries::new(
+                s.x.iter().step_by(st).map(|p| (p[0], p[2], p[1])),
+                ShapeStyle::from(&c).stroke_width(1),
+            ))
+            .map_err(err)?
+            .label(format!("actual x ({})", s.controller))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 13))
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+pub(super) const W: u32 = 1000;
+pub(super) const H: u32 = 900;
+
+pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Result<Vec<PathBuf>> {
+    let svg = dir.join(format!("{name}.svg"));
+    let png = dir.join(format!("{name}.png"));
+    draw(SVGBackend::new(&svg, (W, H)).into_drawing_area(), fig)
+        .with_context(|| format!("cannot draw {}", svg.display()))?;
+    draw(BitMapBackend::new(&png, (W, H)).into_drawing_area(), fig)
+        .with_context(|| format!("cannot draw {}", png.display()))?;
+    Ok(vec![svg, png])
+}
+
+pub(super) fn write_3d(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    runs: &[&Series],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let svg = dir.join(format!("{name}.svg"));
+    let png = dir.join(format!("{name}.png"));
+    draw_3d(
+        SVGBackend::new(&svg, (W, H)).into_drawing_area(),
+        title,
+        runs,
+    )
+    .with_context(|| format!("cannot draw {}", svg.display()))?;
+    draw_3d(
+        BitMapBackend::new(&png, (W, H)).into_drawing_area(),
+        title,
+        runs,
+    )
+    .with_context(|| format!("cannot draw {}", png.display()))?;
+    Ok(vec![svg, png])
+}
+
+pub(super) const C_ACTUAL: RGBColor = RGBColor(220, 90, 20);
+pub(super) const C_REF: RGBColor = RGBColor(30, 90, 220);
+pub(super) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
+pub(super) const C_OTHER: RGBColor = RGBColor(30, 150, 60);

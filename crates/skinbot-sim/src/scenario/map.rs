@@ -1,0 +1,248 @@
+//! Raw TOML values onto the validated types. Nothing here checks a number: every value goes
+//! into the constructor of the type that owns it, and a refusal comes back as that type's
+//! [`ParamError`](skinbot_core::ParamError), given the TOML path of its table.
+
+use nalgebra::Vector3;
+use skinbot_core::{
+    BlfConfig, BlfGains, FuzzyBasis, Guards, Hold, Model, Period, RobotParams, Sinusoid, SmcConfig,
+    SmcGains, Time, Trajectory, Waypoints,
+};
+
+use super::error::{At, ScenarioError};
+use super::raw::{Raw, RawGuards, RawKind, RawReference, RawRobot, RawSurface, V3};
+use super::Scenario;
+use crate::controller::ControllerKind;
+use crate::initial::{Initial, InitialError};
+use crate::plant::{Disturbance, Friction, Plant, SineTerm, Slope};
+use crate::reference::Reference;
+use crate::timing::SimConfig;
+
+fn v3(a: V3) -> Vector3<f64> {
+    Vector3::from(a)
+}
+
+impl RawRobot {
+    /// The robot parameters of this table; errors name `table`'s fields in `file`.
+    pub fn to_params(&self, file: &str, table: &str) -> Result<RobotParams<f64>, ScenarioError> {
+        let r = self;
+        RobotParams::try_new(r.m1, r.r1, r.length, r.k, r.g, r.alpha_deg.to_radians())
+            .map_err(At { file }.in_table(table))
+    }
+}
+
+fn guards(g: &RawGuards, at: &At<'_>) -> Result<Guards<f64>, ScenarioError> {
+    Guards::try_new(
+        g.pitch_max_deg.to_radians(),
+        g.r_min,
+        g.slide.map(|[a, b]| (a, b)),
+    )
+    .map_err(at.in_table("guards"))
+}
+
+fn slope(
+    surface: Option<RawSurface>,
+    robot: &RobotParams<f64>,
+    at: &At<'_>,
+) -> Result<Slope, ScenarioError> {
+    let s = at.in_table("surface");
+    match surface {
+        None => Slope::constant(robot.alpha()).map_err(at.in_table("robot")),
+        Some(RawSurface {
+            alpha_deg: Some(a),
+            schedule: None,
+        }) => Slope::constant(a.to_radians()).map_err(s),
+        Some(RawSurface {
+            alpha_deg: None,
+            schedule: Some(knots),
+        }) => Slope::schedule(knots.iter().map(|[t, a]| (*t, a.to_radians())).collect()).map_err(s),
+        Some(RawSurface {
+            alpha_deg: Some(_),
+            schedule: Some(_),
+        }) => Err(at.invalid(
+            "surface",
+            "alpha_deg and schedule",
+            "one of alpha_deg or schedule, not both",
+        )),
+        Some(RawSurface {
+            alpha_deg: None,
+            schedule: None,
+        }) => Err(at.invalid("surface", "{}", "alpha_deg or schedule")),
+    }
+}
+
+/// Seconds to a whole-nanosecond period; the error is element `i` of `field`.
+fn period(field: &'static str, i: usize, s: f64) -> Result<Period, skinbot_core::ParamError> {
+    Period::from_secs_f64(s).map_err(|mut e| {
+        e.param = field;
+        e.at(i)
+    })
+}
+
+fn reference(raw: RawReference, at: &At<'_>) -> Result<Reference, ScenarioError> {
+    let table = at.in_table("reference");
+    Ok(match raw {
+        RawReference::Sinusoid {
+            offset,
+            amplitude,
+            period_s,
+            phase_deg,
+        } => {
+            let mut periods = [Period::PAPER; 3];
+            for (i, (slot, s)) in periods.iter_mut().zip(period_s).enumerate() {
+                *slot = period("period", i, s).map_err(&table)?;
+            }
+            let phase = v3(phase_deg).map(f64::to_radians);
+            Reference::Sinusoid(
+                Sinusoid::try_new(v3(offset), v3(amplitude), periods, phase).map_err(table)?,
+            )
+        }
+        RawReference::Hold { position } => {
+            Reference::Hold(Hold::try_new(v3(position)).map_err(table)?)
+        }
+        RawReference::Waypoints { points, durations } => {
+            let durations = durations
+                .iter()
+                .enumerate()
+                .map(|(i, s)| period("durations", i, *s))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(&table)?;
+            let pts: Vec<Vector3<f64>> = points.into_iter().map(v3).collect();
+            Reference::Waypoints(Box::new(
+                Waypoints::try_new(&pts, &durations).map_err(table)?,
+            ))
+        }
+    })
+}
+
+fn disturbance(
+    raw: &super::raw::RawDisturbance,
+    at: &At<'_>,
+) -> Result<Disturbance, ScenarioError> {
+    let mut terms = Vec::with_capacity(raw.terms.len());
+    for (i, t) in raw.terms.iter().enumerate() {
+        let phase = v3(t.phase_deg).map(f64::to_radians);
+        let term = SineTerm::try_new(v3(t.amplitude), v3(t.omega), phase)
+            .map_err(|e| at.param(format!("disturbance.terms[{i}]"), e))?;
+        terms.push(term);
+    }
+    Ok(Disturbance::new(terms))
+}
+
+fn initial(
+    raw: &super::raw::RawInitial,
+    model: &Model<f64>,
+    reference: &Reference,
+    bounds: &Vector3<f64>,
+    at: &At<'_>,
+) -> Result<Initial, ScenarioError> {
+    let r0 = reference.sample(Time::ZERO);
+    let explicit = raw.q.is_some() || raw.qd.is_some();
+    let offsets = raw.position_offset.is_some() || raw.velocity_offset.is_some();
+    if explicit && offsets {
+        return Err(at.invalid(
+            "initial",
+            "q/qd and position_offset/velocity_offset",
+            "either an explicit joint state (q, qd) or offsets from the reference, not both",
+        ));
+    }
+    if explicit {
+        let q = raw
+            .q
+            .ok_or_else(|| at.invalid("initial.q", "missing", "given together with initial.qd"))?;
+        Initial::joint(model, &r0, v3(q), v3(raw.qd.unwrap_or([0.0; 3])), bounds).map_err(|e| {
+            match e {
+                InitialError::Param(p) => at.param("initial", p),
+                InitialError::Outside(f) => at.invalid(
+                    "initial.q",
+                    format!("{q:?}"),
+                    match f {
+                        skinbot_core::Fault::BarrierReached { .. } => {
+                            format!("a start inside the barrier ({f})")
+                        }
+                        _ => format!("a joint state inside the guards ({f})"),
+                    },
+                ),
+            }
+        })
+    } else {
+        let dp = raw.position_offset.unwrap_or([0.0; 3]);
+        let dv = raw.velocity_offset.unwrap_or([0.0; 3]);
+        Initial::at_offset(model, &r0, v3(dp), v3(dv), bounds).map_err(|e| match e {
+            InitialError::Param(p) => at.param("initial", p),
+            InitialError::Outside(f) => at.invalid(
+                "initial.position_offset",
+                format!("{dp:?}"),
+                match f {
+                    skinbot_core::Fault::BarrierReached { .. } => {
+                        format!("a start inside the barrier ({f})")
+                    }
+                    _ => format!(
+                        "a start inside the guards ({f} at x(0) = {:?} m)",
+                        <[f64; 3]>::from(r0.pos + v3(dp))
+                    ),
+                },
+            ),
+        })
+    }
+}
+
+/// The validated scenario of `raw` (read from `text`, named `at.file` in errors).
+pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, ScenarioError> {
+    if raw.name.trim().is_empty() || raw.name.contains(['/', '\\']) {
+        return Err(at.invalid(
+            "name",
+            format!("{:?}", raw.name),
+            "a non-empty name without path separators",
+        ));
+    }
+    let params = raw.robot.to_params(at.file, "robot")?;
+    let guards = guards(&raw.guards, at)?;
+    let model = Model::try_new(params, guards).map_err(at.in_table("guards"))?;
+    let slope = slope(raw.surface, &params, at)?;
+    let reference = reference(raw.reference, at)?;
+    let sim = &raw.simulation;
+    let simulation = SimConfig::try_new(sim.duration_s, sim.control_rate_hz, sim.substeps)
+        .map_err(at.in_table("simulation"))?;
+    let b = &raw.controller.blf;
+    let fuzzy = FuzzyBasis::try_new(b.centres, b.width).map_err(at.in_table("controller.blf"))?;
+    let gains = BlfGains {
+        k1: v3(b.k1),
+        k2: v3(b.k2),
+        b: v3(b.b),
+        l: b.l,
+        gamma: b.gamma,
+        a: b.a,
+    };
+    let blf = BlfConfig::try_new(model, gains, fuzzy, simulation.period())
+        .map_err(at.in_table("controller.blf"))?;
+    let s = &raw.controller.smc;
+    let gains = SmcGains {
+        lambda: v3(s.lambda),
+        ks: v3(s.ks),
+        gamma: v3(s.gamma),
+        delta: v3(s.delta),
+    };
+    let smc = SmcConfig::try_new(model, gains, simulation.period())
+        .map_err(at.in_table("controller.smc"))?;
+    let kind = match raw.controller.kind {
+        RawKind::BlfFuzzy => ControllerKind::BlfFuzzy,
+        RawKind::Smc => ControllerKind::Smc,
+    };
+    let f = &raw.friction;
+    let friction =
+        Friction::try_new(v3(f.coulomb), f.smoothing_velocity).map_err(at.in_table("friction"))?;
+    let disturbance = disturbance(&raw.disturbance, at)?;
+    let initial = initial(&raw.initial, &model, &reference, &blf.bounds(), at)?;
+    Ok(Scenario {
+        name: raw.name,
+        description: raw.description,
+        source: text.to_string(),
+        plant: Plant::new(model, friction, disturbance, slope),
+        reference,
+        kind,
+        blf,
+        smc,
+        initial,
+        simulation,
+    })
+}

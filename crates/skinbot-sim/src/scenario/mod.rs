@@ -1,0 +1,141 @@
+//! The TOML scenario format and the validated [`Scenario`].
+//!
+//! Every section is optional and defaults to the paper's Section 5 values (MODEL.md
+//! section 7), except `name`. Unknown fields are errors. Angles are in degrees and named
+//! `*_deg`; everything else is SI. The format is documented field by field in
+//! `docs/scenario.md` and shown whole in `scenarios/paper.toml`.
+//!
+//! Three files with one job each: [`raw`] is what serde reads (names, types, defaults taken
+//! from the validated types' `paper()` values), `map` turns it into validated types (and
+//! checks nothing itself), [`error`] says what went wrong and where.
+
+use std::path::Path;
+
+use skinbot_core::{BlfConfig, RobotParams, SmcConfig};
+
+mod error;
+mod map;
+pub mod raw;
+
+pub use crate::initial::Initial;
+pub use crate::reference::{Reference, MAX_WAYPOINTS};
+pub use crate::timing::SimConfig;
+pub use error::ScenarioError;
+pub use raw::RawRobot;
+
+use crate::controller::ControllerKind;
+use crate::plant::Plant;
+use error::{parse, read, At};
+
+/// A validated scenario: every part is a validated type.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Name (used for the default log file name).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// The TOML text the scenario was read from.
+    pub source: String,
+    /// The plant.
+    pub plant: Plant,
+    /// The reference.
+    pub reference: Reference,
+    /// The controller the scenario selects.
+    pub kind: ControllerKind,
+    /// BLF-fuzzy controller configuration (also the bounds b of the metrics).
+    pub blf: BlfConfig<f64, 7>,
+    /// Sliding-mode configuration.
+    pub smc: SmcConfig<f64>,
+    /// Initial state.
+    pub initial: Initial,
+    /// Timing.
+    pub simulation: SimConfig,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let (file, text) = read(path)?;
+        Self::from_toml(&text, &file)
+    }
+
+    /// Parses and validates scenario text; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let raw: raw::Raw = parse(text, file)?;
+        map::scenario(raw, text, &At { file })
+    }
+}
+
+/// Reads the `[robot]` table of a TOML file (a robot file or a whole scenario; other tables
+/// are not read). A file without one gives the paper's robot.
+pub fn load_robot(path: &Path) -> Result<RobotParams<f64>, ScenarioError> {
+    #[derive(serde::Deserialize)]
+    struct OnlyRobot {
+        #[serde(default)]
+        robot: RawRobot,
+    }
+    let (file, text) = read(path)?;
+    let raw: OnlyRobot = parse(&text, &file)?;
+    raw.robot.to_params(&file, "robot")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::Disturbance;
+    use nalgebra::Vector3;
+    use skinbot_core::{Time, Trajectory};
+
+    #[test]
+    fn defaults_are_the_paper() {
+        let s = Scenario::from_toml("name = \"p\"\n", "p.toml").unwrap();
+        // the numbers of Section 5, written out here independently of the code's paper()
+        let got = *s.plant.model();
+        let p = got.params();
+        assert_eq!(
+            (p.m1(), p.r1(), p.length(), p.k(), p.g()),
+            (6.0, 0.05, 0.2, 1.0, 9.81)
+        );
+        assert!((p.alpha() - std::f64::consts::FRAC_PI_6).abs() < 1e-15);
+        assert!((got.guards().pitch_max() - std::f64::consts::FRAC_PI_3).abs() < 1e-15);
+        assert_eq!(s.simulation.steps(), 20_000);
+        assert_eq!(s.simulation.period_ns(), 1_000_000);
+        let g = s.blf.gains();
+        assert_eq!(
+            (g.k1.x, g.k2.y, g.b.z, g.l, g.gamma, g.a),
+            (10.0, 100.0, 0.005, 4.0, 3.0, 1.5)
+        );
+        assert_eq!(s.blf.fuzzy().centres()[0], -1.5);
+        assert_eq!(s.blf.fuzzy().width(), 0.6);
+        assert_eq!(
+            (s.smc.gains().gamma.x, s.smc.gains().delta.y),
+            (150.0, 0.002)
+        );
+        assert_eq!(s.plant.disturbance(), &Disturbance::paper());
+        assert_eq!(s.plant.friction().coulomb(), Vector3::repeat(0.3));
+        let x0 = got.forward(&s.initial.q);
+        let r0 = s.reference.sample(Time::ZERO);
+        assert_eq!(r0.pos, Vector3::new(1.0, 1.5, 1.0));
+        assert!((x0 - r0.pos - Vector3::new(1e-3, -1e-3, 1e-3)).norm() < 1e-12);
+        assert!((got.jacobian(&s.initial.q) * s.initial.qd - r0.vel).norm() < 1e-12);
+    }
+
+    #[test]
+    fn errors_name_file_field_value() {
+        let e = Scenario::from_toml("name = \"p\"\n[robot]\nm1 = -2.0\n", "bad.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad.toml") && e.contains("robot"), "{e}");
+        let e = Scenario::from_toml("name = \"p\"\n[controller.blf]\nk1=[10,10,10]\nk2=[100,100,100]\nb=[0.005,-1,0.005]\nl=4\ngamma=3\na=1.5\ncentres=[-1.5,-1,-0.5,0,0.5,1,1.5]\nwidth=0.6\n", "b.toml").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "b.toml: controller.blf.b[1] = -1: must be finite and > 0"
+        );
+        let e = Scenario::from_toml("name = \"p\"\n[simulation]\nbogus = 1\n", "u.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("u.toml: simulation"), "{e}");
+        assert!(e.contains("bogus"), "{e}");
+        assert!(!e.contains('\n'));
+    }
+}

@@ -1,0 +1,288 @@
+//! The TOML scenario as serde reads it: field names, types and defaults, and nothing else.
+//! Every default is taken from the validated type's own `paper()` value, so the paper's
+//! numbers are written down once, in the crate that owns them.
+
+use serde::Deserialize;
+use skinbot_core::{BlfGains, FuzzyBasis, Guards, RobotParams, Sinusoid, SmcGains};
+
+use crate::initial::Initial;
+use crate::plant::{Disturbance, Friction};
+use crate::timing::SimConfig;
+
+pub(crate) type V3 = [f64; 3];
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Raw {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub robot: RawRobot,
+    #[serde(default)]
+    pub guards: RawGuards,
+    pub surface: Option<RawSurface>,
+    #[serde(default)]
+    pub reference: RawReference,
+    #[serde(default)]
+    pub controller: RawController,
+    #[serde(default)]
+    pub friction: RawFriction,
+    #[serde(default)]
+    pub disturbance: RawDisturbance,
+    #[serde(default)]
+    pub initial: RawInitial,
+    #[serde(default)]
+    pub simulation: RawSimulation,
+}
+
+/// The `[robot]` table: the same field names as [`RobotParams`], `L` accepted for `length`,
+/// α in degrees; a field left out takes the paper's value.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(deny_unknown_fields, default)]
+pub struct RawRobot {
+    /// kg
+    pub m1: f64,
+    /// m
+    pub r1: f64,
+    /// m
+    #[serde(alias = "L")]
+    pub length: f64,
+    /// m/rad
+    pub k: f64,
+    /// m/s²
+    pub g: f64,
+    /// degrees
+    pub alpha_deg: f64,
+}
+
+impl Default for RawRobot {
+    fn default() -> Self {
+        let p = RobotParams::<f64>::paper();
+        Self {
+            m1: p.m1(),
+            r1: p.r1(),
+            length: p.length(),
+            k: p.k(),
+            g: p.g(),
+            alpha_deg: p.alpha().to_degrees(),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawGuards {
+    pub pitch_max_deg: f64,
+    pub r_min: f64,
+    pub slide: Option<[f64; 2]>,
+}
+
+impl Default for RawGuards {
+    fn default() -> Self {
+        let g = Guards::<f64>::paper();
+        Self {
+            pitch_max_deg: g.pitch_max().to_degrees(),
+            r_min: g.r_min(),
+            slide: g.slide().map(|(a, b)| [a, b]),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSurface {
+    pub alpha_deg: Option<f64>,
+    /// [[time_s, alpha_deg], ...]
+    pub schedule: Option<Vec<[f64; 2]>>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub(crate) enum RawReference {
+    Sinusoid {
+        offset: V3,
+        amplitude: V3,
+        period_s: V3,
+        #[serde(default)]
+        phase_deg: V3,
+    },
+    Hold {
+        position: V3,
+    },
+    Waypoints {
+        points: Vec<V3>,
+        durations: Vec<f64>,
+    },
+}
+
+impl Default for RawReference {
+    fn default() -> Self {
+        let s = Sinusoid::<f64>::paper();
+        RawReference::Sinusoid {
+            offset: s.offset().into(),
+            amplitude: s.amplitude().into(),
+            period_s: s.period().map(|p| p.secs::<f64>()),
+            phase_deg: s.phase().map(f64::to_degrees).into(),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawController {
+    #[serde(default)]
+    pub kind: RawKind,
+    #[serde(default)]
+    pub blf: RawBlf,
+    #[serde(default)]
+    pub smc: RawSmc,
+}
+
+#[derive(Deserialize, Debug, Default, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+pub(crate) enum RawKind {
+    #[default]
+    BlfFuzzy,
+    Smc,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawBlf {
+    pub k1: V3,
+    pub k2: V3,
+    pub b: V3,
+    pub l: f64,
+    pub gamma: f64,
+    pub a: f64,
+    pub centres: [f64; 7],
+    pub width: f64,
+}
+
+impl Default for RawBlf {
+    fn default() -> Self {
+        let g = BlfGains::<f64>::paper();
+        let f = FuzzyBasis::<f64, 7>::paper();
+        Self {
+            k1: g.k1.into(),
+            k2: g.k2.into(),
+            b: g.b.into(),
+            l: g.l,
+            gamma: g.gamma,
+            a: g.a,
+            centres: *f.centres(),
+            width: f.width(),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawSmc {
+    pub lambda: V3,
+    pub ks: V3,
+    pub gamma: V3,
+    pub delta: V3,
+}
+
+impl Default for RawSmc {
+    fn default() -> Self {
+        let g = SmcGains::<f64>::paper();
+        Self {
+            lambda: g.lambda.into(),
+            ks: g.ks.into(),
+            gamma: g.gamma.into(),
+            delta: g.delta.into(),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawFriction {
+    pub coulomb: V3,
+    pub smoothing_velocity: f64,
+}
+
+impl Default for RawFriction {
+    fn default() -> Self {
+        let f = Friction::paper();
+        Self {
+            coulomb: f.coulomb().into(),
+            smoothing_velocity: f.smoothing_velocity(),
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDisturbance {
+    pub terms: Vec<RawTerm>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTerm {
+    pub amplitude: V3,
+    pub omega: V3,
+    #[serde(default)]
+    pub phase_deg: V3,
+}
+
+impl Default for RawDisturbance {
+    fn default() -> Self {
+        Self {
+            terms: Disturbance::paper()
+                .terms()
+                .iter()
+                .map(|t| RawTerm {
+                    amplitude: t.amplitude().into(),
+                    omega: t.omega().into(),
+                    phase_deg: t.phase().map(f64::to_degrees).into(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Either offsets from the reference or an explicit joint state; without the table, the
+/// paper's offsets.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawInitial {
+    pub position_offset: Option<V3>,
+    pub velocity_offset: Option<V3>,
+    pub q: Option<V3>,
+    pub qd: Option<V3>,
+}
+
+impl Default for RawInitial {
+    fn default() -> Self {
+        Self {
+            position_offset: Some(Initial::PAPER_POSITION_OFFSET),
+            velocity_offset: None,
+            q: None,
+            qd: None,
+        }
+    }
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields, default)]
+pub(crate) struct RawSimulation {
+    pub duration_s: f64,
+    pub control_rate_hz: u32,
+    pub substeps: u32,
+}
+
+impl Default for RawSimulation {
+    fn default() -> Self {
+        let s = SimConfig::paper();
+        Self {
+            duration_s: s.duration_s(),
+            control_rate_hz: s.control_rate_hz(),
+            substeps: s.substeps(),
+        }
+    }
+}
