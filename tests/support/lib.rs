@@ -1,5 +1,11 @@
 //! Helpers shared by the workspace-level end-to-end tests in `tests/`.
 
+// The README's Rust blocks (the firmware loop) are compiled and run as doc tests of this
+// package, so the README cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
+
 use std::path::PathBuf;
 
 /// Path of the built `skinbot` binary, building it first if needed.
