@@ -61,10 +61,10 @@ pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> 
     let control = s.simulation.control_rate_hz();
     match log_rate {
         None => Ok(1),
-        Some(r) if r > 0 && r <= control && control % r == 0 => Ok(u64::from(control / r)),
+        Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
         Some(r) => Err(CliError::Input(format!(
             "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",
-            (1..=control).rev().find(|d| control % d == 0 && *d <= control / 10).unwrap_or(1)
+            (1..=control).rev().find(|d| control.is_multiple_of(*d) && *d <= control / 10).unwrap_or(1)
         ))),
     }
 }

@@ -211,7 +211,7 @@ impl Logger {
     /// Logs one control sample (every `every`-th tick is written). Errors are kept and
     /// returned by [`Logger::finish`]; after one, nothing more is written.
     pub fn sample(&mut self, s: &Sample<'_>) {
-        if self.error.is_some() || s.tick % self.every != 0 {
+        if self.error.is_some() || !s.tick.is_multiple_of(self.every) {
             return;
         }
         if let Err(e) = self.sample_inner(s) {
