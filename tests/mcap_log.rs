@@ -264,7 +264,7 @@ fn an_unwritable_log_is_an_io_error_and_leaves_nothing() {
     skinbot_workspace::assert_one_line_error(&o);
     assert!(
         o.stderr
-            .contains("cannot create missing/dir/x.mcap.partial"),
+            .contains("cannot create missing/dir/x.mcap: No such file or directory"),
         "{}",
         o.stderr
     );

@@ -6,6 +6,7 @@ use anyhow::Context;
 use serde_json::json;
 use skinbot_sim::{ControllerKind, Scenario};
 
+use crate::output::Plan;
 use crate::plot::Series;
 use crate::run::run_logged;
 use crate::summary::Summary;
@@ -53,15 +54,21 @@ const SMC_NOTE: &str = "The sliding-mode law is MODEL.md section 6's (s = ė1 + 
 pub fn main(a: Args) -> Result<(), CliError> {
     let s = Scenario::load(&a.scenario)?;
     let every = crate::run::decimation(&s, a.log_rate)?;
+    let targets =
+        ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name, k.name())));
     if !a.no_log {
+        crate::run::check_log_size(&s, every)?;
+        let mut plan = Plan::reading(&[&a.scenario]);
+        for t in &targets {
+            plan.output("--log-dir", t)?;
+        }
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
     }
     let mut runs: Vec<(Summary, Series)> = Vec::new();
     let mut logs = Vec::new();
-    for kind in ControllerKind::ALL {
+    for (kind, target) in ControllerKind::ALL.into_iter().zip(&targets) {
         let mut series = Series::default();
-        let target = a.log_dir.join(format!("{}-{}.mcap", s.name, kind.name()));
         let log = (!a.no_log).then_some((target.as_path(), every));
         let (_, summary, written) = run_logged(&s, kind, log, |smp| {
             if a.plot.is_some() {
@@ -94,24 +101,27 @@ pub fn main(a: Args) -> Result<(), CliError> {
             "runs": [blf, smc],
             "note": SMC_NOTE,
         });
-        println!(
+        crate::say!(
             "{}",
             serde_json::to_string_pretty(&out).context("cannot encode")?
         );
     } else {
-        println!(
+        crate::say!(
             "Table 1: position tracking errors, scenario {} ({} s)",
             s.name,
             s.simulation.duration_s()
         );
         let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
         let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);
-        println!(
+        crate::say!(
             "  {:<6} {:<24} {:<16} {:<24} paper",
-            "error", "sliding mode, this run", "paper", "BLF-fuzzy, this run"
+            "error",
+            "sliding mode, this run",
+            "paper",
+            "BLF-fuzzy, this run"
         );
         for (i, (axis, p_smc, p_blf)) in PAPER_TABLE_1.iter().enumerate() {
-            println!(
+            crate::say!(
                 "  {:<6} {:<24} {:<16} {:<24} {}",
                 axis,
                 range(smc.error_min[i], smc.error_max[i]),
@@ -120,10 +130,10 @@ pub fn main(a: Args) -> Result<(), CliError> {
                 paper(p_blf)
             );
         }
-        println!("  (error ranges in m)");
-        println!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
+        crate::say!("  (error ranges in m)");
+        crate::say!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
         for r in [blf, smc] {
-            println!(
+            crate::say!(
                 "    {:<10} {:>14.1} {:>14.1} {:>14.1}",
                 r.controller,
                 r.torque_total_variation[0],
@@ -132,7 +142,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
             );
         }
         for r in [blf, smc] {
-            println!(
+            crate::say!(
                 "  {:<10} barrier usage max {:.3}, samples past ±b: {}, {}",
                 r.controller,
                 r.barrier_usage_max,
@@ -150,9 +160,9 @@ pub fn main(a: Args) -> Result<(), CliError> {
                 }
             );
         }
-        println!("  note: {SMC_NOTE}");
+        crate::say!("  note: {SMC_NOTE}");
         for l in &logs {
-            println!(
+            crate::say!(
                 "  log: {} (open it in Foxglove with foxglove/skinbot-layout.json)",
                 l.display()
             );
@@ -162,9 +172,27 @@ pub fn main(a: Args) -> Result<(), CliError> {
         let files = crate::plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
         if !a.json {
             for f in files {
-                println!("  figure: {}", f.display());
+                crate::say!("  figure: {}", f.display());
             }
         }
     }
-    Ok(())
+    // the table is printed either way; the exit code says whether both runs completed
+    let faulted: Vec<String> = [blf, smc]
+        .iter()
+        .filter(|r| !r.completed)
+        .map(|r| {
+            let f = r.faults.first();
+            format!(
+                "{} ended in a fault: {} at t = {:.3} s",
+                r.controller,
+                f.map(|f| f.message.as_str()).unwrap_or(""),
+                f.map_or(0.0, |f| f.time_s)
+            )
+        })
+        .collect();
+    if faulted.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Faulted(faulted.join("; ")))
+    }
 }

@@ -82,9 +82,15 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let q = a.q;
     let qd = a.qd.unwrap_or_else(Vector3::zeros);
     // The guards first: everything below needs J⁻¹.
+    let state = || {
+        format!(
+            "--q {:?},{:?},{:?} --qd {:?},{:?},{:?}",
+            q.x, q.y, q.z, qd.x, qd.y, qd.z
+        )
+    };
     let cd = model
         .cartesian(&q, &qd)
-        .map_err(|f| CliError::Input(f.to_string()))?;
+        .map_err(|f| CliError::Input(format!("{}: {f}", state())))?;
     let j = model.jacobian(&q);
     let x = model.forward(&q);
     let xdot = j * qd;
@@ -94,6 +100,20 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let c = model.coriolis(&q, &qd);
     let cq = model.coriolis_qd(&q, &qd);
     let g = model.gravity(&q);
+    // every number reported must be a number: JSON would say null, the text inf
+    let vectors = [x, xdot, cq, g, cd.gravity];
+    let matrices = [j, jd, m, c, cd.jacobian_inv, cd.mass, cd.coriolis];
+    let mut all = vectors
+        .iter()
+        .flat_map(|v| v.iter().copied())
+        .chain(matrices.iter().flat_map(|v| v.iter().copied()))
+        .chain([det]);
+    if let Some(bad) = all.find(|v| !v.is_finite()) {
+        return Err(CliError::Input(format!(
+            "{}: the model overflows at this state ({bad} in the result); give smaller values",
+            state()
+        )));
+    }
     if a.json {
         let out = json!({
             "q": arr(&q), "qd": arr(&qd), "x": arr(&x), "xdot": arr(&xdot),
@@ -102,12 +122,12 @@ pub fn main(a: Args) -> Result<(), CliError> {
             "gravity": arr(&g), "mass_x": rows(&cd.mass), "coriolis_x": rows(&cd.coriolis),
             "gravity_x": arr(&cd.gravity),
         });
-        println!("{out}");
+        crate::say!("{out}");
         return Ok(());
     }
     let p = model.params();
-    println!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
-    println!(
+    crate::say!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
+    crate::say!(
         "robot: m1 = {} kg, r1 = {} m, L = {} m, k = {} m/rad, g = {} m/s², α = {:.3}°",
         p.m1(),
         p.r1(),
@@ -116,20 +136,20 @@ pub fn main(a: Args) -> Result<(), CliError> {
         p.g(),
         p.alpha().to_degrees()
     );
-    println!(
+    crate::say!(
         "guards: |θp| = {:.3}° ≤ {:.0}°, r = {:.6} m ≥ {} m: OK",
         q.z.to_degrees().abs(),
         model.guards().pitch_max().to_degrees(),
         p.k() * q.y,
         model.guards().r_min()
     );
-    println!();
+    crate::say!();
     vec_line("q (rad)", &q);
     vec_line("q̇ (rad/s)", &qd);
     vec_line("x (m), eq. 8", &x);
     vec_line("ẋ = J q̇ (m/s)", &xdot);
     mat_block("J, eq. 10 (E5)", &j);
-    println!("det J = {det:.9e}   (-k r² cos θp)");
+    crate::say!("det J = {det:.9e}   (-k r² cos θp)");
     mat_block("J⁻¹", &cd.jacobian_inv);
     mat_block("J̇", &jd);
     mat_block("M (kg·m², kg), eq. 7 (E1, E4)", &m);
@@ -143,13 +163,13 @@ pub fn main(a: Args) -> Result<(), CliError> {
 }
 
 fn vec_line(name: &str, v: &Vector3<f64>) {
-    println!("{name:<22} [{:>14.6e} {:>14.6e} {:>14.6e}]", v.x, v.y, v.z);
+    crate::say!("{name:<22} [{:>14.6e} {:>14.6e} {:>14.6e}]", v.x, v.y, v.z);
 }
 
 fn mat_block(name: &str, m: &Matrix3<f64>) {
-    println!("{name}");
+    crate::say!("{name}");
     for r in 0..3 {
-        println!(
+        crate::say!(
             "    [{:>14.6e} {:>14.6e} {:>14.6e}]",
             m[(r, 0)],
             m[(r, 1)],

@@ -2,8 +2,10 @@
 //! the figures. `main.rs` only parses arguments and maps [`CliError`] to exit codes.
 
 pub mod compare;
+pub mod console;
 pub mod inspect;
 pub mod log;
+pub mod output;
 pub mod plot;
 pub mod run;
 pub mod summary;

@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use skinbot_cli::{compare, inspect, plot, run};
+use skinbot_cli::{compare, console, inspect, output, plot, run};
 
 /// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
 ///
@@ -51,13 +51,18 @@ fn main() -> ExitCode {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_default();
-        // `skinbot ... | head` closes stdout early: that is the reader's choice, not an error
-        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
-            std::process::exit(0);
-        }
-        eprintln!("skinbot: internal error: {msg} (please report this)");
+        console::error_line(&format!(
+            "skinbot: internal error: {msg} (please report this)"
+        ));
     }));
     let cli = Cli::parse();
+    // SIGINT, SIGTERM, SIGHUP: remove the temporary files of unfinished outputs, exit 128 + n
+    if let Err(e) = output::install_signal_cleanup() {
+        console::error_line(&format!(
+            "skinbot: error: cannot install the signal handler: {e}"
+        ));
+        return ExitCode::from(1);
+    }
     let result = match cli.command {
         Command::Inspect(a) => inspect::main(a),
         Command::Check(a) => run::check(a),
@@ -65,13 +70,23 @@ fn main() -> ExitCode {
         Command::Compare(a) => compare::main(a),
         Command::Plot(a) => plot::main(a),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match result {
+        Ok(()) => 0,
         Err(e) => {
-            let code = e.exit_code();
-            let text = e.to_string().replace('\n', " ");
-            eprintln!("skinbot: error: {text}");
-            ExitCode::from(code)
+            let text = e.to_string().replace(['\n', '\r'], " ");
+            console::error_line(&format!("skinbot: error: {text}"));
+            e.exit_code()
+        }
+    };
+    match console::stdout_error() {
+        // `skinbot ... | head` closes stdout early: that is the reader's choice, not an error
+        None | Some(std::io::ErrorKind::BrokenPipe) => ExitCode::from(code),
+        Some(kind) => {
+            let e = std::io::Error::from(kind);
+            console::error_line(&format!(
+                "skinbot: error: cannot write to standard output: {e}"
+            ));
+            ExitCode::from(if code == 0 { 1 } else { code })
         }
     }
 }

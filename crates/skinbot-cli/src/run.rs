@@ -6,6 +6,7 @@ use anyhow::Context;
 use skinbot_sim::{ControllerKind, RunResult, Sample, Scenario, Simulation};
 
 use crate::log::{Level, Logger};
+use crate::output::Plan;
 use crate::summary::Summary;
 use crate::CliError;
 
@@ -44,15 +45,42 @@ pub struct RunArgs {
 /// Runs `skinbot check`.
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load(&a.scenario)?;
-    println!(
-        "{}: ok (scenario {:?}, controller {}, {} s at {} Hz, {} steps)",
+    let sim = &s.simulation;
+    crate::say!(
+        "{}: ok (scenario {:?}, controller {}, {} s at {} Hz: {} control steps, {} RK4 steps; \
+         a full-rate log holds {} samples, about {:.1} MB)",
         a.scenario.display(),
         s.name,
         s.kind.name(),
-        s.simulation.duration_s(),
-        s.simulation.control_rate_hz(),
-        s.simulation.steps()
+        sim.duration_s(),
+        sim.control_rate_hz(),
+        sim.steps(),
+        sim.steps() * u64::from(sim.substeps()),
+        sim.steps(),
+        (sim.steps() * LOG_BYTES_PER_SAMPLE) as f64 / 1e6
     );
+    Ok(())
+}
+
+/// Most samples one log may hold: about 0.7 GB on disk at the measured ~350 B per sample
+/// after zstd (2.4 GB of JSON written). A longer run needs `--log-rate` or `--no-log`.
+pub const MAX_LOG_SAMPLES: u64 = 2_000_000;
+
+/// Bytes per logged sample on disk, measured on the paper's log (7.0 MB for 20 000 samples).
+pub const LOG_BYTES_PER_SAMPLE: u64 = 350;
+
+/// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
+pub fn check_log_size(s: &Scenario, every: u64) -> Result<(), CliError> {
+    let n = s.simulation.steps().div_ceil(every.max(1));
+    if n > MAX_LOG_SAMPLES {
+        let rate = u64::from(s.simulation.control_rate_hz()) / every.max(1);
+        return Err(CliError::Input(format!(
+            "{}: the log would hold {n} samples ({} s at {rate} Hz): at most {MAX_LOG_SAMPLES}; \
+             use --log-rate to decimate it or --no-log",
+            s.name,
+            s.simulation.duration_s()
+        )));
+    }
     Ok(())
 }
 
@@ -133,11 +161,20 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.mcap", s.name)));
+    // every output checked against the input and the others before anything runs
+    let mut plan = Plan::reading(&[&a.scenario]);
+    if !a.no_log {
+        check_log_size(&s, every)?;
+        plan.output("-o", &target)?;
+    }
+    if let Some(path) = &a.summary {
+        plan.output("--summary", path)?;
+    }
     let log = (!a.no_log).then_some((target.as_path(), every));
     let (_, summary, written) = run_logged(&s, s.kind, log, |_| {})?;
     summary.print();
     if let Some(p) = written {
-        println!(
+        crate::say!(
             "  log: {} (open it in Foxglove with foxglove/skinbot-layout.json)",
             p.display()
         );
@@ -145,7 +182,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     if let Some(path) = &a.summary {
         let text = serde_json::to_string_pretty(&summary).context("cannot encode the summary")?;
         write_atomic(path, text.as_bytes())?;
-        println!("  summary: {}", path.display());
+        crate::say!("  summary: {}", path.display());
     }
     if summary.completed {
         Ok(())
@@ -159,12 +196,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     }
 }
 
-/// Writes a file under a temporary name and renames it into place.
+/// Writes a file through a temporary file renamed into place (see [`crate::output`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".partial");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
+    crate::output::write_file(path, bytes).map(|_| ())
 }

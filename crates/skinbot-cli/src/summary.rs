@@ -119,14 +119,18 @@ impl Summary {
         } else {
             "ENDED IN A FAULT"
         };
-        println!(
+        crate::say!(
             "scenario {} · controller {} · {} s · {} steps · {}",
-            self.scenario, self.controller, self.duration_s, self.steps, status
+            self.scenario,
+            self.controller,
+            self.duration_s,
+            self.steps,
+            status
         );
-        println!("  axis   e1 min (m)   e1 max (m)   e1 RMS (m)   |e1|/b max   max |τ| (N·m)   τ total variation (N·m)");
+        crate::say!("  axis   e1 min (m)   e1 max (m)   e1 RMS (m)   |e1|/b max   max |τ| (N·m)   τ total variation (N·m)");
         for (i, axis) in ["x", "y", "z"].iter().enumerate() {
             let usage = self.error_min[i].abs().max(self.error_max[i].abs()) / self.barrier[i];
-            println!(
+            crate::say!(
                 "  {axis}   {:>11.6} {:>12.6} {:>12.6} {:>12.3} {:>15.3} {:>25.1}",
                 self.error_min[i],
                 self.error_max[i],
@@ -136,7 +140,7 @@ impl Summary {
                 self.torque_total_variation[i]
             );
         }
-        println!(
+        crate::say!(
             "  barrier ±b = ({}, {}, {}) m · max usage {:.3} · samples at or past the barrier: {}",
             self.barrier[0],
             self.barrier[1],
@@ -145,12 +149,14 @@ impl Summary {
             self.barrier_violations
         );
         if self.faults.is_empty() {
-            println!("  faults: none");
+            crate::say!("  faults: none");
         }
         for f in &self.faults {
-            println!(
+            crate::say!(
                 "  fault at t = {:.3} s: {} ({})",
-                f.time_s, f.message, f.kind
+                f.time_s,
+                f.message,
+                f.kind
             );
         }
     }

@@ -23,6 +23,8 @@ pub enum Limit {
     Above(f64),
     /// Finite and at least the bound.
     AtLeast(f64),
+    /// Finite and at most the bound.
+    AtMost(f64),
     /// Finite and inside an interval; `*_open` excludes that end.
     Within {
         /// Lower end.
@@ -82,6 +84,7 @@ impl Limit {
         match self {
             Limit::Above(b) => Limit::Above(r(b)),
             Limit::AtLeast(b) => Limit::AtLeast(r(b)),
+            Limit::AtMost(b) => Limit::AtMost(r(b)),
             Limit::Within {
                 lo,
                 hi,
@@ -107,6 +110,7 @@ impl Limit {
             Limit::Finite | Limit::Increasing | Limit::Count { .. } => true,
             Limit::Above(b) => v > b,
             Limit::AtLeast(b) => v >= b,
+            Limit::AtMost(b) => v <= b,
             Limit::Within {
                 lo,
                 hi,
@@ -135,6 +139,7 @@ impl Limit {
             Limit::Finite => write!(f, "finite"),
             Limit::Above(b) => write!(f, "finite and > {}{unit}", s(b)),
             Limit::AtLeast(b) => write!(f, "finite and >= {}{unit}", s(b)),
+            Limit::AtMost(b) => write!(f, "finite and <= {}{unit}", s(b)),
             Limit::Within {
                 lo,
                 hi,

@@ -127,10 +127,14 @@ pub struct Disturbance {
     terms: Vec<SineTerm>,
 }
 
+/// Most sine terms in a disturbance (each costs 3 sines per RK4 stage).
+pub const MAX_DISTURBANCE_TERMS: u32 = 32;
+
 impl Disturbance {
-    /// The sum of `terms` (none: no disturbance).
-    pub fn new(terms: Vec<SineTerm>) -> Self {
-        Self { terms }
+    /// The sum of `terms` (none: no disturbance), at most [`MAX_DISTURBANCE_TERMS`].
+    pub fn try_new(terms: Vec<SineTerm>) -> Result<Self, ParamError> {
+        check_count("terms", terms.len(), 0, MAX_DISTURBANCE_TERMS)?;
+        Ok(Self { terms })
     }
 
     /// The paper's f_dis (Section 5, MODEL.md section 4).

@@ -129,6 +129,7 @@ impl Simulation {
             slope: self.plant.slope().at(t),
             bounds: self.bounds,
         };
+        loggable(&sample)?;
         metrics.record(&sample);
         observe(&sample);
         // zero-order hold of τ over the period, `substeps` RK4 steps
@@ -140,5 +141,46 @@ impl Simulation {
         }
         self.tick += 1;
         Ok(())
+    }
+}
+
+/// Every value an observer logs or summarises fits the log's `f32` (|v| ≤ 3.4e38): a value
+/// that does not would be written as `null`, which the log's schemas refuse. The run then
+/// ends in a fault that says so, instead of writing an invalid log.
+fn loggable(s: &Sample<'_>) -> Result<(), Fault> {
+    let o = s.out;
+    let vectors = [
+        s.q,
+        s.qd,
+        s.reference.pos,
+        s.reference.vel,
+        s.reference.acc,
+        s.f_true,
+        s.bounds,
+        o.tau,
+        o.fx,
+        o.x,
+        o.xdot,
+        o.e1,
+        o.e2,
+        o.alpha,
+        o.alpha_dot,
+        o.barrier,
+        o.phi,
+        o.damping,
+        o.switching,
+    ];
+    let limit = f64::from(f32::MAX);
+    let fits = |v: f64| v.abs() <= limit;
+    let ok = vectors.iter().all(|v| v.iter().all(|x| fits(*x)))
+        && fits(o.v1)
+        && fits(o.theta_norm)
+        && fits(s.slope);
+    if ok {
+        Ok(())
+    } else {
+        Err(Fault::NonFinite {
+            input: "the logged values (one is beyond the log's f32 range, ±3.4e38)",
+        })
     }
 }

@@ -9,6 +9,10 @@ pub const MAX_DURATION_S: f64 = 86_400.0;
 /// Most RK4 substeps per control period.
 pub const MAX_SUBSTEPS: u32 = 1000;
 
+/// Most RK4 steps in one run (control steps × substeps): about 15 minutes of one core at
+/// the measured ~0.8 µs per closed-loop step. Longer studies are several runs.
+pub const MAX_INTEGRATION_STEPS: u64 = 1_000_000_000;
+
 /// Simulation timing, validated: a control period of whole nanoseconds, a duration of a
 /// whole number of periods, and 1 to [`MAX_SUBSTEPS`] RK4 steps per period.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,11 +59,19 @@ impl SimConfig {
                 hi: u64::from(MAX_SUBSTEPS),
             },
         )?;
+        let steps = (duration_s * f64::from(rate_hz)).round() as u64;
+        let max_s = MAX_INTEGRATION_STEPS as f64 / (f64::from(rate_hz) * f64::from(substeps));
+        if steps.saturating_mul(u64::from(substeps)) > MAX_INTEGRATION_STEPS {
+            return Err(
+                ParamError::new("duration", duration_s, Limit::AtMost(max_s.floor()))
+                    .because("at most 1e9 RK4 steps per run: control rate × substeps × duration"),
+            );
+        }
         Ok(Self {
             duration_s,
             rate_hz,
             period,
-            steps: (duration_s * f64::from(rate_hz)).round() as u64,
+            steps,
             substeps,
         })
     }
@@ -128,5 +140,11 @@ mod tests {
             "substeps"
         );
         assert_eq!(SimConfig::try_new(0.5, 2, 1000).unwrap().steps(), 1);
+        // the whole run is bounded: 1e9 RK4 steps
+        assert!(SimConfig::try_new(1000.0, 1_000_000, 1).is_ok());
+        let e = SimConfig::try_new(86_400.0, 1_000_000, 1000).unwrap_err();
+        assert_eq!(e.param, "duration");
+        assert!(e.to_string().contains("<= 1"), "{e}");
+        assert!(SimConfig::try_new(1001.0, 1_000_000, 1).is_err());
     }
 }

@@ -14,6 +14,7 @@ use skinbot_sim::{Sample, Scenario};
 
 use super::messages::*;
 use super::*;
+use crate::output::Output;
 use crate::topics;
 
 pub(super) struct Channels {
@@ -33,8 +34,8 @@ pub struct Logger {
     thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
     batch: Batch,
     pub(super) ch: Channels,
-    partial: PathBuf,
-    target: PathBuf,
+    /// The file being written (a temporary file until `finish` commits it).
+    out: Option<Output>,
     seq: u32,
     every: u64,
     last_tf_ns: Option<u64>,
@@ -49,7 +50,7 @@ pub struct Logger {
 }
 
 impl Logger {
-    /// Opens `target` (as `target.partial` until [`Logger::finish`]) and writes the header,
+    /// Opens `target` (as a temporary file beside it until [`Logger::finish`]) and writes the header,
     /// schemas, channels, metadata and the scenario as an attachment. Samples are logged every
     /// `every`-th control tick.
     pub fn create(
@@ -58,20 +59,15 @@ impl Logger {
         controller: &'static str,
         every: u64,
     ) -> anyhow::Result<Self> {
-        let mut partial = target.as_os_str().to_owned();
-        partial.push(".partial");
-        let partial = PathBuf::from(partial);
-        let file = File::create(&partial)
-            .with_context(|| format!("cannot create {}", partial.display()))?;
-        Self::start(file, partial.clone(), target, scenario, controller, every).inspect_err(|_| {
-            let _ = std::fs::remove_file(&partial);
-        })
+        let (out, file) = Output::create(target)?;
+        // on an error the Output is dropped, which removes its temporary file
+        Self::start(file, out, scenario, controller, every)
+            .with_context(|| format!("cannot write {}", target.display()))
     }
 
     fn start(
         file: File,
-        partial: PathBuf,
-        target: &Path,
+        out: Output,
         scenario: &Scenario,
         controller: &'static str,
         every: u64,
@@ -145,17 +141,17 @@ impl Logger {
             data: std::borrow::Cow::Borrowed(scenario.source.as_bytes()),
         })?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(8);
+        let shown = out.target().display().to_string();
         let thread = std::thread::Builder::new()
             .name("mcap-writer".into())
-            .spawn(move || write_batches(w, rx))
+            .spawn(move || write_batches(w, rx).with_context(|| format!("cannot write {shown}")))
             .context("cannot start the log writer thread")?;
         let mut lg = Logger {
             sink: Some(tx),
             thread: Some(thread),
             batch: Batch::default(),
             ch,
-            partial,
-            target: target.to_path_buf(),
+            out: Some(out),
             seq: 0,
             every: every.max(1),
             last_tf_ns: None,
@@ -374,34 +370,25 @@ impl Logger {
             None => Err(anyhow::anyhow!("the log writer was not running")),
         };
         // the writer's own error explains a failed send better than the send does
-        match written.and(sent) {
-            Ok(()) => {
-                std::fs::rename(&self.partial, &self.target).with_context(|| {
-                    format!(
-                        "cannot rename {} to {}",
-                        self.partial.display(),
-                        self.target.display()
-                    )
-                })?;
-                Ok(self.target.clone())
-            }
-            Err(e) => {
-                let _ = std::fs::remove_file(&self.partial);
-                Err(e)
-            }
+        let out = self.out.take();
+        match (written.and(sent), out) {
+            (Ok(()), Some(out)) => out.commit(),
+            (Ok(()), None) => Err(anyhow::anyhow!("the log was already finished")),
+            // dropping the Output removes the temporary file
+            (Err(e), _) => Err(e),
         }
     }
 }
 
 impl Drop for Logger {
-    /// A logger dropped without [`Logger::finish`] (an error on the way) stops its writer and
-    /// removes the partial file: no half-written log is left behind.
+    /// A logger dropped without [`Logger::finish`] (an error on the way) stops its writer,
+    /// then its [`Output`] removes the temporary file: no half-written log is left behind.
     fn drop(&mut self) {
         if let Some(t) = self.thread.take() {
             drop(self.sink.take());
             let _ = t.join();
-            let _ = std::fs::remove_file(&self.partial);
         }
+        drop(self.out.take());
     }
 }
 

@@ -6,6 +6,7 @@ use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 use super::Series;
+use crate::output::render_to;
 
 pub(super) const FONT: &str = "DejaVu Sans";
 pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
@@ -197,10 +198,14 @@ pub(super) const H: u32 = 900;
 pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Result<Vec<PathBuf>> {
     let svg = dir.join(format!("{name}.svg"));
     let png = dir.join(format!("{name}.png"));
-    draw(SVGBackend::new(&svg, (W, H)).into_drawing_area(), fig)
-        .with_context(|| format!("cannot draw {}", svg.display()))?;
-    draw(BitMapBackend::new(&png, (W, H)).into_drawing_area(), fig)
-        .with_context(|| format!("cannot draw {}", png.display()))?;
+    let svg = render_to(&svg, |p| {
+        draw(SVGBackend::new(p, (W, H)).into_drawing_area(), fig)
+            .with_context(|| format!("cannot draw {}", svg.display()))
+    })?;
+    let png = render_to(&png, |p| {
+        draw(BitMapBackend::new(p, (W, H)).into_drawing_area(), fig)
+            .with_context(|| format!("cannot draw {}", png.display()))
+    })?;
     Ok(vec![svg, png])
 }
 
@@ -212,18 +217,18 @@ pub(super) fn write_3d(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let svg = dir.join(format!("{name}.svg"));
     let png = dir.join(format!("{name}.png"));
-    draw_3d(
-        SVGBackend::new(&svg, (W, H)).into_drawing_area(),
-        title,
-        runs,
-    )
-    .with_context(|| format!("cannot draw {}", svg.display()))?;
-    draw_3d(
-        BitMapBackend::new(&png, (W, H)).into_drawing_area(),
-        title,
-        runs,
-    )
-    .with_context(|| format!("cannot draw {}", png.display()))?;
+    let svg = render_to(&svg, |p| {
+        draw_3d(SVGBackend::new(p, (W, H)).into_drawing_area(), title, runs)
+            .with_context(|| format!("cannot draw {}", svg.display()))
+    })?;
+    let png = render_to(&png, |p| {
+        draw_3d(
+            BitMapBackend::new(p, (W, H)).into_drawing_area(),
+            title,
+            runs,
+        )
+        .with_context(|| format!("cannot draw {}", png.display()))
+    })?;
     Ok(vec![svg, png])
 }
 

@@ -339,7 +339,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let s = Series::from_mcap(&a.log).map_err(|e| CliError::Input(format!("{e:#}")))?;
     let files = figures(&a.output, &s)?;
     for f in files {
-        println!("{}", f.display());
+        crate::say!("{}", f.display());
     }
     Ok(())
 }

@@ -161,12 +161,37 @@ pub(crate) fn parse<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// Reads a file, naming it in the error.
+/// Largest scenario or robot file read, bytes (the paper's scenario is 3 kB).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// Reads a regular file of at most [`MAX_FILE_BYTES`] as UTF-8, naming it in the error.
 pub(crate) fn read(path: &std::path::Path) -> Result<(String, String), ScenarioError> {
+    use std::io::Read;
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+    let io = |message: String| ScenarioError::Io {
         file: file.clone(),
-        message: e.to_string(),
+        message,
+    };
+    let f = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let meta = f.metadata().map_err(|e| io(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(io("not a regular file (a directory, device or FIFO)".into()));
+    }
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| io(e.to_string()))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(io(format!(
+            "larger than {} KiB, the limit for a scenario or robot file",
+            MAX_FILE_BYTES / 1024
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        io(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
     })?;
     Ok((file, text))
 }

@@ -9,7 +9,7 @@ use skinbot_core::{
 };
 
 use super::error::{At, ScenarioError};
-use super::raw::{Raw, RawGuards, RawKind, RawReference, RawRobot, RawSurface, V3};
+use super::raw::{Arr, Raw, RawGuards, RawKind, RawReference, RawRobot, RawSurface, V3};
 use super::Scenario;
 use crate::controller::ControllerKind;
 use crate::initial::{Initial, InitialError};
@@ -18,7 +18,7 @@ use crate::reference::Reference;
 use crate::timing::SimConfig;
 
 fn v3(a: V3) -> Vector3<f64> {
-    Vector3::from(a)
+    Vector3::from(a.0)
 }
 
 impl RawRobot {
@@ -34,7 +34,7 @@ fn guards(g: &RawGuards, at: &At<'_>) -> Result<Guards<f64>, ScenarioError> {
     Guards::try_new(
         g.pitch_max_deg.to_radians(),
         g.r_min,
-        g.slide.map(|[a, b]| (a, b)),
+        g.slide.map(|Arr([a, b])| (a, b)),
     )
     .map_err(at.in_table("guards"))
 }
@@ -54,7 +54,13 @@ fn slope(
         Some(RawSurface {
             alpha_deg: None,
             schedule: Some(knots),
-        }) => Slope::schedule(knots.iter().map(|[t, a]| (*t, a.to_radians())).collect()).map_err(s),
+        }) => Slope::schedule(
+            knots
+                .iter()
+                .map(|Arr([t, a])| (*t, a.to_radians()))
+                .collect(),
+        )
+        .map_err(s),
         Some(RawSurface {
             alpha_deg: Some(_),
             schedule: Some(_),
@@ -88,7 +94,7 @@ fn reference(raw: RawReference, at: &At<'_>) -> Result<Reference, ScenarioError>
             phase_deg,
         } => {
             let mut periods = [Period::PAPER; 3];
-            for (i, (slot, s)) in periods.iter_mut().zip(period_s).enumerate() {
+            for (i, (slot, s)) in periods.iter_mut().zip(period_s.0).enumerate() {
                 *slot = period("period", i, s).map_err(&table)?;
             }
             let phase = v3(phase_deg).map(f64::to_radians);
@@ -118,14 +124,14 @@ fn disturbance(
     raw: &super::raw::RawDisturbance,
     at: &At<'_>,
 ) -> Result<Disturbance, ScenarioError> {
-    let mut terms = Vec::with_capacity(raw.terms.len());
+    let mut terms = Vec::new();
     for (i, t) in raw.terms.iter().enumerate() {
         let phase = v3(t.phase_deg).map(f64::to_radians);
         let term = SineTerm::try_new(v3(t.amplitude), v3(t.omega), phase)
             .map_err(|e| at.param(format!("disturbance.terms[{i}]"), e))?;
         terms.push(term);
     }
-    Ok(Disturbance::new(terms))
+    Disturbance::try_new(terms).map_err(at.in_table("disturbance"))
 }
 
 fn initial(
@@ -149,12 +155,12 @@ fn initial(
         let q = raw
             .q
             .ok_or_else(|| at.invalid("initial.q", "missing", "given together with initial.qd"))?;
-        Initial::joint(model, &r0, v3(q), v3(raw.qd.unwrap_or([0.0; 3])), bounds).map_err(|e| {
+        Initial::joint(model, &r0, v3(q), v3(raw.qd.unwrap_or_default()), bounds).map_err(|e| {
             match e {
                 InitialError::Param(p) => at.param("initial", p),
                 InitialError::Outside(f) => at.invalid(
                     "initial.q",
-                    format!("{q:?}"),
+                    format!("{:?}", q.0),
                     match f {
                         skinbot_core::Fault::BarrierReached { .. } => {
                             format!("a start inside the barrier ({f})")
@@ -165,13 +171,13 @@ fn initial(
             }
         })
     } else {
-        let dp = raw.position_offset.unwrap_or([0.0; 3]);
-        let dv = raw.velocity_offset.unwrap_or([0.0; 3]);
+        let dp = raw.position_offset.unwrap_or_default();
+        let dv = raw.velocity_offset.unwrap_or_default();
         Initial::at_offset(model, &r0, v3(dp), v3(dv), bounds).map_err(|e| match e {
             InitialError::Param(p) => at.param("initial", p),
             InitialError::Outside(f) => at.invalid(
                 "initial.position_offset",
-                format!("{dp:?}"),
+                format!("{:?}", dp.0),
                 match f {
                     skinbot_core::Fault::BarrierReached { .. } => {
                         format!("a start inside the barrier ({f})")
@@ -186,13 +192,34 @@ fn initial(
     }
 }
 
+/// Longest scenario name, bytes (it becomes a file name, with `-blf-fuzzy.mcap` added).
+pub const MAX_NAME_BYTES: usize = 200;
+
 /// The validated scenario of `raw` (read from `text`, named `at.file` in errors).
 pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, ScenarioError> {
-    if raw.name.trim().is_empty() || raw.name.contains(['/', '\\']) {
+    if raw.name.trim().is_empty()
+        || raw.name.contains(['/', '\\'])
+        || raw.name.chars().any(char::is_control)
+        || raw.name.len() > MAX_NAME_BYTES
+    {
         return Err(at.invalid(
             "name",
             format!("{:?}", raw.name),
-            "a non-empty name without path separators",
+            format!(
+                "a non-empty name of at most {MAX_NAME_BYTES} bytes without path separators or \
+                 control characters (it names the log file)"
+            ),
+        ));
+    }
+    if raw
+        .description
+        .chars()
+        .any(|c| c.is_control() && c != '\n' && c != '\t')
+    {
+        return Err(at.invalid(
+            "description",
+            format!("{:?}", raw.description),
+            "text without control characters other than newlines and tabs (it goes into the log)",
         ));
     }
     let params = raw.robot.to_params(at.file, "robot")?;
@@ -204,7 +231,7 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
     let simulation = SimConfig::try_new(sim.duration_s, sim.control_rate_hz, sim.substeps)
         .map_err(at.in_table("simulation"))?;
     let b = &raw.controller.blf;
-    let fuzzy = FuzzyBasis::try_new(b.centres, b.width).map_err(at.in_table("controller.blf"))?;
+    let fuzzy = FuzzyBasis::try_new(b.centres.0, b.width).map_err(at.in_table("controller.blf"))?;
     let gains = BlfGains {
         k1: v3(b.k1),
         k2: v3(b.k2),

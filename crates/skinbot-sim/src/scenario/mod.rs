@@ -66,15 +66,22 @@ impl Scenario {
     }
 }
 
-/// Reads the `[robot]` table of a TOML file (a robot file or a whole scenario; other tables
-/// are not read). A file without one gives the paper's robot.
+/// Reads the robot of a TOML file: a robot file (only a `[robot]` table; a file without one
+/// gives the paper's robot) or a whole scenario (a file with a `name`), validated as a
+/// scenario. Unknown tables and fields are refused in both, as in scenarios.
 pub fn load_robot(path: &Path) -> Result<RobotParams<f64>, ScenarioError> {
     #[derive(serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
     struct OnlyRobot {
         #[serde(default)]
         robot: RawRobot,
     }
     let (file, text) = read(path)?;
+    let is_scenario = toml::from_str::<toml::Table>(&text).is_ok_and(|t| t.contains_key("name"));
+    if is_scenario {
+        let s = Scenario::from_toml(&text, &file)?;
+        return Ok(*s.plant.model().params());
+    }
     let raw: OnlyRobot = parse(&text, &file)?;
     raw.robot.to_params(&file, "robot")
 }

@@ -9,7 +9,62 @@ use crate::initial::Initial;
 use crate::plant::{Disturbance, Friction};
 use crate::timing::SimConfig;
 
-pub(crate) type V3 = [f64; 3];
+/// A TOML array of exactly `N` numbers. (serde's `[f64; N]` stops reading after `N`
+/// elements, so `[0.3, 0.3, 0.3, "junk"]` would pass as three numbers.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arr<const N: usize>(pub [f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Arr<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Exact<const N: usize>;
+        impl<'de, const N: usize> serde::de::Visitor<'de> for Exact<N> {
+            type Value = Arr<N>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "an array of {N} numbers")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Arr<N>, A::Error> {
+                let mut out = [0.0; N];
+                for (i, slot) in out.iter_mut().enumerate() {
+                    *slot = seq
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &self))?;
+                }
+                let mut n = N;
+                while seq.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n > N {
+                    return Err(serde::de::Error::invalid_length(n, &self));
+                }
+                Ok(Arr(out))
+            }
+        }
+        d.deserialize_seq(Exact::<N>)
+    }
+}
+
+impl<const N: usize> Default for Arr<N> {
+    fn default() -> Self {
+        Arr([0.0; N])
+    }
+}
+
+impl<const N: usize> From<[f64; N]> for Arr<N> {
+    fn from(a: [f64; N]) -> Self {
+        Arr(a)
+    }
+}
+
+impl From<nalgebra::Vector3<f64>> for Arr<3> {
+    fn from(v: nalgebra::Vector3<f64>) -> Self {
+        Arr(v.into())
+    }
+}
+
+pub(crate) type V3 = Arr<3>;
 
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
@@ -75,7 +130,7 @@ impl Default for RawRobot {
 pub(crate) struct RawGuards {
     pub pitch_max_deg: f64,
     pub r_min: f64,
-    pub slide: Option<[f64; 2]>,
+    pub slide: Option<Arr<2>>,
 }
 
 impl Default for RawGuards {
@@ -84,7 +139,7 @@ impl Default for RawGuards {
         Self {
             pitch_max_deg: g.pitch_max().to_degrees(),
             r_min: g.r_min(),
-            slide: g.slide().map(|(a, b)| [a, b]),
+            slide: g.slide().map(|(a, b)| Arr([a, b])),
         }
     }
 }
@@ -94,7 +149,7 @@ impl Default for RawGuards {
 pub(crate) struct RawSurface {
     pub alpha_deg: Option<f64>,
     /// [[time_s, alpha_deg], ...]
-    pub schedule: Option<Vec<[f64; 2]>>,
+    pub schedule: Option<Vec<Arr<2>>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -122,7 +177,7 @@ impl Default for RawReference {
         RawReference::Sinusoid {
             offset: s.offset().into(),
             amplitude: s.amplitude().into(),
-            period_s: s.period().map(|p| p.secs::<f64>()),
+            period_s: Arr(s.period().map(|p| p.secs::<f64>())),
             phase_deg: s.phase().map(f64::to_degrees).into(),
         }
     }
@@ -156,7 +211,7 @@ pub(crate) struct RawBlf {
     pub l: f64,
     pub gamma: f64,
     pub a: f64,
-    pub centres: [f64; 7],
+    pub centres: Arr<7>,
     pub width: f64,
 }
 
@@ -171,7 +226,7 @@ impl Default for RawBlf {
             l: g.l,
             gamma: g.gamma,
             a: g.a,
-            centres: *f.centres(),
+            centres: Arr(*f.centres()),
             width: f.width(),
         }
     }
@@ -260,7 +315,7 @@ pub(crate) struct RawInitial {
 impl Default for RawInitial {
     fn default() -> Self {
         Self {
-            position_offset: Some(Initial::PAPER_POSITION_OFFSET),
+            position_offset: Some(Arr(Initial::PAPER_POSITION_OFFSET)),
             velocity_offset: None,
             q: None,
             qd: None,
