@@ -80,10 +80,10 @@ fn paper() -> Scenario {
 fn plant_step(c: &mut Criterion) {
     let s = paper();
     let rk = Rk4::new(1e-3).expect("valid step");
-    let y = skinbot_sim::plant::join(&s.initial.q, &s.initial.qd);
+    let y = skinbot_sim::plant::join(&s.initial().q(), &s.initial().qd());
     let tau = Vector3::new(1.0, 2.0, 3.0);
     c.bench_function("rk4_plant_step", |b| {
-        b.iter(|| rk.step(&s.plant, 0.5, black_box(&y), &tau))
+        b.iter(|| rk.step(s.plant(), 0.5, black_box(&y), &tau))
     });
 }
 

@@ -14,7 +14,7 @@ const PAPER_BLF: [[f64; 2]; 3] = [[-0.002, 0.002], [-0.002, 0.005], [-0.003, 0.0
 #[test]
 fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
     let s = load("scenarios/paper.toml");
-    let b = s.blf.bounds();
+    let b = s.blf().bounds();
     let mut samples = 0u64;
     let r = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|smp| {
         samples += 1;
@@ -63,8 +63,8 @@ fn smc_chatters_far_more_than_blf() {
     }
     // the SMC scenario file selects the same law
     let smc_file = load("scenarios/paper-smc.toml");
-    assert_eq!(smc_file.kind, ControllerKind::Smc);
-    let again = Simulation::new(&smc_file, smc_file.kind).run(|_| {});
+    assert_eq!(smc_file.kind(), ControllerKind::Smc);
+    let again = Simulation::new(&smc_file, smc_file.kind()).run(|_| {});
     assert_eq!(
         again.metrics, smc.metrics,
         "paper-smc.toml is the paper scenario under SMC"
@@ -75,7 +75,7 @@ fn smc_chatters_far_more_than_blf() {
 fn changing_slope_is_followed_inside_the_barrier() {
     let s = load("scenarios/changing-slope.toml");
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let r = Simulation::new(&s, s.kind).run(|smp| {
+    let r = Simulation::new(&s, s.kind()).run(|smp| {
         lo = lo.min(smp.slope);
         hi = hi.max(smp.slope);
     });
@@ -91,7 +91,7 @@ fn changing_slope_is_followed_inside_the_barrier() {
 fn inspection_path_ends_at_its_last_waypoint() {
     let s = load("scenarios/inspection-path.toml");
     let mut last = None;
-    let r = Simulation::new(&s, s.kind).run(|smp| last = Some(smp.out.x));
+    let r = Simulation::new(&s, s.kind()).run(|smp| last = Some(smp.out.x));
     assert!(r.completed && r.metrics.barrier_violations == 0);
     let x = last.unwrap();
     assert!(
@@ -103,7 +103,7 @@ fn inspection_path_ends_at_its_last_waypoint() {
 #[test]
 fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     let s = load("tests/fixtures/faulting.toml");
-    let r = Simulation::new(&s, s.kind).run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
+    let r = Simulation::new(&s, s.kind()).run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
     assert!(!r.completed);
     assert_eq!(r.faults.len(), 1);
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");

@@ -113,8 +113,33 @@ fn skinbot_sim_modules_form_a_dag() {
     }
     assert!(graph.len() >= 8, "modules: {:?}", graph.keys());
     let modules: BTreeSet<String> = graph.keys().cloned().collect();
-    for deps in graph.values_mut() {
-        deps.retain(|d| modules.contains(d)); // items of lib.rs (crate::NS_PER_S) are not modules
+    // a name lib.rs re-exports (`pub use plant::Plant;`) stands for its module, so that a
+    // cycle through `use crate::Plant;` is seen too
+    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+    let mut reexport: BTreeMap<String, String> = BTreeMap::new();
+    for line in lib
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("pub use "))
+    {
+        let Some((module, items)) = line.trim_end_matches(';').split_once("::") else {
+            continue;
+        };
+        for item in items.trim_matches(|c| c == '{' || c == '}').split(',') {
+            reexport.insert(item.trim().to_string(), module.to_string());
+        }
+    }
+    assert_eq!(
+        reexport.get("Plant").map(String::as_str),
+        Some("plant"),
+        "{reexport:?}"
+    );
+    for (name, deps) in graph.iter_mut() {
+        let mapped: BTreeSet<String> = deps
+            .iter()
+            .map(|d| reexport.get(d).cloned().unwrap_or_else(|| d.clone()))
+            .filter(|d| modules.contains(d) && d != name) // lib.rs items (NS_PER_S) are not modules
+            .collect();
+        *deps = mapped;
     }
     // depth-first search for a back edge
     fn visit(

@@ -55,7 +55,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let s = Scenario::load(&a.scenario)?;
     let every = crate::run::decimation(&s, a.log_rate)?;
     let targets =
-        ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name, k.name())));
+        ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name(), k.name())));
     if !a.no_log {
         crate::run::check_log_size(&s, every)?;
         let mut plan = Plan::reading(&[&a.scenario]);
@@ -95,7 +95,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
             })
             .collect();
         let out = json!({
-            "scenario": s.name,
+            "scenario": s.name(),
             "table_1": table,
             "torque_total_variation": {"blf_fuzzy": blf.torque_total_variation, "smc": smc.torque_total_variation},
             "runs": [blf, smc],
@@ -108,8 +108,8 @@ pub fn main(a: Args) -> Result<(), CliError> {
     } else {
         crate::say!(
             "Table 1: position tracking errors, scenario {} ({} s)",
-            s.name,
-            s.simulation.duration_s()
+            s.name(),
+            s.simulation().duration_s()
         );
         let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
         let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);

@@ -45,13 +45,13 @@ pub struct RunArgs {
 /// Runs `skinbot check`.
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load(&a.scenario)?;
-    let sim = &s.simulation;
+    let sim = &s.simulation();
     crate::say!(
         "{}: ok (scenario {:?}, controller {}, {} s at {} Hz: {} control steps, {} RK4 steps; \
          a full-rate log holds {} samples, about {:.1} MB)",
         a.scenario.display(),
-        s.name,
-        s.kind.name(),
+        s.name(),
+        s.kind().name(),
         sim.duration_s(),
         sim.control_rate_hz(),
         sim.steps(),
@@ -71,14 +71,14 @@ pub const LOG_BYTES_PER_SAMPLE: u64 = 350;
 
 /// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
 pub fn check_log_size(s: &Scenario, every: u64) -> Result<(), CliError> {
-    let n = s.simulation.steps().div_ceil(every.max(1));
+    let n = s.simulation().steps().div_ceil(every.max(1));
     if n > MAX_LOG_SAMPLES {
-        let rate = u64::from(s.simulation.control_rate_hz()) / every.max(1);
+        let rate = u64::from(s.simulation().control_rate_hz()) / every.max(1);
         return Err(CliError::Input(format!(
             "{}: the log would hold {n} samples ({} s at {rate} Hz): at most {MAX_LOG_SAMPLES}; \
              use --log-rate to decimate it or --no-log",
-            s.name,
-            s.simulation.duration_s()
+            s.name(),
+            s.simulation().duration_s()
         )));
     }
     Ok(())
@@ -86,7 +86,7 @@ pub fn check_log_size(s: &Scenario, every: u64) -> Result<(), CliError> {
 
 /// The log decimation for `--log-rate`, or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
-    let control = s.simulation.control_rate_hz();
+    let control = s.simulation().control_rate_hz();
     match log_rate {
         None => Ok(1),
         Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
@@ -115,11 +115,11 @@ pub fn run_logged(
             Level::Info,
             &format!(
                 "run start: scenario {} ({}), controller {}, {} s at {} Hz",
-                s.name,
-                s.description,
+                s.name(),
+                s.description(),
                 kind.name(),
-                s.simulation.duration_s(),
-                s.simulation.control_rate_hz()
+                s.simulation().duration_s(),
+                s.simulation().control_rate_hz()
             ),
         )?;
     }
@@ -132,7 +132,7 @@ pub fn run_logged(
     let summary = Summary::new(s, &result);
     let written = match logger {
         Some(mut lg) => {
-            let end_ns = result.steps * s.simulation.period_ns();
+            let end_ns = result.steps * s.simulation().period_ns();
             for f in &result.faults {
                 lg.log(
                     f.time_ns,
@@ -160,7 +160,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     let target = a
         .output
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.mcap", s.name)));
+        .unwrap_or_else(|| PathBuf::from(format!("{}.mcap", s.name())));
     // every output checked against the input and the others before anything runs
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
@@ -171,7 +171,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         plan.output("--summary", path)?;
     }
     let log = (!a.no_log).then_some((target.as_path(), every));
-    let (_, summary, written) = run_logged(&s, s.kind, log, |_| {})?;
+    let (_, summary, written) = run_logged(&s, s.kind(), log, |_| {})?;
     summary.print();
     if let Some(p) = written {
         crate::say!(

@@ -65,9 +65,9 @@ impl Summary {
             (m.error_min, m.error_max)
         };
         Summary {
-            scenario: s.name.clone(),
+            scenario: s.name().to_string(),
             controller: r.controller.name(),
-            duration_s: s.simulation.duration_s(),
+            duration_s: s.simulation().duration_s(),
             steps: r.steps,
             completed: r.completed,
             error_min: a(emin),

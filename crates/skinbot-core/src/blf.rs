@@ -25,7 +25,7 @@ use crate::fuzzy::FuzzyBasis;
 use crate::params::Model;
 use crate::time::Period;
 use crate::validate::{check, check_each, Limit, ParamError};
-use crate::{c, to_f32, Real};
+use crate::{c, to_f32, to_f64, Real};
 
 /// Validated configuration of the BLF-fuzzy controller with `R` fuzzy rules at a fixed
 /// sample period.
@@ -123,11 +123,7 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         period: Period,
     ) -> Result<Self, ParamError> {
         gains.validate()?;
-        let two_a = gains.a + gains.a;
-        let x = two_a * period.secs::<T>();
-        let decay = (-x).exp();
-        // the same association as γ · ((1 − e^{−2ah}) / 2a), so that results are unchanged
-        let gain = gains.gamma * (-(-x).exp_m1() / two_a);
+        let (decay, gain) = zoh_constants(gains.gamma, gains.a, period.secs::<T>())?;
         Ok(Self {
             model,
             gains,
@@ -236,6 +232,35 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         state.theta = theta;
         state.last_tau = out.tau;
         Ok(out)
+    }
+}
+
+/// e^{−2ah} and γ (1 − e^{−2ah})/(2a) for the exact step of eq. (37), refused when they
+/// are not usable numbers (2a overflows, or the gain overflows or underflows to 0).
+fn zoh_constants<T: Real>(gamma: T, a: T, h: T) -> Result<(T, T), ParamError> {
+    let two_a = a + a;
+    if !two_a.is_finite() {
+        return Err(ParamError::new(
+            "a",
+            to_f64(a),
+            Limit::AtMost(f64::MAX / 2.0),
+        ));
+    }
+    let x = two_a * h;
+    let decay = (-x).exp();
+    // the same association as γ · ((1 − e^{−2ah}) / 2a), so that results are unchanged; for
+    // 2ah below 1e-8 (where it may underflow) the series γ h (1 − ah) of the same quantity
+    let gain = if x > c(1e-8) {
+        gamma * (-(-x).exp_m1() / two_a)
+    } else {
+        gamma * h * (T::one() - a * h)
+    };
+    if gain.is_finite() && gain > T::zero() {
+        Ok((decay, gain))
+    } else {
+        Err(ParamError::new("gamma", to_f64(gamma), Limit::POSITIVE).because(
+            "the gain of one period, gamma (1 - exp(-2 a h)) / (2 a), must be a finite number > 0",
+        ))
     }
 }
 

@@ -57,7 +57,15 @@ impl<T: Real> Model<T> {
     /// anything the guards have not bounded away from zero.
     pub fn jacobian_inv(&self, q: &Vector3<T>) -> Result<Matrix3<T>, Fault> {
         self.check_q(q)?;
-        Ok(self.jacobian_inv_unchecked(q))
+        let ji = self.jacobian_inv_unchecked(q);
+        // guards as small as valid parameters allow (r_min = 1e-308) can still overflow 1/r
+        if ji.iter().all(|v| v.is_finite()) {
+            Ok(ji)
+        } else {
+            Err(Fault::NonFinite {
+                input: "J⁻¹ (overflow: r or cos θp too small)",
+            })
+        }
     }
 
     /// J⁻¹ without the guard check: only for a `q` that passed [`Model::check_q`].
@@ -282,6 +290,16 @@ mod tests {
                 Err(Fault::SlideOutOfRange { .. })
             ));
         }
+    }
+
+    /// Valid but extreme guards (r_min = 1e-308) cannot make J⁻¹ return an infinity.
+    #[test]
+    fn jacobian_inverse_never_grants_an_infinity() {
+        let g = Guards::try_new(1.5, 1e-308, None).unwrap();
+        let m = Model::try_new(crate::RobotParams::paper(), g).unwrap();
+        let r = m.jacobian_inv(&Vector3::new(0.0, 1e-308, 1.4));
+        assert!(matches!(r, Err(Fault::NonFinite { .. })), "{r:?}");
+        assert!(m.jacobian_inv(&Vector3::new(0.0, 1.0, 1.4)).is_ok());
     }
 
     #[test]

@@ -339,7 +339,7 @@ mod tests {
         let e = Guards::<f64>::try_new(3.0, 1e-3, None).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "pitch_max = 171.88734°: must be finite, in (0°, 90°)"
+            "pitch_max = 171.887338539°: must be finite, in (0°, 90°)"
         );
     }
 }

@@ -54,9 +54,7 @@ pub fn assert_close<T: Real>(a: T, b: T, tol: f64, what: &str) {
 }
 
 /// Exact conversion of a scalar to f64 (both f32 and f64 are subsets of f64).
-pub fn to_f64<T: Real>(v: T) -> f64 {
-    v.to_subset().unwrap_or(f64::NAN)
-}
+pub(crate) use crate::to_f64;
 
 /// Closeness in f64 without going through f32 (for f64 tests that need more than 7 digits).
 pub fn assert_close64(a: f64, b: f64, tol: f64, what: &str) {

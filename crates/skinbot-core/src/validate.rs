@@ -126,8 +126,19 @@ impl Limit {
                     && v <= f64::from(max_hz)
                     && 1_000_000_000u64.checked_rem(v as u64) == Some(0)
             }
-            Limit::WholePeriods { period_s } => whole(v / period_s, 1e-6),
-            Limit::WholeNanoseconds { max_s } => v <= max_s && whole(v * 1e9, 1e-3),
+            Limit::WholePeriods { period_s } => {
+                // in integer nanoseconds, so that long runs at high rates are judged exactly
+                let (ns, period_ns) = (v * 1e9, round(period_s * 1e9));
+                let tol = 1e-3f64.max(ns * 4.0 * f64::EPSILON);
+                whole(ns, tol)
+                    && period_ns >= 1.0
+                    && round(ns) >= period_ns
+                    && (round(ns) as u64).checked_rem(period_ns as u64) == Some(0)
+            }
+            Limit::WholeNanoseconds { max_s } => {
+                let ns = v * 1e9;
+                v <= max_s && whole(ns, 1e-3f64.max(ns * 4.0 * f64::EPSILON))
+            }
         }
     }
 
@@ -158,6 +169,9 @@ impl Limit {
             Limit::Count { min, max } if min == max => {
                 write!(f, "exactly {min} value{}", if min == 1 { "" } else { "s" })
             }
+            Limit::Count { min, max } if max == u32::MAX => {
+                write!(f, "at least {min} value{}", if min == 1 { "" } else { "s" })
+            }
             Limit::Count { min, max } => write!(f, "between {min} and {max} values"),
             Limit::WholeNanosecondRate { max_hz } => write!(
                 f,
@@ -178,6 +192,36 @@ impl Limit {
 impl fmt::Display for Limit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         self.write_scaled(f, 1.0, "")
+    }
+}
+
+/// `v` rounded to 12 significant digits (for values that went through a unit conversion).
+fn round_to_12_digits(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let mut scale: f64 = 1.0;
+    let mut a = abs(v);
+    // bring |v| into [1e11, 1e12) with powers of ten, round, and scale back
+    let mut steps = 0;
+    while a < 1e11 && steps < 400 {
+        a *= 10.0;
+        scale *= 10.0;
+        steps += 1;
+    }
+    while a >= 1e12 && steps < 400 {
+        a /= 10.0;
+        scale /= 10.0;
+        steps += 1;
+    }
+    if !(scale.is_finite() && scale > 0.0) {
+        return v;
+    }
+    let r = round(v * scale) / scale;
+    if r.is_finite() {
+        r
+    } else {
+        v
     }
 }
 
@@ -216,23 +260,19 @@ pub(crate) fn round(v: f64) -> f64 {
     }
 }
 
-/// A number as people read it: the shortest form that round-trips through `f32` (values in
-/// messages are for humans: 0.1 prints as `0.1`, not `0.1000000000000000055511151231257827`),
-/// in scientific notation below 1e-4 (`1.5e-10`).
+/// A number as people read it: f64's shortest form that reads back as the same value (0.1
+/// prints as `0.1`, and a refused 90.00000000000001 is not shown as 90), in scientific
+/// notation below 1e-4 and from 1e15 on (`1.5e-10`).
 struct Num(f64);
 
 impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = self.0;
-        // integers and values f32 cannot hold keep f64's shortest form
-        if is_integer(v) && abs(v) < 1e15 || !v.is_finite() {
+        let a = abs(v);
+        if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
             write!(f, "{v}")
-        } else if !(abs(v) < f64::from(f32::MAX) && abs(v) > 1e-30) {
-            write!(f, "{v:e}")
-        } else if abs(v) < 1e-4 || abs(v) >= 1e15 {
-            write!(f, "{:e}", v as f32)
         } else {
-            write!(f, "{}", v as f32)
+            write!(f, "{v:e}")
         }
     }
 }
@@ -314,11 +354,23 @@ impl ParamError {
         };
         match self.limit {
             Limit::Count { .. } => write!(f, "{} values", self.value)?,
-            _ => write!(f, "{}{unit}", Num(self.value * scale))?,
+            // radians to degrees adds noise in the last digits (120° shows as 119.99999999999999)
+            _ if self.angle => write!(f, "{}{unit}", Num(round_to_12_digits(self.value * scale)))?,
+            _ => write!(f, "{}{unit}", Num(self.value))?,
         }
+        self.write_limit(f, angle_unit)
+    }
+
+    /// Writes `: must be limit (reason)`, with angles in degrees followed by `angle_unit`.
+    pub fn write_limit(&self, f: &mut dyn fmt::Write, angle_unit: &str) -> fmt::Result {
+        let (scale, unit) = if self.angle {
+            (180.0 / core::f64::consts::PI, angle_unit)
+        } else {
+            (1.0, "")
+        };
         write!(f, ": must be ")?;
         self.limit.write_scaled(f, scale, unit)?;
-        if self.angle && unit.is_empty() {
+        if self.angle && unit.is_empty() && self.limit != Limit::Finite {
             write!(f, " degrees")?;
         }
         if let Some(r) = self.reason {
@@ -386,93 +438,4 @@ pub fn check_count(param: &'static str, n: usize, min: u32, max: u32) -> Result<
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::string::ToString;
-
-    #[test]
-    fn messages() {
-        let e = ParamError::new("b", 0.0, Limit::POSITIVE).at(1);
-        assert_eq!(e.to_string(), "b[1] = 0: must be finite and > 0");
-        let e = ParamError::new(
-            "alpha",
-            2.0943951023931953,
-            Limit::Within {
-                lo: -core::f64::consts::FRAC_PI_2,
-                hi: core::f64::consts::FRAC_PI_2,
-                lo_open: false,
-                hi_open: false,
-            },
-        )
-        .in_radians();
-        assert_eq!(
-            e.to_string(),
-            "alpha = 120°: must be finite, in [-90°, 90°]"
-        );
-        let mut s = std::string::String::new();
-        e.write_value_and_limit(&mut s, "").unwrap();
-        assert_eq!(s, "120: must be finite, in [-90, 90] degrees");
-        let e = ParamError::new("k2", 0.4, Limit::Above(0.5))
-            .at(0)
-            .because("K2 − I/2 > 0");
-        assert_eq!(
-            e.to_string(),
-            "k2[0] = 0.4: must be finite and > 0.5 (K2 − I/2 > 0)"
-        );
-        let e = ParamError::new("r_min", 1.5e-10, Limit::AtLeast(1e-300));
-        assert_eq!(
-            e.to_string(),
-            "r_min = 1.5e-10: must be finite and >= 1e-300"
-        );
-        let e = ParamError::new("points", 1.0 / 0.0, Limit::Finite).at2(3, 2);
-        assert_eq!(e.to_string(), "points[3][2] = inf: must be finite");
-        assert_eq!(
-            check_count("points", 0, 1, 64).unwrap_err().to_string(),
-            "points = 0 values: must be between 1 and 64 values"
-        );
-    }
-
-    #[test]
-    fn limits_admit_what_they_say() {
-        let open = Limit::Within {
-            lo: 0.0,
-            hi: 1.0,
-            lo_open: true,
-            hi_open: true,
-        };
-        let closed = Limit::Within {
-            lo: 0.0,
-            hi: 1.0,
-            lo_open: false,
-            hi_open: false,
-        };
-        for (v, o, c) in [
-            (0.0, false, true),
-            (1.0, false, true),
-            (0.5, true, true),
-            (1.5, false, false),
-        ] {
-            assert_eq!(open.admits(v), o, "{v}");
-            assert_eq!(closed.admits(v), c, "{v}");
-        }
-        assert!(!Limit::POSITIVE.admits(0.0) && Limit::NON_NEGATIVE.admits(0.0));
-        assert!(!Limit::NON_NEGATIVE.admits(f64::NAN) && !Limit::Finite.admits(f64::INFINITY));
-        let rate = Limit::WholeNanosecondRate { max_hz: 1_000_000 };
-        assert!(rate.admits(1000.0) && rate.admits(1.0) && rate.admits(1_000_000.0));
-        assert!(!rate.admits(3.0) && !rate.admits(2_000_000.0) && !rate.admits(0.0));
-        let whole = Limit::WholePeriods { period_s: 1e-3 };
-        assert!(
-            whole.admits(20.0) && whole.admits(1e-3) && !whole.admits(5e-4) && !whole.admits(0.0)
-        );
-        let ns = Limit::WholeNanoseconds { max_s: 1e6 };
-        assert!(
-            ns.admits(6.0)
-                && ns.admits(0.1)
-                && ns.admits(1e-9)
-                && !ns.admits(1.5e-9)
-                && !ns.admits(0.0)
-        );
-        let int = Limit::Integer { lo: 1, hi: 1000 };
-        assert!(int.admits(1.0) && int.admits(1000.0) && !int.admits(0.0) && !int.admits(2.5));
-    }
-}
+mod tests;

@@ -10,10 +10,8 @@ use skinbot_core::{Fault, Model, ParamError, RefSample};
 /// Initial joint state, validated against a model, a reference and the barrier.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Initial {
-    /// q(0), rad.
-    pub q: Vector3<f64>,
-    /// q̇(0), rad/s.
-    pub qd: Vector3<f64>,
+    q: Vector3<f64>,
+    qd: Vector3<f64>,
 }
 
 /// Why an initial state was refused.
@@ -32,6 +30,16 @@ impl From<ParamError> for InitialError {
 }
 
 impl Initial {
+    /// q(0), rad.
+    pub fn q(&self) -> Vector3<f64> {
+        self.q
+    }
+
+    /// q̇(0), rad/s.
+    pub fn qd(&self) -> Vector3<f64> {
+        self.qd
+    }
+
     /// The paper's start offsets: x(0) = x_d(0) + [1, −1, 1] mm, ẋ(0) = ẋ_d(0).
     pub const PAPER_POSITION_OFFSET: [f64; 3] = [1e-3, -1e-3, 1e-3];
 

@@ -225,8 +225,14 @@ impl Slope {
         for w in self.knots.windows(2) {
             let ((ta, aa), (tb, ab)) = (w[0], w[1]);
             if t < tb {
-                let a = aa + (ab - aa) * (t - ta) / (tb - ta);
-                return a.clamp(aa.min(ab), aa.max(ab));
+                // halves first: (tb − ta) of two finite times can overflow to ∞ (and ∞/∞ is NaN)
+                let u = (t * 0.5 - ta * 0.5) / (tb * 0.5 - ta * 0.5);
+                let a = aa + (ab - aa) * u;
+                return if a.is_finite() {
+                    a.clamp(aa.min(ab), aa.max(ab))
+                } else {
+                    aa
+                };
             }
         }
         self.knots.last().map_or(a0, |k| k.1)
@@ -415,6 +421,9 @@ mod tests {
         let e = Slope::schedule(vec![(0.0, 0.1), (1.0, 2.0)]).unwrap_err();
         assert_eq!((e.index, e.component, e.angle), (Some(1), Some(1), true));
         assert!(Slope::schedule(vec![]).is_err() && Slope::constant(-1.6).is_err());
+        // knots at the ends of f64 do not overflow the interpolation into NaN
+        let s = Slope::schedule(vec![(-1.7e308, -1.5), (1.7e308, 1.5)]).unwrap();
+        assert!((s.at(0.0)).abs() < 1e-12 && (s.at(8.5e307) - 0.75).abs() < 1e-12);
         // interpolation between ±90° never leaves the valid range
         let s = Slope::schedule(vec![
             (0.0, -std::f64::consts::FRAC_PI_2),

@@ -48,18 +48,18 @@ pub struct Simulation {
 impl Simulation {
     /// Builds the run of `scenario` with controller `kind`.
     pub fn new(scenario: &Scenario, kind: ControllerKind) -> Self {
-        let timing = scenario.simulation;
+        let timing = *scenario.simulation();
         let h = timing.period().secs::<f64>() / f64::from(timing.substeps());
         Self {
-            plant: scenario.plant.clone(),
-            reference: scenario.reference.clone(),
-            ctl: AnyController::new(kind, &scenario.blf, &scenario.smc),
+            plant: scenario.plant().clone(),
+            reference: scenario.reference().clone(),
+            ctl: AnyController::new(kind, scenario.blf(), scenario.smc()),
             kind,
             rk: Rk4::new(h).expect("a validated timing has a finite step > 0"),
             timing,
-            bounds: scenario.blf.bounds(),
+            bounds: scenario.blf().bounds(),
             tick: 0,
-            y: join(&scenario.initial.q, &scenario.initial.qd),
+            y: join(&scenario.initial().q(), &scenario.initial().qd()),
         }
     }
 

@@ -10,13 +10,13 @@ impl Logger {
     /// The surface and the desired path: sent once, kept until replaced.
     pub(super) fn static_scene(&mut self, scenario: &Scenario) -> anyhow::Result<()> {
         use skinbot_core::{Time, Trajectory};
-        let sim = &scenario.simulation;
+        let sim = &scenario.simulation();
         let n = 600u64;
         let end_ns = sim.steps() * sim.period_ns();
         let pts: Vec<Xyz> = (0..=n)
             .map(|i| {
                 let t = Time::from_nanos(end_ns / n * i + end_ns % n * i / n);
-                scenario.reference.sample(t).pos.into()
+                scenario.reference().sample(t).pos.into()
             })
             .collect();
         let (lo, hi) = pts.iter().fold(

@@ -109,15 +109,18 @@ impl Logger {
             scene: channel(&mut w, topics::SCENE, "foxglove.SceneUpdate", SCENE_UPDATE)?,
             log: channel(&mut w, topics::LOG, "foxglove.Log", LOG)?,
         };
-        let sim = &scenario.simulation;
+        let sim = &scenario.simulation();
         let mut meta = BTreeMap::new();
         meta.insert(
             "skinbot_version".to_string(),
             env!("CARGO_PKG_VERSION").to_string(),
         );
-        meta.insert("scenario".to_string(), scenario.name.clone());
-        meta.insert("scenario_toml".to_string(), scenario.source.clone());
-        meta.insert("description".to_string(), scenario.description.clone());
+        meta.insert("scenario".to_string(), scenario.name().to_string());
+        meta.insert("scenario_toml".to_string(), scenario.source().to_string());
+        meta.insert(
+            "description".to_string(),
+            scenario.description().to_string(),
+        );
         meta.insert("controller".to_string(), controller.to_string());
         meta.insert("duration_s".to_string(), sim.duration_s().to_string());
         meta.insert(
@@ -136,9 +139,9 @@ impl Logger {
         w.attach(&Attachment {
             log_time: 0,
             create_time: 0,
-            name: format!("{}.toml", scenario.name),
+            name: format!("{}.toml", scenario.name()),
             media_type: "application/toml".to_string(),
-            data: std::borrow::Cow::Borrowed(scenario.source.as_bytes()),
+            data: std::borrow::Cow::Borrowed(scenario.source().as_bytes()),
         })?;
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(8);
         let shown = out.target().display().to_string();

@@ -129,7 +129,10 @@ fn adaptation_direction<T: Real>() {
 /// - θ with constant rows [2, −3, 0.5] gives Φ = [2, −3, 0.5] (Σξ = 1);
 /// - Fx = damping + barrier − Φ = [−45.226667, 100.838095, −42.166667];
 /// - τ = [100.838095, −45.226667, −42.166667];
-/// - V1 = ½ (−ln 0.96 − ln 0.84 − ln 0.96) = 0.127998689.
+/// - V1 = ½ (−ln 0.96 − ln 0.84 − ln 0.96) = 0.127998689;
+/// - eq. (37) over h = 1 ms: θ' = e^{−2ah} θ + γ(1 − e^{−2ah})/(2a) e2 ξᵀ with γ/(2a) = 1, so
+///   each row of θ' sums (Σξ = 1) to 7 row e^{−0.003} + (1 − e^{−0.003}) e2_i =
+///   [13.958107870, −20.937169293, 3.489515734].
 fn law_at_a_hand_worked_state<T: Real>(tol: f64) {
     let model = Model::<T>::paper();
     let ctl = BlfConfig::paper(model).unwrap();
@@ -182,6 +185,24 @@ fn law_at_a_hand_worked_state<T: Real>(tol: f64) {
     }
     assert_close(out.v1, c(0.127_998_689), tol, "V1");
     assert_eq!(st.last_tau(), out.tau, "the state keeps the torque");
+    let sums = [13.958_107_870, -20.937_169_293, 3.489_515_734];
+    for (i, want) in sums.iter().enumerate() {
+        let got = st.theta().row(i).sum();
+        assert_close(got, c(*want), tol, "row sums of θ after eq. (37)");
+    }
+    // the adaptive part alone, which a wrong γ or a wrong sign of e2 ξᵀ would change:
+    // (sum − 7 row e^{−0.003}) / (1 − e^{−0.003}) = e2_i
+    let d = (-0.003f64).exp();
+    for (i, row) in [2.0, -3.0, 0.5].iter().enumerate() {
+        let adaptive = (to_f64(st.theta().row(i).sum()) - 7.0 * row * d) / (1.0 - d);
+        // f32 keeps the row sums (≈ 14) to ~1e-6, so the adaptive part (≈ 4.5e-5) to ~1e-3
+        let abs_tol = if tol > 1e-6 { 3e-3 } else { 1e-7 };
+        let want = [0.015, -0.025, 0.0][i];
+        assert!(
+            (adaptive - want).abs() < abs_tol,
+            "γ(1 − e^{{−2ah}})/(2a) e2: {adaptive} vs {want}"
+        );
+    }
 }
 
 /// α̇ is the time derivative of α = ẋ_d − K1 (x − x_d) along a motion: central
@@ -255,6 +276,36 @@ fn refuses_bad_gains() {
     g.k1.x = -1.0;
     assert_eq!(refused(g).param, "k1");
     assert!(BlfConfig::try_new(m, BlfGains::paper(), f, p).is_ok());
+}
+
+/// Leakage and gain at the edges of their ranges: a tiny a still adapts (γ h e2 per step,
+/// not 0 from an underflow), an a or a γ whose constants overflow is refused.
+#[test]
+fn adaptive_constants_at_the_edges() {
+    let m = Model::<f64>::paper();
+    let f = FuzzyBasis::paper();
+    let mut g = BlfGains::paper();
+    g.a = 1e-321;
+    let ctl = BlfConfig::try_new(m, g, f, Period::PAPER).unwrap();
+    let mut st = ctl.init_state();
+    let mut inp = input_at(&m, Vector3::zeros());
+    inp.qd += m.jacobian_inv(&inp.q).unwrap() * Vector3::new(0.01, 0.0, 0.0);
+    let out = ctl.step(&mut st, &inp).unwrap();
+    assert_close64(
+        st.theta().row(0).sum(),
+        3.0 * 1e-3 * out.e2.x,
+        1e-9,
+        "γ h e2 for a → 0",
+    );
+    // 2a overflows; γ/(2a) overflows over a 1000 s period
+    let long = Period::from_nanos(1_000_000_000_000).unwrap();
+    for (a, gamma, h) in [(1e308, 3.0, Period::PAPER), (1e-3, 1e306, long)] {
+        let mut g = BlfGains::paper();
+        g.a = a;
+        g.gamma = gamma;
+        let e = BlfConfig::try_new(m, g, f, h).unwrap_err();
+        assert!(e.param == "a" || e.param == "gamma", "{e}");
+    }
 }
 
 /// The decay of θ over one step is e^{−2ah} for the configured period h (e2 = 0 here,

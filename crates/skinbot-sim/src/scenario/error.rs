@@ -27,7 +27,7 @@ pub enum ScenarioError {
     },
     /// A value refused by the validated type it builds (the message is the core's
     /// [`ParamError`], with the field's TOML path in front).
-    #[error("{file}: {}", param_message(.table, .error))]
+    #[error("{file}: {}", param_message(.table, .error, *.written))]
     Param {
         /// The file.
         file: String,
@@ -35,7 +35,9 @@ pub enum ScenarioError {
         /// arrays of tables (`disturbance.terms[1]`).
         table: String,
         /// The core's error.
-        error: ParamError,
+        error: Box<ParamError>,
+        /// The value as the file wrote it, when the core saw it converted (degrees).
+        written: Option<f64>,
     },
     /// A combination of values that is not allowed (a start outside the barrier, both
     /// forms of a table given at once).
@@ -67,7 +69,7 @@ fn key(param: &str) -> &str {
 }
 
 /// `table.key[i][j] = value: must be limit`, angles in degrees as the `_deg` fields are.
-fn param_message(table: &str, e: &ParamError) -> String {
+fn param_message(table: &str, e: &ParamError, written: Option<f64>) -> String {
     let mut s = String::new();
     if !table.is_empty() {
         s.push_str(table);
@@ -77,7 +79,15 @@ fn param_message(table: &str, e: &ParamError) -> String {
     // writing to a String cannot fail
     let _ = e.write_index(&mut s);
     s.push_str(" = ");
-    let _ = e.write_value_and_limit(&mut s, "");
+    match written {
+        Some(v) => {
+            s.push_str(&v.to_string());
+            let _ = e.write_limit(&mut s, "");
+        }
+        None => {
+            let _ = e.write_value_and_limit(&mut s, "");
+        }
+    }
     s
 }
 
@@ -92,7 +102,24 @@ impl At<'_> {
         ScenarioError::Param {
             file: self.file.to_string(),
             table: table.into(),
-            error: e,
+            error: Box::new(e),
+            written: None,
+        }
+    }
+
+    /// The error `e` of an angle the file gave in degrees: `degrees` finds the value as
+    /// written from the error's index and component (the core saw it in radians).
+    pub fn angle(
+        &self,
+        table: impl Into<String>,
+        e: ParamError,
+        degrees: impl Fn(&ParamError) -> Option<f64>,
+    ) -> ScenarioError {
+        ScenarioError::Param {
+            file: self.file.to_string(),
+            table: table.into(),
+            written: if e.angle { degrees(&e) } else { None },
+            error: Box::new(e),
         }
     }
 
@@ -212,7 +239,7 @@ mod tests {
         let e = skinbot_core::Guards::<f64>::try_new(1.6, 1e-3, None).unwrap_err();
         assert_eq!(
             at.param("guards", e).to_string(),
-            "s.toml: guards.pitch_max_deg = 91.67325: must be finite, in (0, 90) degrees"
+            "s.toml: guards.pitch_max_deg = 91.6732472209: must be finite, in (0, 90) degrees"
         );
     }
 }

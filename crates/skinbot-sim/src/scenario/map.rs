@@ -26,7 +26,7 @@ impl RawRobot {
     pub fn to_params(&self, file: &str, table: &str) -> Result<RobotParams<f64>, ScenarioError> {
         let r = self;
         RobotParams::try_new(r.m1, r.r1, r.length, r.k, r.g, r.alpha_deg.to_radians())
-            .map_err(At { file }.in_table(table))
+            .map_err(|e| At { file }.angle(table, e, |_| Some(r.alpha_deg)))
     }
 }
 
@@ -127,8 +127,10 @@ fn disturbance(
     let mut terms = Vec::new();
     for (i, t) in raw.terms.iter().enumerate() {
         let phase = v3(t.phase_deg).map(f64::to_radians);
+        let degrees =
+            |e: &skinbot_core::ParamError| t.phase_deg.0.get(usize::from(e.index?)).copied();
         let term = SineTerm::try_new(v3(t.amplitude), v3(t.omega), phase)
-            .map_err(|e| at.param(format!("disturbance.terms[{i}]"), e))?;
+            .map_err(|e| at.angle(format!("disturbance.terms[{i}]"), e, degrees))?;
         terms.push(term);
     }
     Disturbance::try_new(terms).map_err(at.in_table("disturbance"))

@@ -27,29 +27,73 @@ use crate::controller::ControllerKind;
 use crate::plant::Plant;
 use error::{parse, read, At};
 
-/// A validated scenario: every part is a validated type.
+/// A validated scenario: every part is a validated type, and the parts agree with each
+/// other (the controllers run at the simulation's period, the initial state lies inside
+/// the model's guards and the barrier), which is why the fields are read through methods.
 #[derive(Clone, Debug)]
 pub struct Scenario {
+    name: String,
+    description: String,
+    source: String,
+    plant: Plant,
+    reference: Reference,
+    kind: ControllerKind,
+    blf: BlfConfig<f64, 7>,
+    smc: SmcConfig<f64>,
+    initial: Initial,
+    simulation: SimConfig,
+}
+
+impl Scenario {
     /// Name (used for the default log file name).
-    pub name: String,
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
     /// Free text.
-    pub description: String,
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
     /// The TOML text the scenario was read from.
-    pub source: String,
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
     /// The plant.
-    pub plant: Plant,
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
     /// The reference.
-    pub reference: Reference,
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
     /// The controller the scenario selects.
-    pub kind: ControllerKind,
+    pub fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+
     /// BLF-fuzzy controller configuration (also the bounds b of the metrics).
-    pub blf: BlfConfig<f64, 7>,
+    pub fn blf(&self) -> &BlfConfig<f64, 7> {
+        &self.blf
+    }
+
     /// Sliding-mode configuration.
-    pub smc: SmcConfig<f64>,
+    pub fn smc(&self) -> &SmcConfig<f64> {
+        &self.smc
+    }
+
     /// Initial state.
-    pub initial: Initial,
+    pub fn initial(&self) -> &Initial {
+        &self.initial
+    }
+
     /// Timing.
-    pub simulation: SimConfig,
+    pub fn simulation(&self) -> &SimConfig {
+        &self.simulation
+    }
 }
 
 impl Scenario {
@@ -97,7 +141,7 @@ mod tests {
     fn defaults_are_the_paper() {
         let s = Scenario::from_toml("name = \"p\"\n", "p.toml").unwrap();
         // the numbers of Section 5, written out here independently of the code's paper()
-        let got = *s.plant.model();
+        let got = *s.plant().model();
         let p = got.params();
         assert_eq!(
             (p.m1(), p.r1(), p.length(), p.k(), p.g()),
@@ -105,26 +149,26 @@ mod tests {
         );
         assert!((p.alpha() - std::f64::consts::FRAC_PI_6).abs() < 1e-15);
         assert!((got.guards().pitch_max() - std::f64::consts::FRAC_PI_3).abs() < 1e-15);
-        assert_eq!(s.simulation.steps(), 20_000);
-        assert_eq!(s.simulation.period_ns(), 1_000_000);
-        let g = s.blf.gains();
+        assert_eq!(s.simulation().steps(), 20_000);
+        assert_eq!(s.simulation().period_ns(), 1_000_000);
+        let g = s.blf().gains();
         assert_eq!(
             (g.k1.x, g.k2.y, g.b.z, g.l, g.gamma, g.a),
             (10.0, 100.0, 0.005, 4.0, 3.0, 1.5)
         );
-        assert_eq!(s.blf.fuzzy().centres()[0], -1.5);
-        assert_eq!(s.blf.fuzzy().width(), 0.6);
+        assert_eq!(s.blf().fuzzy().centres()[0], -1.5);
+        assert_eq!(s.blf().fuzzy().width(), 0.6);
         assert_eq!(
-            (s.smc.gains().gamma.x, s.smc.gains().delta.y),
+            (s.smc().gains().gamma.x, s.smc().gains().delta.y),
             (150.0, 0.002)
         );
-        assert_eq!(s.plant.disturbance(), &Disturbance::paper());
-        assert_eq!(s.plant.friction().coulomb(), Vector3::repeat(0.3));
-        let x0 = got.forward(&s.initial.q);
-        let r0 = s.reference.sample(Time::ZERO);
+        assert_eq!(s.plant().disturbance(), &Disturbance::paper());
+        assert_eq!(s.plant().friction().coulomb(), Vector3::repeat(0.3));
+        let x0 = got.forward(&s.initial().q());
+        let r0 = s.reference().sample(Time::ZERO);
         assert_eq!(r0.pos, Vector3::new(1.0, 1.5, 1.0));
         assert!((x0 - r0.pos - Vector3::new(1e-3, -1e-3, 1e-3)).norm() < 1e-12);
-        assert!((got.jacobian(&s.initial.q) * s.initial.qd - r0.vel).norm() < 1e-12);
+        assert!((got.jacobian(&s.initial().q()) * s.initial().qd() - r0.vel).norm() < 1e-12);
     }
 
     #[test]
