@@ -183,13 +183,17 @@ impl Output {
         let mut prefix = OsString::from(".");
         prefix.push(target.file_name().unwrap_or_default());
         prefix.push(".");
-        let tmp = tempfile::Builder::new()
-            .prefix(&prefix)
-            .suffix(&suffix)
-            .tempfile_in(&dir)
-            .map_err(|e| {
-                anyhow::anyhow!("cannot create {}: {}", target.display(), os_message(&e))
-            })?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(&suffix);
+        // the permissions a plain create gives (0666 less the umask), not tempfile's 0600
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let tmp = builder.tempfile_in(&dir).map_err(|e| {
+            anyhow::anyhow!("cannot create {}: {}", target.display(), os_message(&e))
+        })?;
         let (file, temp) = NamedTempFile::into_parts(tmp);
         live().push(temp.to_path_buf());
         Ok((

@@ -34,6 +34,19 @@ pub(super) struct Figure {
     pub(super) panels: Vec<(String, Vec<Trace>)>,
 }
 
+/// [lo, hi] widened by `frac` of its span, and by enough to be a range f64 can resolve when
+/// the data is flat (lo = hi) or far from 0; `None` when there is no finite data.
+pub(super) fn padded(lo: f64, hi: f64, frac: f64) -> Option<std::ops::Range<f64>> {
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return None;
+    }
+    let pad = ((hi - lo) * frac)
+        .max(lo.abs().max(hi.abs()) * 1e-6)
+        .max(1e-9);
+    let (a, b) = (lo - pad, hi + pad);
+    (a.is_finite() && b.is_finite() && a < b).then_some(a..b)
+}
+
 pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
@@ -69,12 +82,13 @@ where
         if x1 <= x0 {
             x1 = x0 + 1.0;
         }
-        let pad = ((y1 - y0) * 0.08).max(1e-9);
+        let yr =
+            padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(38)
             .y_label_area_size(78)
-            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .build_cartesian_2d(x0..x1, yr)
             .map_err(err)?;
         chart
             .configure_mesh()
@@ -135,7 +149,9 @@ where
 {
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, (FONT, 22)).map_err(err)?;
-    let all = runs.iter().flat_map(|s| s.x.iter().chain(s.x_d.iter()));
+    let all = runs
+        .iter()
+        .flat_map(|s| s.path().iter().flat_map(|(x, xd)| [x, xd]));
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in all {
         for i in 0..3 {
@@ -143,7 +159,12 @@ where
             hi[i] = hi[i].max(p[i]);
         }
     }
-    let r = |i: usize| (lo[i] - 0.05)..(hi[i] + 0.05);
+    let mut ranges = Vec::with_capacity(3);
+    for i in 0..3 {
+        let r = padded(lo[i], hi[i], 0.05).ok_or_else(|| anyhow!("no finite 3-D path to draw"))?;
+        ranges.push(r);
+    }
+    let r = |i: usize| ranges.get(i).cloned().unwrap_or(0.0..1.0);
     let mut chart = ChartBuilder::on(&root)
         .margin(20)
         .build_cartesian_3d(r(0), r(2), r(1))
@@ -162,10 +183,9 @@ where
         .map_err(err)?;
     let colors = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
     let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
-    let st = first.stride();
     chart
         .draw_series(LineSeries::new(
-            first.x_d.iter().step_by(st).map(|p| (p[0], p[2], p[1])),
+            first.path().iter().map(|(_, p)| (p[0], p[2], p[1])),
             ShapeStyle::from(&BLUE).stroke_width(2),
         ))
         .map_err(err)?
@@ -174,7 +194,7 @@ where
     for (s, c) in runs.iter().zip(colors) {
         chart
             .draw_series(LineSeries::new(
-                s.x.iter().step_by(st).map(|p| (p[0], p[2], p[1])),
+                s.path().iter().map(|(p, _)| (p[0], p[2], p[1])),
                 ShapeStyle::from(&c).stroke_width(1),
             ))
             .map_err(err)?

@@ -7,15 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, bail, Context};
-use serde_json::Value;
-use skinbot_sim::Sample;
+use anyhow::Context;
 
-use crate::topics;
 use crate::CliError;
 
 mod draw;
+mod series;
 use draw::*;
+pub use series::{Series, Q};
 
 /// Arguments of `skinbot plot`.
 #[derive(clap::Args, Debug)]
@@ -32,130 +31,8 @@ pub struct Args {
     output: PathBuf,
 }
 
-/// The time series a figure needs (SI units; per-axis vectors in x, y, z order).
-#[derive(Default, Debug, Clone)]
-pub struct Series {
-    /// Controller name.
-    pub controller: String,
-    /// t, s.
-    pub t: Vec<f64>,
-    /// Position x, m.
-    pub x: Vec<[f64; 3]>,
-    /// Reference x_d, m.
-    pub x_d: Vec<[f64; 3]>,
-    /// Error e1, m.
-    pub e1: Vec<[f64; 3]>,
-    /// Joint torque τ, N·m.
-    pub tau: Vec<[f64; 3]>,
-    /// Fuzzy estimate Φ, N.
-    pub phi: Vec<[f64; 3]>,
-    /// True unknown dynamics f, N.
-    pub f_true: Vec<[f64; 3]>,
-    /// Barrier b, m.
-    pub b: [f64; 3],
-}
-
-fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
-    [v.x, v.y, v.z]
-}
-
-impl Series {
-    /// Appends a simulation sample (for `compare --plot`).
-    pub fn push(&mut self, s: &Sample<'_>) {
-        self.t.push(s.t);
-        self.x.push(a3(s.out.x));
-        self.x_d.push(a3(s.reference.pos));
-        self.e1.push(a3(s.out.e1));
-        self.tau.push(a3(s.out.tau));
-        self.phi.push(a3(s.out.phi));
-        self.f_true.push(a3(s.f_true));
-        self.b = a3(s.bounds);
-    }
-
-    /// Reads the series back from a skinbot MCAP log.
-    pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-        let mut s = Series::default();
-        let mut cart: Vec<(u64, Value)> = Vec::new();
-        let mut joint: Vec<(u64, Value)> = Vec::new();
-        let mut ctl: Vec<(u64, Value)> = Vec::new();
-        let stream = mcap::MessageStream::new(&bytes)
-            .with_context(|| format!("{}: not an MCAP file", path.display()))?;
-        for m in stream {
-            let m = m.with_context(|| format!("{}: damaged MCAP file", path.display()))?;
-            let dest = match m.channel.topic.as_str() {
-                topics::CARTESIAN => &mut cart,
-                topics::JOINT_STATE => &mut joint,
-                topics::CONTROLLER => &mut ctl,
-                _ => continue,
-            };
-            let v: Value = serde_json::from_slice(&m.data)
-                .with_context(|| format!("{}: bad JSON on {}", path.display(), m.channel.topic))?;
-            dest.push((m.log_time, v));
-        }
-        if cart.is_empty() || cart.len() != joint.len() || cart.len() != ctl.len() {
-            bail!(
-                "{}: not a skinbot log (messages: /robot/cartesian {}, /robot/joint_state {}, /controller {})",
-                path.display(),
-                cart.len(),
-                joint.len(),
-                ctl.len()
-            );
-        }
-        let xyz = |v: &Value, k: &str| -> anyhow::Result<[f64; 3]> {
-            let o = &v[k];
-            let g = |c: &str| {
-                o[c].as_f64()
-                    .ok_or_else(|| anyhow!("field {k}.{c} missing"))
-            };
-            Ok([g("x")?, g("y")?, g("z")?])
-        };
-        let rsp = |v: &Value, k: &str| -> anyhow::Result<[f64; 3]> {
-            let o = &v[k];
-            let g = |c: &str| {
-                o[c].as_f64()
-                    .ok_or_else(|| anyhow!("field {k}.{c} missing"))
-            };
-            Ok([g("r")?, g("s")?, g("p")?])
-        };
-        for (((tc, c), (_, j)), (_, k)) in cart.iter().zip(&joint).zip(&ctl) {
-            s.t.push(*tc as f64 * 1e-9);
-            s.x.push(xyz(c, "x")?);
-            s.x_d.push(xyz(c, "x_d")?);
-            s.e1.push(xyz(c, "e1")?);
-            s.tau.push(rsp(j, "tau")?);
-            s.phi.push(xyz(k, "phi")?);
-            s.f_true.push(xyz(k, "f_true")?);
-            s.b = xyz(k, "b")?;
-        }
-        s.controller = ctl
-            .first()
-            .and_then(|(_, v)| v["controller"].as_str())
-            .unwrap_or("")
-            .to_string();
-        Ok(s)
-    }
-
-    fn stride(&self) -> usize {
-        (self.t.len() / 4000).max(1)
-    }
-
-    fn column(&self, data: &[[f64; 3]], axis: usize) -> Vec<(f64, f64)> {
-        self.t
-            .iter()
-            .zip(data)
-            .step_by(self.stride())
-            .map(|(t, v)| (*t, v[axis]))
-            .collect()
-    }
-}
-
 fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
-    let (t0, t1) = (
-        s.t.first().copied().unwrap_or(0.0),
-        s.t.last().copied().unwrap_or(1.0),
-    );
+    let (t0, t1) = s.span.unwrap_or((0.0, 1.0));
     let b = s.b[axis];
     [
         Trace {
@@ -183,9 +60,9 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
         format!(" ({})", s.controller)
     };
     let mut files = Vec::new();
-    let per_axis = |data_a: &[[f64; 3]],
+    let per_axis = |data_a: Q,
                     la: &str,
-                    data_b: &[[f64; 3]],
+                    data_b: Q,
                     lb: &str,
                     unit: &str,
                     names: [&str; 3]|
@@ -214,7 +91,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     };
     let fig4 = Figure {
         title: format!("Fig. 4: tracking trajectory{who}"),
-        panels: per_axis(&s.x, "actual x", &s.x_d, "reference x_d", "m", AXES),
+        panels: per_axis(Q::X, "actual x", Q::Xd, "reference x_d", "m", AXES),
     };
     files.extend(write_figure(dir, "fig4_trajectory", &fig4)?);
     files.extend(write_3d(
@@ -229,7 +106,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             .map(|i| {
                 let mut v = vec![Trace {
                     label: format!("e1 {}", AXES[i]),
-                    points: s.column(&s.e1, i),
+                    points: s.column(Q::E1, i),
                     color: C_ACTUAL,
                     dashed: false,
                 }];
@@ -247,7 +124,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                     format!("{} (N·m)", JOINTS[i]),
                     vec![Trace {
                         label: JOINTS[i].into(),
-                        points: s.column(&s.tau, i),
+                        points: s.column(Q::Tau, i),
                         color: C_ACTUAL,
                         dashed: false,
                     }],
@@ -258,14 +135,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     files.extend(write_figure(dir, "fig6_torques", &fig6)?);
     let fig7 = Figure {
         title: format!("Fig. 7: fuzzy approximation Φ of the unknown dynamics f{who}"),
-        panels: per_axis(
-            &s.phi,
-            "Φ (fuzzy estimate)",
-            &s.f_true,
-            "f (true)",
-            "N",
-            AXES,
-        ),
+        panels: per_axis(Q::Phi, "Φ (fuzzy estimate)", Q::F, "f (true)", "N", AXES),
     };
     files.extend(write_figure(dir, "fig7_fuzzy", &fig7)?);
     Ok(files)
@@ -283,13 +153,13 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                 let mut v = vec![
                     Trace {
                         label: "sliding mode (MODEL.md §6)".into(),
-                        points: smc.column(&smc.e1, i),
+                        points: smc.column(Q::E1, i),
                         color: C_OTHER,
                         dashed: false,
                     },
                     Trace {
                         label: "BLF-fuzzy backstepping".into(),
-                        points: blf.column(&blf.e1, i),
+                        points: blf.column(Q::E1, i),
                         color: C_ACTUAL,
                         dashed: false,
                     },
@@ -309,13 +179,13 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     vec![
                         Trace {
                             label: "sliding mode (MODEL.md §6)".into(),
-                            points: smc.column(&smc.tau, i),
+                            points: smc.column(Q::Tau, i),
                             color: C_OTHER,
                             dashed: false,
                         },
                         Trace {
                             label: "BLF-fuzzy backstepping".into(),
-                            points: blf.column(&blf.tau, i),
+                            points: blf.column(Q::Tau, i),
                             color: C_ACTUAL,
                             dashed: false,
                         },

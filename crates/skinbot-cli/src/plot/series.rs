@@ -1,0 +1,358 @@
+//! The time series of a run in bounded memory: a min/max envelope per quantity and axis in
+//! at most [`BUCKETS`] time buckets, and a thinned 3-D path of at most [`PATH_POINTS`]
+//! points, however long the run.
+//!
+//! A bucket holds `width` samples; when there are `2 × BUCKETS` of them, neighbours merge
+//! and `width` doubles. A bucket keeps, per channel, its smallest and largest value with
+//! their times, so a figure draws the exact envelope of the data (spikes included, which a
+//! plain decimation would drop) from a few thousand points. The log is streamed once from
+//! the file through the `mcap` crate's sans-io reader, never read whole.
+
+use std::io::Read;
+use std::path::Path;
+
+use anyhow::{anyhow, bail, Context};
+use serde_json::Value;
+use skinbot_sim::Sample;
+
+use crate::topics;
+
+/// Buckets a figure is drawn from (about twice the pixel width of a panel).
+pub const BUCKETS: usize = 2000;
+/// Points of the thinned 3-D path.
+pub const PATH_POINTS: usize = 4000;
+
+/// The plotted quantities, each per axis (x, y, z; for τ: rotation, slide, pitch).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Q {
+    /// Position x, m.
+    X = 0,
+    /// Reference x_d, m.
+    Xd = 1,
+    /// Error e1, m.
+    E1 = 2,
+    /// Joint torque τ, N·m.
+    Tau = 3,
+    /// Fuzzy estimate Φ, N.
+    Phi = 4,
+    /// True unknown dynamics f, N.
+    F = 5,
+}
+
+const NQ: usize = 6;
+
+/// One channel in one bucket: the extremes and when they happened.
+#[derive(Clone, Copy, Debug)]
+struct Extremes {
+    t_min: f64,
+    min: f64,
+    t_max: f64,
+    max: f64,
+}
+
+impl Extremes {
+    fn new(t: f64, v: f64) -> Self {
+        Self {
+            t_min: t,
+            min: v,
+            t_max: t,
+            max: v,
+        }
+    }
+
+    fn add(&mut self, o: &Extremes) {
+        if o.min < self.min {
+            (self.min, self.t_min) = (o.min, o.t_min);
+        }
+        if o.max > self.max {
+            (self.max, self.t_max) = (o.max, o.t_max);
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Bucket {
+    count: u64,
+    ch: [[Extremes; 3]; NQ],
+}
+
+/// The series a figure needs, reduced as it arrives (SI units).
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Controller name.
+    pub controller: String,
+    /// Barrier b, m.
+    pub b: [f64; 3],
+    /// First and last sample time, s.
+    pub span: Option<(f64, f64)>,
+    /// Samples seen.
+    pub samples: u64,
+    buckets: Vec<Bucket>,
+    width: u64,
+    /// (x, x_d) every `path_stride`-th sample.
+    path: Vec<([f64; 3], [f64; 3])>,
+    path_stride: u64,
+}
+
+fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Series {
+    /// Adds one sample: the six quantities at time `t` (s).
+    pub fn add(&mut self, t: f64, values: [[f64; 3]; NQ]) {
+        if self.width == 0 {
+            self.width = 1;
+            self.path_stride = 1;
+        }
+        self.span = Some(match self.span {
+            Some((t0, _)) => (t0, t),
+            None => (t, t),
+        });
+        let fresh = || Bucket {
+            count: 1,
+            ch: values.map(|q| q.map(|v| Extremes::new(t, v))),
+        };
+        match self.buckets.last_mut() {
+            Some(b) if b.count < self.width => {
+                for (chq, vq) in b.ch.iter_mut().zip(values.iter()) {
+                    for (c, v) in chq.iter_mut().zip(vq.iter()) {
+                        c.add(&Extremes::new(t, *v));
+                    }
+                }
+                b.count += 1;
+            }
+            _ => self.buckets.push(fresh()),
+        }
+        if self.buckets.len() >= 2 * BUCKETS {
+            let merged: Vec<Bucket> = self
+                .buckets
+                .chunks(2)
+                .map(|pair| {
+                    let mut b = pair[0].clone();
+                    if let Some(o) = pair.get(1) {
+                        for (chq, oq) in b.ch.iter_mut().zip(o.ch.iter()) {
+                            for (c, oc) in chq.iter_mut().zip(oq.iter()) {
+                                c.add(oc);
+                            }
+                        }
+                        b.count += o.count;
+                    }
+                    b
+                })
+                .collect();
+            self.buckets = merged;
+            self.width *= 2;
+        }
+        if self.samples.is_multiple_of(self.path_stride) {
+            self.path
+                .push((values[Q::X as usize], values[Q::Xd as usize]));
+            if self.path.len() >= 2 * PATH_POINTS {
+                self.path = self.path.iter().step_by(2).copied().collect();
+                self.path_stride *= 2;
+            }
+        }
+        self.samples += 1;
+    }
+
+    /// Adds a simulation sample (for `compare --plot`).
+    pub fn push(&mut self, s: &Sample<'_>) {
+        self.b = a3(s.bounds);
+        self.add(
+            s.t,
+            [
+                a3(s.out.x),
+                a3(s.reference.pos),
+                a3(s.out.e1),
+                a3(s.out.tau),
+                a3(s.out.phi),
+                a3(s.f_true),
+            ],
+        );
+    }
+
+    /// The envelope of quantity `q` on `axis` as a polyline: each bucket's extremes in time
+    /// order.
+    pub fn column(&self, q: Q, axis: usize) -> Vec<(f64, f64)> {
+        let mut out = Vec::with_capacity(self.buckets.len() * 2);
+        for b in &self.buckets {
+            let Some(e) = b.ch.get(q as usize).and_then(|c| c.get(axis)) else {
+                continue;
+            };
+            if e.t_min <= e.t_max {
+                out.push((e.t_min, e.min));
+                if e.t_max > e.t_min {
+                    out.push((e.t_max, e.max));
+                }
+            } else {
+                out.push((e.t_max, e.max));
+                out.push((e.t_min, e.min));
+            }
+        }
+        out
+    }
+
+    /// The thinned 3-D path: (x, x_d) pairs.
+    pub fn path(&self) -> &[([f64; 3], [f64; 3])] {
+        &self.path
+    }
+
+    /// Reads the series from a skinbot MCAP log, streaming it once. The errors name the file.
+    pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
+        let shown = path.display().to_string();
+        let file = std::fs::File::open(path).with_context(|| format!("cannot read {shown}"))?;
+        let meta = file
+            .metadata()
+            .with_context(|| format!("cannot read {shown}"))?;
+        if !meta.is_file() {
+            bail!("{shown}: not a regular file");
+        }
+        let mut file = std::io::BufReader::with_capacity(1 << 16, file);
+        let mut reader = mcap::sans_io::MessageReader::new();
+        let mut s = Series::default();
+        let mut pending = Pending::default();
+        let mut counts = [0u64; 3];
+        while let Some(event) = reader.next_event() {
+            match event.map_err(|e| anyhow!("{shown}: not a valid MCAP file ({e})"))? {
+                mcap::sans_io::MessageReadEvent::ReadRequest(n) => {
+                    let buf = reader.insert(n.min(1 << 24));
+                    let got = file
+                        .read(buf)
+                        .with_context(|| format!("cannot read {shown}"))?;
+                    reader.notify_read(got);
+                    if got == 0 {
+                        bail!("{shown}: truncated MCAP file (it ends before its footer)");
+                    }
+                }
+                mcap::sans_io::MessageReadEvent::Message(m) => {
+                    let slot = match m.channel.topic.as_str() {
+                        topics::CARTESIAN => 0,
+                        topics::JOINT_STATE => 1,
+                        topics::CONTROLLER => 2,
+                        _ => continue,
+                    };
+                    let v: Value = serde_json::from_slice(&m.data)
+                        .with_context(|| format!("{shown}: bad JSON on {}", m.channel.topic))?;
+                    if let Some(c) = counts.get_mut(slot) {
+                        *c += 1;
+                    }
+                    pending.put(slot, m.log_time, v, &mut s).with_context(|| {
+                        format!("{shown}: {} at t = {} ns", m.channel.topic, m.log_time)
+                    })?;
+                }
+            }
+        }
+        if counts[0] != counts[1] || counts[0] != counts[2] {
+            bail!(
+                "{shown}: not a skinbot log (messages: {} {}, {} {}, {} {})",
+                topics::CARTESIAN,
+                counts[0],
+                topics::JOINT_STATE,
+                counts[1],
+                topics::CONTROLLER,
+                counts[2]
+            );
+        }
+        if s.samples == 0 {
+            bail!("{shown}: the log has no samples (a run that ended in a fault at t = 0 logs none; its /log channel says why)");
+        }
+        Ok(s)
+    }
+}
+
+/// The three messages of one sample, gathered as they stream in.
+#[derive(Default)]
+struct Pending {
+    time: Option<u64>,
+    msgs: [Option<Value>; 3],
+}
+
+/// The log holds f32 values; a larger number is not skinbot's and would break the axes.
+const LIMIT: f64 = f32::MAX as f64;
+
+fn triple(v: &Value, key: &str, names: [&str; 3]) -> anyhow::Result<[f64; 3]> {
+    let mut out = [0.0; 3];
+    for (o, c) in out.iter_mut().zip(names) {
+        let x = v[key][c]
+            .as_f64()
+            .ok_or_else(|| anyhow!("field {key}.{c} is missing or not a number"))?;
+        if x.is_nan() || x.abs() > LIMIT {
+            bail!("field {key}.{c} = {x:e} is beyond the log's f32 range");
+        }
+        *o = x;
+    }
+    Ok(out)
+}
+
+impl Pending {
+    fn put(&mut self, slot: usize, time: u64, v: Value, s: &mut Series) -> anyhow::Result<()> {
+        if self.time != Some(time) {
+            if self.msgs.iter().any(Option::is_some) {
+                bail!("the messages of a sample are incomplete (not a skinbot log)");
+            }
+            self.time = Some(time);
+        }
+        if let Some(m) = self.msgs.get_mut(slot) {
+            *m = Some(v);
+        }
+        if let [Some(c), Some(j), Some(k)] = &self.msgs {
+            const XYZ: [&str; 3] = ["x", "y", "z"];
+            let values = [
+                triple(c, "x", XYZ)?,
+                triple(c, "x_d", XYZ)?,
+                triple(c, "e1", XYZ)?,
+                triple(j, "tau", ["r", "s", "p"])?,
+                triple(k, "phi", XYZ)?,
+                triple(k, "f_true", XYZ)?,
+            ];
+            s.b = triple(k, "b", XYZ)?;
+            if s.controller.is_empty() {
+                s.controller = k["controller"].as_str().unwrap_or("").to_string();
+            }
+            s.add(time as f64 * 1e-9, values);
+            self.msgs = [None, None, None];
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The envelope keeps every extreme of a long series in bounded memory, and each
+    /// bucket's extremes come out in time order.
+    #[test]
+    fn envelope_is_exact_and_bounded() {
+        let mut s = Series::default();
+        let n = 1_000_003u64;
+        for i in 0..n {
+            let t = i as f64 * 1e-3;
+            // a slow sine with one spike of +7 at i = 777_777 and one of −5 at i = 3
+            let mut v = (t * 0.5).sin();
+            if i == 777_777 {
+                v = 7.0;
+            }
+            if i == 3 {
+                v = -5.0;
+            }
+            s.add(t, [[v, 0.0, 0.0]; NQ]);
+        }
+        assert_eq!(s.samples, n);
+        assert!(
+            s.buckets.len() < 2 * BUCKETS && s.buckets.len() >= BUCKETS / 2,
+            "{}",
+            s.buckets.len()
+        );
+        assert!(s.path().len() < 2 * PATH_POINTS);
+        let col = s.column(Q::E1, 0);
+        let max = col.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = col.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert_eq!((max, min), (7.0, -5.0), "spikes survive");
+        assert!(col.windows(2).all(|w| w[0].0 <= w[1].0), "time order");
+        assert!(col.iter().any(|p| p.0 == 777.777 && p.1 == 7.0));
+        assert_eq!(s.span, Some((0.0, (n - 1) as f64 * 1e-3)));
+        // an untouched channel stays exactly 0
+        assert!(s.column(Q::E1, 1).iter().all(|p| p.1 == 0.0));
+    }
+}
