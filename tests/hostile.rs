@@ -394,6 +394,16 @@ fn compare_exits_3_when_a_run_faults_and_plot_names_the_file() {
         o.stderr
     );
     assert!(o.stdout.contains("Table 1"), "the table is still printed");
+    // both runs fault at t = 0: compare --plot says there is nothing to draw, never hangs
+    std::fs::write(
+        dir.join("z.toml"),
+        "name = \"z\"\n[controller.blf]\nb = [1e39, 0.005, 0.005]\n[simulation]\nduration_s = 1\n",
+    )
+    .unwrap();
+    let o = skinbot(&dir, &["compare", "z.toml", "--no-log", "--plot", "figs"]);
+    assert_eq!(o.code, 3, "{}", o.stderr);
+    assert!(o.stdout.contains("no figures"), "{}", o.stdout);
+    assert!(!dir.join("figs").exists());
     // plot of something that is not a log names it
     std::fs::write(dir.join("junk.mcap"), b"not an mcap file").unwrap();
     refused(

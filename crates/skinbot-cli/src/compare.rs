@@ -168,7 +168,19 @@ pub fn main(a: Args) -> Result<(), CliError> {
             );
         }
     }
-    if let Some(dir) = &a.plot {
+    let empty: Vec<&str> = runs
+        .iter()
+        .filter(|(_, series)| series.samples == 0)
+        .map(|(r, _)| r.controller)
+        .collect();
+    if let (Some(_), false) = (&a.plot, empty.is_empty()) {
+        if !a.json {
+            crate::say!(
+                "  no figures: {} ended at t = 0 with no samples",
+                empty.join(" and ")
+            );
+        }
+    } else if let Some(dir) = &a.plot {
         let files = crate::plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
         if !a.json {
             for f in files {
