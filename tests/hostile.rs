@@ -416,3 +416,173 @@ fn compare_exits_3_when_a_run_faults_and_plot_names_the_file() {
     );
     no_temporaries(&dir);
 }
+
+#[test]
+fn figures_are_planned_before_anything_is_drawn() {
+    let dir = scratch("hostile_figures");
+    let scen = paper_with_duration(&dir, "s.toml", 0.1);
+    let o = skinbot_with(&dir, "run", &scen, &["-o", "p.mcap"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    // the log itself named like a figure in the output directory
+    std::fs::create_dir(dir.join("figs")).unwrap();
+    std::fs::copy(dir.join("p.mcap"), dir.join("figs/fig4_trajectory.svg")).unwrap();
+    let log = std::fs::read(dir.join("p.mcap")).unwrap();
+    refused(
+        &skinbot(&dir, &["plot", "figs/fig4_trajectory.svg", "-o", "figs"]),
+        "is the input",
+    );
+    assert_eq!(
+        std::fs::read(dir.join("figs/fig4_trajectory.svg")).unwrap(),
+        log
+    );
+    // a FIFO or a directory where a figure goes, a file where the directory goes
+    let made = Command::new("mkfifo")
+        .arg(dir.join("figs/fig6_torques.png"))
+        .status();
+    if made.is_ok_and(|s| s.success()) {
+        refused(
+            &skinbot(&dir, &["plot", "p.mcap", "-o", "figs"]),
+            "not a regular file",
+        );
+    }
+    std::fs::create_dir_all(dir.join("d2/fig5_errors.svg")).unwrap();
+    refused(
+        &skinbot(&dir, &["plot", "p.mcap", "-o", "d2"]),
+        "exists and is a directory",
+    );
+    assert!(
+        listing(&dir.join("d2")) == ["fig5_errors.svg"],
+        "nothing drawn: {:?}",
+        listing(&dir.join("d2"))
+    );
+    refused(
+        &skinbot(&dir, &["plot", "p.mcap", "-o", "s.toml"]),
+        "-o s.toml: exists and is not a directory",
+    );
+    // compare: the scenario named like a figure, and a log directory that is a file
+    std::fs::copy(&scen, dir.join("figs/fig5_errors_compare.svg")).unwrap();
+    refused(
+        &skinbot(
+            &dir,
+            &[
+                "compare",
+                "figs/fig5_errors_compare.svg",
+                "--no-log",
+                "--plot",
+                "figs",
+            ],
+        ),
+        "is the input",
+    );
+    refused(
+        &skinbot(&dir, &["compare", "s.toml", "--log-dir", "s.toml"]),
+        "--log-dir s.toml: exists and is not a directory",
+    );
+    assert_eq!(
+        listing(&dir),
+        ["d2", "figs", "p.mcap", "s.toml"],
+        "no log written by a refused compare"
+    );
+    no_temporaries(&dir);
+    no_temporaries(&dir.join("figs"));
+}
+
+#[test]
+fn fifo_inputs_and_crafted_logs_are_refused_at_once() {
+    let dir = scratch("hostile_inputs");
+    for name in ["f.toml", "f.mcap"] {
+        let made = Command::new("mkfifo").arg(dir.join(name)).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return;
+        }
+    }
+    let start = Instant::now();
+    refused(
+        &skinbot(&dir, &["check", "f.toml"]),
+        "f.toml: cannot read: not a regular file",
+    );
+    refused(
+        &skinbot(&dir, &["inspect", "--q", "0,1,0", "--robot", "f.toml"]),
+        "not a regular file",
+    );
+    refused(
+        &skinbot(&dir, &["plot", "f.mcap"]),
+        "cannot read f.mcap: not a regular file",
+    );
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "a FIFO input blocked"
+    );
+    // a record that claims 2^62 bytes: an error, not an allocation
+    let mut bytes = b"\x89MCAP0\r\n".to_vec();
+    bytes.push(0x01); // Header: profile "", library ""
+    bytes.extend(8u64.to_le_bytes());
+    bytes.extend([0u8; 8]);
+    bytes.push(0x05); // Message
+    bytes.extend((1u64 << 62).to_le_bytes());
+    bytes.extend([0u8; 16]);
+    std::fs::write(dir.join("huge.mcap"), &bytes).unwrap();
+    let o = skinbot(&dir, &["plot", "huge.mcap", "-o", "figs"]);
+    refused(&o, "huge.mcap: not a valid MCAP file");
+    assert!(!dir.join("figs").exists());
+}
+
+#[test]
+fn limits_signals_and_names_at_the_edges() {
+    let dir = scratch("hostile_edges");
+    let scen = paper_with_duration(&dir, "s.toml", 0.5);
+    // a file-size limit (SIGXFSZ) is a write error: exit 1, no temporary, old file intact
+    std::fs::write(dir.join("out.mcap"), b"OLD").unwrap();
+    let st = Command::new("sh")
+        .args([
+            "-c",
+            &format!(
+                "ulimit -f 100; exec '{}' run s.toml -o out.mcap",
+                skinbot_bin().display()
+            ),
+        ])
+        .current_dir(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&st.stderr);
+    assert_eq!(st.status.code(), Some(1), "{err}");
+    assert!(err.contains("out.mcap"), "{err}");
+    assert_eq!(std::fs::read(dir.join("out.mcap")).unwrap(), b"OLD");
+    no_temporaries(&dir);
+    // a long, legal file name
+    let long = format!("{}.mcap", "n".repeat(245));
+    let o = skinbot_with(&dir, "run", &scen, &["-o", &long, "--log-rate", "100"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(dir.join(&long).exists());
+    // a TOML key with a terminal escape is echoed escaped, on one line
+    std::fs::write(
+        dir.join("esc.toml"),
+        "name = \"x\"\n\"a\\u001b[2K\\rb\" = 1\n",
+    )
+    .unwrap();
+    let o = skinbot(&dir, &["check", "esc.toml"]);
+    refused(&o, "esc.toml");
+    assert!(
+        !o.stderr.contains('\u{1b}') && !o.stderr.contains('\r'),
+        "{:?}",
+        o.stderr
+    );
+    // SIGTERM at any moment, even as files are being created: no temporary file is left
+    for i in 0..40u64 {
+        let mut child = Command::new(skinbot_bin())
+            .args(["run", "s.toml", "--no-log", "--summary", "o.json"])
+            .current_dir(&dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_micros(500 * (i % 8)));
+        let _ = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status();
+        let _ = child.wait();
+        no_temporaries(&dir);
+    }
+}

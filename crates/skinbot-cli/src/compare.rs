@@ -56,12 +56,24 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let every = crate::run::decimation(&s, a.log_rate)?;
     let targets =
         ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name(), k.name())));
+    // every output (both logs, every figure) checked against the input and each other first
+    let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        crate::run::check_log_size(&s, every)?;
-        let mut plan = Plan::reading(&[&a.scenario]);
+        crate::run::check_log_size(&a.scenario, &s, every)?;
+        if std::fs::metadata(&a.log_dir).is_ok_and(|m| !m.is_dir()) {
+            return Err(CliError::Input(format!(
+                "--log-dir {}: exists and is not a directory",
+                a.log_dir.display()
+            )));
+        }
         for t in &targets {
             plan.output("--log-dir", t)?;
         }
+    }
+    if let Some(dir) = &a.plot {
+        crate::plot::plan_figures(&mut plan, "--plot", dir, &crate::plot::COMPARE_FIGURES)?;
+    }
+    if !a.no_log {
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
     }

@@ -55,14 +55,15 @@ fn main() -> ExitCode {
             "skinbot: internal error: {msg} (please report this)"
         ));
     }));
-    let cli = Cli::parse();
-    // SIGINT, SIGTERM, SIGHUP: remove the temporary files of unfinished outputs, exit 128 + n
+    // first of all: SIGINT, SIGTERM, SIGHUP, ... remove the temporary files of unfinished
+    // outputs and exit 128 + n
     if let Err(e) = output::install_signal_cleanup() {
         console::error_line(&format!(
             "skinbot: error: cannot install the signal handler: {e}"
         ));
         return ExitCode::from(1);
     }
+    let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(a) => inspect::main(a),
         Command::Check(a) => run::check(a),
@@ -73,7 +74,17 @@ fn main() -> ExitCode {
     let code = match result {
         Ok(()) => 0,
         Err(e) => {
-            let text = e.to_string().replace(['\n', '\r'], " ");
+            // one line, and no terminal control sequences from file contents (a TOML key
+            // with an escape in it is echoed as \u{1b})
+            let text: String = e
+                .to_string()
+                .chars()
+                .map(|c| match c {
+                    '\n' | '\r' | '\t' => " ".to_string(),
+                    c if c.is_control() => c.escape_unicode().to_string(),
+                    c => c.to_string(),
+                })
+                .collect();
             console::error_line(&format!("skinbot: error: {text}"));
             e.exit_code()
         }

@@ -28,22 +28,41 @@ fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Installs the handler for SIGINT, SIGTERM and SIGHUP: remove every live temporary file,
-/// then exit with 128 + the signal. Call once, at the start of `main`.
+/// The signals after which skinbot removes its temporary files and exits with 128 + the
+/// signal: SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM. (SIGKILL cannot be
+/// caught: a killed process can leave a hidden `.<name>.XXXXXX.partial` beside its target.)
+pub const CLEANUP_SIGNALS: [i32; 7] = {
+    use signal_hook::consts::*;
+    [SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM]
+};
+
+/// Installs the handler for [`CLEANUP_SIGNALS`]: remove every live temporary file, then exit
+/// with 128 + the signal while still holding the list, so that no new temporary file can be
+/// created in between. SIGXFSZ gets a handler too (it only sets a flag), so that a file-size
+/// limit makes the write fail with EFBIG, reported like a full disk, instead of killing the
+/// process with its temporary file left. Call first thing in `main`.
 pub fn install_signal_cleanup() -> std::io::Result<()> {
-    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP])?;
+    let xfsz = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    signal_hook::flag::register(signal_hook::consts::SIGXFSZ, xfsz)?;
+    let mut signals = signal_hook::iterator::Signals::new(CLEANUP_SIGNALS)?;
     std::thread::Builder::new()
         .name("skinbot-signals".into())
         .spawn(move || {
             if let Some(sig) = signals.forever().next() {
-                for p in live().drain(..) {
+                let mut list = live();
+                for p in list.drain(..) {
                     let _ = std::fs::remove_file(p);
                 }
                 std::process::exit(128 + sig);
             }
         })?;
     Ok(())
+}
+
+/// Opens an input that must be a regular file; the error names it (`cannot read F: ...`).
+pub fn open_regular(path: &Path) -> Result<File, String> {
+    skinbot_sim::files::open_regular(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))
 }
 
 /// The identity of an existing file (device and inode), to tell two names of one file apart.
@@ -124,7 +143,8 @@ impl Plan {
         let shown = path.display();
         let bad = |why: String| CliError::Input(format!("{what} {shown}: {why}"));
         let text = path.as_os_str().to_string_lossy();
-        if text.is_empty() || text.ends_with('/') || path.file_name().is_none() {
+        let dotted = text == "." || text == ".." || text.ends_with("/.") || text.ends_with("/..");
+        if text.is_empty() || text.ends_with('/') || dotted || path.file_name().is_none() {
             return Err(bad("must name a file, not a directory".into()));
         }
         if let Ok(m) = std::fs::metadata(path) {
@@ -180,8 +200,14 @@ impl Output {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
+        // "." + name + "." + 6 random + suffix must stay within 255 bytes: shorten the name
+        let name = target.file_name().unwrap_or_default().to_string_lossy();
+        let mut end = name.len().min(200);
+        while !name.is_char_boundary(end) {
+            end -= 1;
+        }
         let mut prefix = OsString::from(".");
-        prefix.push(target.file_name().unwrap_or_default());
+        prefix.push(name.get(..end).unwrap_or(""));
         prefix.push(".");
         let mut builder = tempfile::Builder::new();
         builder.prefix(&prefix).suffix(&suffix);
@@ -191,11 +217,14 @@ impl Output {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o666));
         }
+        // created and registered under the lock: the signal handler removes it, or exits first
+        let mut list = live();
         let tmp = builder.tempfile_in(&dir).map_err(|e| {
             anyhow::anyhow!("cannot create {}: {}", target.display(), os_message(&e))
         })?;
         let (file, temp) = NamedTempFile::into_parts(tmp);
-        live().push(temp.to_path_buf());
+        list.push(temp.to_path_buf());
+        drop(list);
         Ok((
             Self {
                 temp: Some(temp),

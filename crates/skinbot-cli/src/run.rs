@@ -70,14 +70,14 @@ pub const MAX_LOG_SAMPLES: u64 = 2_000_000;
 pub const LOG_BYTES_PER_SAMPLE: u64 = 350;
 
 /// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
-pub fn check_log_size(s: &Scenario, every: u64) -> Result<(), CliError> {
+pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliError> {
     let n = s.simulation().steps().div_ceil(every.max(1));
     if n > MAX_LOG_SAMPLES {
         let rate = u64::from(s.simulation().control_rate_hz()) / every.max(1);
         return Err(CliError::Input(format!(
             "{}: the log would hold {n} samples ({} s at {rate} Hz): at most {MAX_LOG_SAMPLES}; \
              use --log-rate to decimate it or --no-log",
-            s.name(),
+            file.display(),
             s.simulation().duration_s()
         )));
     }
@@ -164,7 +164,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     // every output checked against the input and the others before anything runs
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        check_log_size(&s, every)?;
+        check_log_size(&a.scenario, &s, every)?;
         plan.output("-o", &target)?;
     }
     if let Some(path) = &a.summary {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use crate::output::Plan;
 use crate::CliError;
 
 mod draw;
@@ -48,6 +49,47 @@ fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
             dashed: true,
         },
     ]
+}
+
+/// The figures of one run (each as `.svg` and `.png`).
+pub const FIGURES: [&str; 5] = [
+    "fig4_trajectory",
+    "fig4_trajectory_3d",
+    "fig5_errors",
+    "fig6_torques",
+    "fig7_fuzzy",
+];
+
+/// The figures of `compare --plot`.
+pub const COMPARE_FIGURES: [&str; 3] = [
+    "fig5_errors_compare",
+    "fig6_torques_compare",
+    "fig4_trajectory_3d_compare",
+];
+
+/// Checks the figure files `names` in `dir` (given by `flag`) as outputs of `plan`, before
+/// anything runs: `dir` must be a directory or not exist, and every figure must be a file
+/// that may be replaced.
+pub fn plan_figures(
+    plan: &mut Plan,
+    flag: &str,
+    dir: &Path,
+    names: &[&str],
+) -> Result<(), CliError> {
+    if let Ok(m) = std::fs::metadata(dir) {
+        if !m.is_dir() {
+            return Err(CliError::Input(format!(
+                "{flag} {}: exists and is not a directory",
+                dir.display()
+            )));
+        }
+    }
+    for name in names {
+        for ext in ["svg", "png"] {
+            plan.output("figure", &dir.join(format!("{name}.{ext}")))?;
+        }
+    }
+    Ok(())
 }
 
 /// Figs. 4-7 of one run.
@@ -206,6 +248,8 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
 
 /// Runs `skinbot plot`.
 pub fn main(a: Args) -> Result<(), CliError> {
+    let mut plan = Plan::reading(&[&a.log]);
+    plan_figures(&mut plan, "-o", &a.output, &FIGURES)?;
     let s = Series::from_mcap(&a.log).map_err(|e| CliError::Input(format!("{e:#}")))?;
     let files = figures(&a.output, &s)?;
     for f in files {

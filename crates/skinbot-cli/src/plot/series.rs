@@ -22,6 +22,13 @@ pub const BUCKETS: usize = 2000;
 /// Points of the thinned 3-D path.
 pub const PATH_POINTS: usize = 4000;
 
+/// Largest MCAP record read, bytes: skinbot's largest is the scenario attachment (at most
+/// 1 MiB) and its chunks are 4 MiB.
+pub const MAX_RECORD: usize = 32 << 20;
+
+/// Longest controller name kept from a log (it goes into every figure title).
+const MAX_NAME: usize = 64;
+
 /// The plotted quantities, each per axis (x, y, z; for τ: rotation, slide, pitch).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Q {
@@ -200,15 +207,13 @@ impl Series {
     /// Reads the series from a skinbot MCAP log, streaming it once. The errors name the file.
     pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
         let shown = path.display().to_string();
-        let file = std::fs::File::open(path).with_context(|| format!("cannot read {shown}"))?;
-        let meta = file
-            .metadata()
-            .with_context(|| format!("cannot read {shown}"))?;
-        if !meta.is_file() {
-            bail!("{shown}: not a regular file");
-        }
+        let file = crate::output::open_regular(path).map_err(|e| anyhow!("{e}"))?;
         let mut file = std::io::BufReader::with_capacity(1 << 16, file);
-        let mut reader = mcap::sans_io::MessageReader::new();
+        // no record, and no chunk buffer, larger than MAX_RECORD: a corrupt or crafted size
+        // field is an error, not an allocation of exabytes
+        let options =
+            mcap::sans_io::LinearReaderOptions::default().with_record_length_limit(MAX_RECORD);
+        let mut reader = mcap::sans_io::MessageReader::new_with_options(options);
         let mut s = Series::default();
         let mut pending = Pending::default();
         let mut counts = [0u64; 3];
@@ -307,7 +312,12 @@ impl Pending {
             ];
             s.b = triple(k, "b", XYZ)?;
             if s.controller.is_empty() {
-                s.controller = k["controller"].as_str().unwrap_or("").to_string();
+                let name = k["controller"].as_str().unwrap_or("");
+                s.controller = name
+                    .chars()
+                    .filter(|c| !c.is_control())
+                    .take(MAX_NAME)
+                    .collect();
             }
             s.add(time as f64 * 1e-9, values);
             self.msgs = [None, None, None];

@@ -199,11 +199,7 @@ pub(crate) fn read(path: &std::path::Path) -> Result<(String, String), ScenarioE
         file: file.clone(),
         message,
     };
-    let f = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
-    let meta = f.metadata().map_err(|e| io(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(io("not a regular file (a directory, device or FIFO)".into()));
-    }
+    let f = crate::files::open_regular(path).map_err(io)?;
     let mut bytes = Vec::new();
     f.take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)
