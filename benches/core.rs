@@ -85,6 +85,39 @@ fn plant_step(c: &mut Criterion) {
     c.bench_function("rk4_plant_step", |b| {
         b.iter(|| rk.step(s.plant(), 0.5, black_box(&y), &tau))
     });
+    // one RK4 stage: the equations of motion once (at a new time each call, so that the
+    // disturbance is not served from the plant's per-time cache)
+    use skinbot_sim::Dynamics;
+    let mut t = 0.0;
+    c.bench_function("plant_stage", |b| {
+        b.iter(|| {
+            t += 1e-3;
+            s.plant().eom(black_box(t), black_box(&y), &tau)
+        })
+    });
+}
+
+/// One control period of the closed loop (controller, metric, RK4 step), steady state.
+fn control_period(c: &mut Criterion) {
+    let s = paper();
+    let mut g = c.benchmark_group("control_period");
+    for kind in [ControllerKind::BlfFuzzy, ControllerKind::Smc] {
+        // per period: the paper run's time / its 20 000 steps
+        g.bench_function(kind.name(), |b| {
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    let sim = Simulation::new(&s, kind);
+                    let steps = sim.steps();
+                    let t0 = std::time::Instant::now();
+                    black_box(sim.run(|_| {}));
+                    total += t0.elapsed() / u32::try_from(steps).expect("steps fit u32");
+                }
+                total
+            })
+        });
+    }
+    g.finish();
 }
 
 fn whole_run(c: &mut Criterion) {
@@ -104,8 +137,44 @@ fn whole_run(c: &mut Criterion) {
         })
     });
     g.finish();
+    // the logging cost per sample on the simulation's thread (serialising and batching; zstd
+    // runs on the writer thread)
+    let m = Model::<f64>::paper();
+    let inp = input(&m);
+    let blf = BlfConfig::paper(m).expect("paper gains are valid");
+    let out = blf
+        .step(&mut blf.init_state(), &inp)
+        .expect("a step near the reference");
+    let mut lg = skinbot_cli::log::Logger::create(&target, &s, "blf-fuzzy", 1).expect("logger");
+    let mut tick = 0u64;
+    c.bench_function("log_one_sample", |b| {
+        b.iter(|| {
+            tick += 1;
+            let sample = skinbot_sim::Sample {
+                tick,
+                time_ns: tick * 1_000_000,
+                t: tick as f64 * 1e-3,
+                q: inp.q,
+                qd: inp.qd,
+                reference: inp.reference,
+                out: &out,
+                f_true: out.fx,
+                slope: 0.5,
+                bounds: Vector3::repeat(0.005),
+            };
+            lg.sample(black_box(&sample));
+        })
+    });
+    drop(lg);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-criterion_group!(benches, controller_steps, model_eval, plant_step, whole_run);
+criterion_group!(
+    benches,
+    controller_steps,
+    model_eval,
+    plant_step,
+    control_period,
+    whole_run
+);
 criterion_main!(benches);

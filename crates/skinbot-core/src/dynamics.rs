@@ -78,9 +78,15 @@ impl<T: Real> Model<T> {
 
     /// G(q) = ∂Ep/∂q, eq. (7) corrected by MODEL.md E3 (sign of G3) and E4 (k in G2).
     pub fn gravity(&self, q: &Vector3<T>) -> Vector3<T> {
+        let (sr, cr) = q.x.sin_cos();
+        self.gravity_with(q, sr, cr)
+    }
+
+    /// G(q) from sin θr and cos θr already computed.
+    #[inline]
+    fn gravity_with(&self, q: &Vector3<T>, sr: T, cr: T) -> Vector3<T> {
         let p = &self.params;
         let r = p.k * q.y;
-        let (sr, cr) = q.x.sin_cos();
         let (sa, ca) = (p.alpha + q.z).sin_cos();
         let mg = p.m1 * p.g;
         Vector3::new(
@@ -114,6 +120,62 @@ impl<T: Real> Model<T> {
     ) -> Vector3<T> {
         let m = self.mass(q).diagonal();
         (tau - self.coriolis_qd(q, qd) - self.gravity(q)).component_div(&m)
+    }
+
+    /// q̈ = M⁻¹ (τ − Jᵀ f_ext − C q̇ − G) for a joint torque τ and a Cartesian force `f_ext`
+    /// on point A (the plant of MODEL.md section 4 with f_ext = f_dis + F_f): the same
+    /// numbers as [`Model::jacobian`] and [`Model::joint_acceleration`] give, from one
+    /// evaluation of the sines and cosines of θr and θp.
+    pub fn forward_dynamics(
+        &self,
+        q: &Vector3<T>,
+        qd: &Vector3<T>,
+        tau: &Vector3<T>,
+        f_ext: &Vector3<T>,
+    ) -> Vector3<T> {
+        let trig = crate::kinematics::Trig::of(self, q);
+        let net = tau - trig.jacobian().tr_mul(f_ext);
+        let m = self.mass(q).diagonal();
+        let g = self.gravity_with(q, trig.sr, trig.cr);
+        (net - self.coriolis_qd(q, qd) - g).component_div(&m)
+    }
+
+    /// Mx a + Cx v + Gx at (q, q̇), by matrix-vector products only: with u = J⁻¹ v and
+    /// w = J⁻¹ a, Cx v = J⁻ᵀ (C u − M J⁻¹ J̇ u), Mx a = J⁻ᵀ M w and Gx = J⁻ᵀ G (eq. 18 with
+    /// MODEL.md E7). After the guard check; a fault, never a non-finite vector.
+    pub fn cartesian_force(
+        &self,
+        q: &Vector3<T>,
+        qd: &Vector3<T>,
+        v: &Vector3<T>,
+        a: &Vector3<T>,
+    ) -> Result<Vector3<T>, Fault> {
+        let ji = self.jacobian_inv(q)?;
+        if !qd
+            .iter()
+            .chain(v.iter())
+            .chain(a.iter())
+            .all(|x| x.is_finite())
+        {
+            return Err(Fault::NonFinite {
+                input: "qd, v or a",
+            });
+        }
+        let m = self.mass(q).diagonal();
+        let u = ji * v;
+        let w = ji * a;
+        let jd_u = self.jacobian_dot(q, qd) * u;
+        let joint = self.coriolis(q, qd) * u - m.component_mul(&(ji * jd_u))
+            + self.gravity(q)
+            + m.component_mul(&w);
+        let f = ji.tr_mul(&joint);
+        if f.iter().all(|x| x.is_finite()) {
+            Ok(f)
+        } else {
+            Err(Fault::NonFinite {
+                input: "dynamics (overflow)",
+            })
+        }
     }
 
     /// Cartesian dynamics Mx, Cx, Gx of eq. (18), after the guard check. Returns a fault,
@@ -292,6 +354,30 @@ mod tests {
         assert_close(m.det_jacobian(&q), -T::one(), tol, "det J");
     }
 
+    /// The shared-trigonometry forms give the numbers of the separate functions: the plant's
+    /// q̈ bit for bit, Mx a + Cx v + Gx to rounding.
+    fn shared_forms_agree<T: Real>(tol: f64) {
+        for m in models::<T>() {
+            for (q, qd) in sample_q::<T>().into_iter().zip(sample_qd::<T>()) {
+                let tau = Vector3::new(c(1.5), c(-2.0), c(0.7));
+                let ext = Vector3::new(c(0.3), c(-0.1), c(0.25));
+                let net = tau - m.jacobian(&q).tr_mul(&ext);
+                assert_eq!(
+                    m.forward_dynamics(&q, &qd, &tau, &ext),
+                    m.joint_acceleration(&q, &qd, &net)
+                );
+                let (v, a) = (qd * c::<T>(0.3), qd.yzx());
+                let cd = m.cartesian(&q, &qd).unwrap();
+                let want = cd.mass * a + cd.coriolis * v + cd.gravity;
+                let got = m.cartesian_force(&q, &qd, &v, &a).unwrap();
+                for (g, w) in got.iter().zip(want.iter()) {
+                    assert_close(*g, *w, tol, "Mx a + Cx v + Gx by vectors");
+                }
+            }
+        }
+    }
+
+    gen_tests!(shared_forms_agree, 1e-3, 1e-9);
     gen_tests!(mass_is_spd);
     gen_tests!(skew_property, 2e-2, 1e-6);
     gen_tests!(gravity_is_gradient, 2e-2, 1e-6);

@@ -15,6 +15,8 @@ use crate::{c, Real};
 pub struct FuzzyBasis<T, const R: usize> {
     centres: [T; R],
     width: T,
+    /// 1/σ, so that the 12 × R distances cost multiplications, not divisions.
+    inv_width: T,
     /// Inputs are clamped to [min c − 1000σ, max c + 1000σ] so that squares never overflow;
     /// past that distance the basis is one-hot to machine precision anyway.
     lo: T,
@@ -49,6 +51,7 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
         Self {
             centres,
             width,
+            inv_width: T::one() / width,
             lo: lo - big,
             hi: hi + big,
         }
@@ -73,7 +76,7 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
             let mut acc = T::zero();
             for xj in x.iter() {
                 // max then min, not clamp: clamp asserts lo <= hi, a panic path firmware must not link
-                let d = (xj.max(self.lo).min(self.hi) - *ci) / self.width;
+                let d = (xj.max(self.lo).min(self.hi) - *ci) * self.inv_width;
                 acc += d * d;
             }
             *li = -half * acc;

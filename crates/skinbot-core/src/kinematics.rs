@@ -109,17 +109,17 @@ impl<T: Real> Model<T> {
 }
 
 /// The sines and cosines of θr and θp with r = k θs, computed once.
-struct Trig<T> {
+pub(crate) struct Trig<T> {
     k: T,
     r: T,
-    sr: T,
-    cr: T,
+    pub(crate) sr: T,
+    pub(crate) cr: T,
     sp: T,
     cp: T,
 }
 
 impl<T: Real> Trig<T> {
-    fn of(m: &Model<T>, q: &Vector3<T>) -> Self {
+    pub(crate) fn of(m: &Model<T>, q: &Vector3<T>) -> Self {
         let (sr, cr) = q.x.sin_cos();
         let (sp, cp) = q.z.sin_cos();
         Self {
@@ -141,7 +141,7 @@ impl<T: Real> Trig<T> {
     }
 
     /// Eq. (10) with MODEL.md E5.
-    fn jacobian(&self) -> Matrix3<T> {
+    pub(crate) fn jacobian(&self) -> Matrix3<T> {
         let Self {
             k,
             r,

@@ -246,6 +246,10 @@ pub struct Plant {
     friction: Friction,
     disturbance: Disturbance,
     slope: Slope,
+    /// The model on a constant slope, built once.
+    constant: Option<Model<f64>>,
+    /// f_dis at the last time asked: RK4's two middle stages share t + h/2.
+    last_disturbance: std::cell::Cell<Option<(f64, Vector3<f64>)>>,
 }
 
 impl Plant {
@@ -257,11 +261,17 @@ impl Plant {
         disturbance: Disturbance,
         slope: Slope,
     ) -> Self {
+        let constant = match slope.knots() {
+            [(_, alpha)] => model.with_alpha(*alpha).ok(),
+            _ => None,
+        };
         Self {
             model,
             friction,
             disturbance,
             slope,
+            constant,
+            last_disturbance: std::cell::Cell::new(None),
         }
     }
 
@@ -287,6 +297,9 @@ impl Plant {
 
     /// The true model at time t (α from the slope).
     pub fn model_at(&self, t: f64) -> Model<f64> {
+        if let Some(m) = self.constant {
+            return m;
+        }
         // `Slope` holds only valid inclinations and interpolates within them.
         self.model
             .with_alpha(self.slope.at(t))
@@ -302,9 +315,20 @@ impl Plant {
         tau: &Vector3<f64>,
     ) -> Vector3<f64> {
         let m = self.model_at(t);
-        let ext = self.disturbance.force(t) + self.friction.force(qd);
-        let net = tau - m.jacobian(q).tr_mul(&ext);
-        m.joint_acceleration(q, qd, &net)
+        let ext = self.disturbance_at(t) + self.friction.force(qd);
+        m.forward_dynamics(q, qd, tau, &ext)
+    }
+
+    /// f_dis(t), computed once per distinct time.
+    fn disturbance_at(&self, t: f64) -> Vector3<f64> {
+        match self.last_disturbance.get() {
+            Some((t0, f)) if t0.to_bits() == t.to_bits() => f,
+            _ => {
+                let f = self.disturbance.force(t);
+                self.last_disturbance.set(Some((t, f)));
+                f
+            }
+        }
     }
 
     /// Total mechanical energy Ek + Ep at time t, J (eqs. 3-4 with MODEL.md E1).

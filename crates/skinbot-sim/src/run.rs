@@ -112,10 +112,7 @@ impl Simulation {
         let out = self.ctl.step(&ControlInput { q, qd, reference })?;
         // the unknown dynamics of the true plant, for Fig. 7
         let truth = self.plant.model_at(t);
-        let cd = truth.cartesian(&q, &qd)?;
-        let f_true = -cd.coriolis * out.alpha
-            - cd.gravity
-            - cd.mass * out.alpha_dot
+        let f_true = -truth.cartesian_force(&q, &qd, &out.alpha, &out.alpha_dot)?
             - self.plant.friction().force(&qd);
         let sample = Sample {
             tick: self.tick,
