@@ -161,6 +161,8 @@ fn whole_run(c: &mut Criterion) {
                 f_true: out.fx,
                 slope: 0.5,
                 bounds: Vector3::repeat(0.005),
+                kind: ControllerKind::BlfFuzzy,
+                theta_norm: 0.5,
             };
             lg.sample(black_box(&sample));
         })

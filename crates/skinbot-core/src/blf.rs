@@ -201,7 +201,6 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         let damping = -(g.k2.add_scalar(g.l)).component_mul(&tr.e2);
         let fx = damping + barrier - phi;
         let tau = tr.jacobian.tr_mul(&fx);
-        let v1 = barrier_lyapunov(&tr.e1, &g.b).unwrap_or(T::zero());
         // Eq. (37), advanced exactly over one period (see the module docs).
         let mut theta = state.theta * self.decay + tr.e2 * xi.transpose() * self.gain;
         // Entries below 1e-15 (at most 1e-15 N each in Φ) are set to 0: left alone, the decay
@@ -226,8 +225,6 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
             phi,
             damping,
             switching: Vector3::zeros(),
-            v1,
-            theta_norm: theta.norm(),
         })?;
         state.theta = theta;
         state.last_tau = out.tau;

@@ -20,7 +20,9 @@ pub struct ControlInput<T> {
 }
 
 /// What a controller did in one sample, term by term, so that a simulator or firmware can
-/// log it without recomputing anything. Forces in N, torques in N·m (N for the slide axis
+/// log it without recomputing anything. (Diagnostics that the law does not need are left to
+/// whoever reads them, so that the step does not pay for them: V1 is
+/// [`crate::blf::barrier_lyapunov`] of `e1` and the bounds, ‖θ‖ is `state.theta().norm()`.) Forces in N, torques in N·m (N for the slide axis
 /// per rad of screw: τs is a torque on the screw).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ControlOutput<T> {
@@ -48,10 +50,6 @@ pub struct ControlOutput<T> {
     pub damping: Vector3<T>,
     /// Switching term −Γ sat(s/δ), N; zero for BLF.
     pub switching: Vector3<T>,
-    /// V1 = ½ Σ ln(b²/(b² − e1²)) (eq. 23, E9); zero for controllers without a barrier.
-    pub v1: T,
-    /// Frobenius norm ‖θ‖ of the adaptive weights after this sample; zero for SMC.
-    pub theta_norm: T,
 }
 
 /// What every controller's state offers, whatever else it holds: the torque to hold after a
@@ -139,7 +137,7 @@ pub(crate) fn tracking<T: Real>(
 
 /// Final check shared by the controllers: a torque that overflowed is a fault, not output.
 pub(crate) fn finish<T: Real>(out: ControlOutput<T>) -> Result<ControlOutput<T>, Fault> {
-    if finite(&out.tau) && finite(&out.fx) && out.v1.is_finite() && out.theta_norm.is_finite() {
+    if finite(&out.tau) && finite(&out.fx) {
         Ok(out)
     } else {
         Err(Fault::NonFinite {

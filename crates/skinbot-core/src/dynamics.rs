@@ -150,7 +150,7 @@ impl<T: Real> Model<T> {
         v: &Vector3<T>,
         a: &Vector3<T>,
     ) -> Result<Vector3<T>, Fault> {
-        let ji = self.jacobian_inv(q)?;
+        self.check_q(q)?;
         if !qd
             .iter()
             .chain(v.iter())
@@ -161,12 +161,16 @@ impl<T: Real> Model<T> {
                 input: "qd, v or a",
             });
         }
+        // one evaluation of the trigonometry for J⁻¹, J̇ and G (an overflow of J⁻¹ at
+        // extreme guards shows in f, which is checked below)
+        let trig = crate::kinematics::Trig::of(self, q);
+        let ji = trig.jacobian_inv();
         let m = self.mass(q).diagonal();
         let u = ji * v;
         let w = ji * a;
-        let jd_u = self.jacobian_dot(q, qd) * u;
+        let jd_u = trig.jacobian_dot(qd) * u;
         let joint = self.coriolis(q, qd) * u - m.component_mul(&(ji * jd_u))
-            + self.gravity(q)
+            + self.gravity_with(q, trig.sr, trig.cr)
             + m.component_mul(&w);
         let f = ji.tr_mul(&joint);
         if f.iter().all(|x| x.is_finite()) {

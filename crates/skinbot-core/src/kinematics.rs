@@ -70,41 +70,12 @@ impl<T: Real> Model<T> {
 
     /// J⁻¹ without the guard check: only for a `q` that passed [`Model::check_q`].
     pub(crate) fn jacobian_inv_unchecked(&self, q: &Vector3<T>) -> Matrix3<T> {
-        let k = self.params.k;
-        let r = k * q.y;
-        let (sr, cr) = q.x.sin_cos();
-        let (sp, cp) = q.z.sin_cos();
-        let rc = r * cp;
-        #[rustfmt::skip]
-        let ji = Matrix3::new(
-            -sr / rc,      cr / rc,      T::zero(),
-             cp * cr / k,  cp * sr / k,  sp / k,
-            -sp * cr / r, -sp * sr / r,  cp / r,
-        );
-        ji
+        Trig::of(self, q).jacobian_inv()
     }
 
     /// J̇ = Σᵢ (∂J/∂qᵢ) q̇ᵢ (MODEL.md section 2, with ṙ = k θ̇s).
     pub fn jacobian_dot(&self, q: &Vector3<T>, qd: &Vector3<T>) -> Matrix3<T> {
-        let k = self.params.k;
-        let r = k * q.y;
-        let rd = k * qd.y;
-        let (wr, wp) = (qd.x, qd.z);
-        let (sr, cr) = q.x.sin_cos();
-        let (sp, cp) = q.z.sin_cos();
-        #[rustfmt::skip]
-        let jd = Matrix3::new(
-            -rd * sr * cp - r * wr * cr * cp + r * wp * sr * sp,
-            -k * (wr * sr * cp + wp * cr * sp),
-            -rd * sp * cr - r * wp * cp * cr + r * wr * sp * sr,
-             rd * cr * cp - r * wr * sr * cp - r * wp * cr * sp,
-             k * (wr * cr * cp - wp * sr * sp),
-            -rd * sp * sr - r * wp * cp * sr - r * wr * sp * cr,
-             T::zero(),
-             k * wp * cp,
-             rd * cp - r * wp * sp,
-        );
-        jd
+        Trig::of(self, q).jacobian_dot(qd)
     }
 }
 
@@ -138,6 +109,53 @@ impl<T: Real> Trig<T> {
             r, sr, cr, sp, cp, ..
         } = *self;
         Vector3::new(r * cp * cr, r * cp * sr, r * sp)
+    }
+
+    /// Closed-form J⁻¹ (MODEL.md section 2); only for a state inside the guards.
+    pub(crate) fn jacobian_inv(&self) -> Matrix3<T> {
+        let Self {
+            k,
+            r,
+            sr,
+            cr,
+            sp,
+            cp,
+        } = *self;
+        let rc = r * cp;
+        #[rustfmt::skip]
+        let ji = Matrix3::new(
+            -sr / rc,      cr / rc,      T::zero(),
+             cp * cr / k,  cp * sr / k,  sp / k,
+            -sp * cr / r, -sp * sr / r,  cp / r,
+        );
+        ji
+    }
+
+    /// J̇ = Σᵢ (∂J/∂qᵢ) q̇ᵢ (MODEL.md section 2, with ṙ = k θ̇s).
+    pub(crate) fn jacobian_dot(&self, qd: &Vector3<T>) -> Matrix3<T> {
+        let Self {
+            k,
+            r,
+            sr,
+            cr,
+            sp,
+            cp,
+        } = *self;
+        let rd = k * qd.y;
+        let (wr, wp) = (qd.x, qd.z);
+        #[rustfmt::skip]
+        let jd = Matrix3::new(
+            -rd * sr * cp - r * wr * cr * cp + r * wp * sr * sp,
+            -k * (wr * sr * cp + wp * cr * sp),
+            -rd * sp * cr - r * wp * cp * cr + r * wr * sp * sr,
+             rd * cr * cp - r * wr * sr * cp - r * wp * cr * sp,
+             k * (wr * cr * cp - wp * sr * sp),
+            -rd * sp * sr - r * wp * cp * sr - r * wr * sp * cr,
+             T::zero(),
+             k * wp * cp,
+             rd * cp - r * wp * sp,
+        );
+        jd
     }
 
     /// Eq. (10) with MODEL.md E5.

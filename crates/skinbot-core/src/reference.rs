@@ -130,8 +130,11 @@ impl<T: Real> Trajectory<T> for Sinusoid<T> {
         {
             *a += *w * secs::<T>(t.nanos() % p.nanos_nonzero());
         }
-        let sn = arg.map(|v| v.sin());
-        let cs = arg.map(|v| v.cos());
+        let mut sn = Vector3::zeros();
+        let mut cs = Vector3::zeros();
+        for ((s_, c_), a) in sn.iter_mut().zip(cs.iter_mut()).zip(arg.iter()) {
+            (*s_, *c_) = a.sin_cos();
+        }
         let aw = self.amplitude.component_mul(&self.omega);
         RefSample {
             pos: self.offset + self.amplitude.component_mul(&sn),

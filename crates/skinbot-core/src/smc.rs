@@ -172,8 +172,6 @@ impl<T: Real> SmcConfig<T> {
             phi: Vector3::zeros(),
             damping,
             switching,
-            v1: T::zero(),
-            theta_norm: T::zero(),
         })?;
         state.last_tau = out.tau;
         Ok(out)

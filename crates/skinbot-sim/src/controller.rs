@@ -41,6 +41,14 @@ impl AnyController {
         }
     }
 
+    /// ‖θ‖ of the BLF controller's adaptive weights, 0 for SMC.
+    pub(crate) fn theta_norm(&self) -> f64 {
+        match self {
+            AnyController::Blf(_, s) => s.theta().norm(),
+            AnyController::Smc(..) => 0.0,
+        }
+    }
+
     pub(crate) fn step(&mut self, input: &ControlInput<f64>) -> Result<ControlOutput<f64>, Fault> {
         match self {
             AnyController::Blf(c, s) => c.step(s, input),

@@ -12,6 +12,7 @@
 //! runs here is what runs in firmware.
 
 pub mod controller;
+pub mod environment;
 pub mod files;
 pub mod initial;
 pub mod metrics;

@@ -6,238 +6,11 @@
 //! with f_dis and F_f Cartesian forces as eq. (18) writes them (MODEL.md E11).
 
 use nalgebra::{SVector, Vector3};
-use skinbot_core::params::check_inclination;
-use skinbot_core::validate::{check, check_count, check_each, Limit};
-use skinbot_core::{Model, ParamError};
+use skinbot_core::Model;
+
+pub use crate::environment::{Disturbance, Friction, SineTerm, Slope, MAX_DISTURBANCE_TERMS};
 
 use crate::rk4::Dynamics;
-
-/// Coulomb friction F_f(q̇) = c ⊙ sign(q̇), N (paper: c = 0.3 on each axis), validated.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Friction {
-    coulomb: Vector3<f64>,
-    smoothing_velocity: Option<f64>,
-}
-
-impl Friction {
-    /// No friction.
-    pub fn none() -> Self {
-        Self {
-            coulomb: Vector3::zeros(),
-            smoothing_velocity: None,
-        }
-    }
-
-    /// The paper's F_f = 0.3 sign(q̇) N.
-    pub fn paper() -> Self {
-        Self {
-            coulomb: Vector3::repeat(0.3),
-            smoothing_velocity: None,
-        }
-    }
-
-    /// Coefficients c ≥ 0 per axis (N) and a smoothing velocity v ≥ 0 (rad/s): 0 gives the
-    /// exact sign (sign(0) = 0), v > 0 gives tanh(q̇/v), a smooth sign for integrators that
-    /// dislike the discontinuity.
-    pub fn try_new(coulomb: Vector3<f64>, smoothing_velocity: f64) -> Result<Self, ParamError> {
-        check_each("coulomb", coulomb.iter(), Limit::NON_NEGATIVE)?;
-        check(
-            "smoothing_velocity",
-            smoothing_velocity,
-            Limit::NON_NEGATIVE,
-        )?;
-        Ok(Self {
-            coulomb,
-            smoothing_velocity: (smoothing_velocity > 0.0).then_some(smoothing_velocity),
-        })
-    }
-
-    /// Coefficient c per axis, N.
-    pub fn coulomb(&self) -> Vector3<f64> {
-        self.coulomb
-    }
-
-    /// The smoothing velocity, rad/s (0: the exact sign).
-    pub fn smoothing_velocity(&self) -> f64 {
-        self.smoothing_velocity.unwrap_or(0.0)
-    }
-
-    /// F_f(q̇), N.
-    pub fn force(&self, qd: &Vector3<f64>) -> Vector3<f64> {
-        let sign = match self.smoothing_velocity {
-            Some(v) => qd.map(|w| (w / v).tanh()),
-            None => qd.map(|w| {
-                if w > 0.0 {
-                    1.0
-                } else if w < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
-            }),
-        };
-        self.coulomb.component_mul(&sign)
-    }
-}
-
-/// One term A ⊙ sin(ω ⊙ t + φ) of the disturbance, per axis, validated (all finite).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SineTerm {
-    amplitude: Vector3<f64>,
-    omega: Vector3<f64>,
-    phase: Vector3<f64>,
-}
-
-impl SineTerm {
-    /// Amplitude A (N), angular frequency ω (rad/s) and phase φ (rad), every one finite.
-    pub fn try_new(
-        amplitude: Vector3<f64>,
-        omega: Vector3<f64>,
-        phase: Vector3<f64>,
-    ) -> Result<Self, ParamError> {
-        check_each("amplitude", amplitude.iter(), Limit::Finite)?;
-        check_each("omega", omega.iter(), Limit::Finite)?;
-        check_each("phase", phase.iter(), Limit::Finite).map_err(ParamError::in_radians)?;
-        Ok(Self {
-            amplitude,
-            omega,
-            phase,
-        })
-    }
-
-    /// Amplitude, N.
-    pub fn amplitude(&self) -> Vector3<f64> {
-        self.amplitude
-    }
-
-    /// Angular frequency, rad/s.
-    pub fn omega(&self) -> Vector3<f64> {
-        self.omega
-    }
-
-    /// Phase, rad.
-    pub fn phase(&self) -> Vector3<f64> {
-        self.phase
-    }
-}
-
-/// f_dis(t) = Σ terms, N.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Disturbance {
-    terms: Vec<SineTerm>,
-}
-
-/// Most sine terms in a disturbance (each costs 3 sines per RK4 stage).
-pub const MAX_DISTURBANCE_TERMS: u32 = 32;
-
-impl Disturbance {
-    /// The sum of `terms` (none: no disturbance), at most [`MAX_DISTURBANCE_TERMS`].
-    pub fn try_new(terms: Vec<SineTerm>) -> Result<Self, ParamError> {
-        check_count("terms", terms.len(), 0, MAX_DISTURBANCE_TERMS)?;
-        Ok(Self { terms })
-    }
-
-    /// The paper's f_dis (Section 5, MODEL.md section 4).
-    pub fn paper() -> Self {
-        use std::f64::consts::PI;
-        Self {
-            terms: vec![
-                SineTerm {
-                    amplitude: Vector3::new(0.15, 0.20, 0.12),
-                    omega: Vector3::repeat(1.0),
-                    phase: Vector3::zeros(),
-                },
-                SineTerm {
-                    amplitude: Vector3::new(0.12, 0.14, 0.13),
-                    omega: Vector3::new(1.15, 1.5, 1.5),
-                    phase: Vector3::new(PI / 3.0, PI / 6.0, PI / 4.0),
-                },
-            ],
-        }
-    }
-
-    /// The sine terms.
-    pub fn terms(&self) -> &[SineTerm] {
-        &self.terms
-    }
-
-    /// f_dis(t), N.
-    pub fn force(&self, t: f64) -> Vector3<f64> {
-        self.terms.iter().fold(Vector3::zeros(), |acc, s| {
-            acc + s
-                .amplitude
-                .component_mul(&(s.omega * t + s.phase).map(f64::sin))
-        })
-    }
-}
-
-/// The plane's inclination α(t): piecewise linear through (time s, α rad) knots with
-/// strictly increasing times, held constant before the first and after the last; one knot
-/// is a constant slope. Validated: every α is a valid inclination (|α| ≤ 90°), and so is
-/// every interpolated value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Slope {
-    knots: Vec<(f64, f64)>,
-}
-
-impl Slope {
-    /// α constant, rad.
-    pub fn constant(alpha: f64) -> Result<Self, ParamError> {
-        Ok(Self {
-            knots: vec![(0.0, check_inclination(alpha)?)],
-        })
-    }
-
-    /// Knots (t s, α rad): at least one, times finite and strictly increasing. Errors name
-    /// `schedule[i][0]` (a time) or `schedule[i][1]` (an angle).
-    pub fn schedule(knots: Vec<(f64, f64)>) -> Result<Self, ParamError> {
-        check_count("schedule", knots.len(), 1, u32::MAX)?;
-        let mut prev = f64::NEG_INFINITY;
-        for (i, &(t, a)) in knots.iter().enumerate() {
-            check("schedule", t, Limit::Finite).map_err(|e| e.at2(i, 0))?;
-            if t <= prev {
-                return Err(ParamError::new("schedule", t, Limit::Increasing).at2(i, 0));
-            }
-            check_inclination(a).map_err(|e| {
-                let mut e = ParamError::new("schedule", e.value, e.limit).at2(i, 1);
-                e.angle = true;
-                e
-            })?;
-            prev = t;
-        }
-        Ok(Self { knots })
-    }
-
-    /// The knots (t s, α rad).
-    pub fn knots(&self) -> &[(f64, f64)] {
-        &self.knots
-    }
-
-    /// α(t), rad; between two knots it stays within their range, so it is always a valid
-    /// inclination.
-    pub fn at(&self, t: f64) -> f64 {
-        let Some(&(t0, a0)) = self.knots.first() else {
-            return 0.0;
-        };
-        if t <= t0 {
-            return a0;
-        }
-        for w in self.knots.windows(2) {
-            let ((ta, aa), (tb, ab)) = (w[0], w[1]);
-            if t < tb {
-                // halves first: (tb − ta) of two finite times can overflow to ∞ (and ∞/∞ is NaN)
-                let u = (t * 0.5 - ta * 0.5) / (tb * 0.5 - ta * 0.5);
-                let a = aa + (ab - aa) * u;
-                return if a.is_finite() {
-                    a.clamp(aa.min(ab), aa.max(ab))
-                } else {
-                    aa
-                };
-            }
-        }
-        self.knots.last().map_or(a0, |k| k.1)
-    }
-}
 
 /// The simulated robot: the true model, friction, disturbance and slope.
 #[derive(Clone, Debug, PartialEq)]
@@ -306,7 +79,8 @@ impl Plant {
             .unwrap_or(self.model)
     }
 
-    /// q̈ for joint state (q, q̇) under torque τ at time t.
+    /// q̈ for joint state (q, q̇) under torque τ at time t (the model on a constant slope is
+    /// used in place, not copied).
     pub fn acceleration(
         &self,
         t: f64,
@@ -314,9 +88,11 @@ impl Plant {
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let m = self.model_at(t);
         let ext = self.disturbance_at(t) + self.friction.force(qd);
-        m.forward_dynamics(q, qd, tau, &ext)
+        match &self.constant {
+            Some(m) => m.forward_dynamics(q, qd, tau, &ext),
+            None => self.model_at(t).forward_dynamics(q, qd, tau, &ext),
+        }
     }
 
     /// f_dis(t), computed once per distinct time.

@@ -125,6 +125,8 @@ impl Simulation {
             f_true,
             slope: self.plant.slope().at(t),
             bounds: self.bounds,
+            kind: self.kind,
+            theta_norm: self.ctl.theta_norm(),
         };
         loggable(&sample)?;
         metrics.record(&sample);
@@ -169,10 +171,8 @@ fn loggable(s: &Sample<'_>) -> Result<(), Fault> {
     ];
     let limit = f64::from(f32::MAX);
     let fits = |v: f64| v.abs() <= limit;
-    let ok = vectors.iter().all(|v| v.iter().all(|x| fits(*x)))
-        && fits(o.v1)
-        && fits(o.theta_norm)
-        && fits(s.slope);
+    let ok =
+        vectors.iter().all(|v| v.iter().all(|x| fits(*x))) && fits(s.theta_norm) && fits(s.slope);
     if ok {
         Ok(())
     } else {

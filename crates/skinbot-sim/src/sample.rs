@@ -1,7 +1,10 @@
 //! What the observers of a run see: one control [`Sample`], and faults with their times.
 
 use nalgebra::Vector3;
+use skinbot_core::blf::barrier_lyapunov;
 use skinbot_core::{ControlOutput, Fault, RefSample};
+
+use crate::controller::ControllerKind;
 
 /// One control sample, as the observers see it.
 #[derive(Clone, Copy, Debug)]
@@ -27,6 +30,21 @@ pub struct Sample<'a> {
     pub slope: f64,
     /// Barrier half-widths b, m.
     pub bounds: Vector3<f64>,
+    /// The controller.
+    pub kind: ControllerKind,
+    /// Frobenius norm ‖θ‖ of the adaptive weights after this sample (0 for SMC).
+    pub theta_norm: f64,
+}
+
+impl Sample<'_> {
+    /// V1 = ½ Σ ln(b²/(b² − e1²)) (eq. 23, E9) for the BLF controller, 0 for SMC (which has no
+    /// barrier). Computed when asked: the control law does not need it.
+    pub fn v1(&self) -> f64 {
+        match self.kind {
+            ControllerKind::BlfFuzzy => barrier_lyapunov(&self.out.e1, &self.bounds).unwrap_or(0.0),
+            ControllerKind::Smc => 0.0,
+        }
+    }
 }
 
 /// A fault with its time.

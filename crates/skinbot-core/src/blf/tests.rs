@@ -43,7 +43,8 @@ fn barrier_term_sign_and_growth<T: Real>(tol: f64) {
         prev = out.barrier.x.abs();
         // V1 matches eq. (23) on the one non-zero axis
         let v1 = 0.5 * (b * b / (b * b - em * em)).ln();
-        assert_close(out.v1, c(v1), tol * 10.0, "V1");
+        let got = barrier_lyapunov(&out.e1, &ctl.bounds()).unwrap();
+        assert_close(got, c(v1), tol * 10.0, "V1");
         // negative side mirrors
         let out = ctl
             .step(
@@ -183,7 +184,8 @@ fn law_at_a_hand_worked_state<T: Real>(tol: f64) {
             assert_close(got[k], c(want[k]), tol, what);
         }
     }
-    assert_close(out.v1, c(0.127_998_689), tol, "V1");
+    let v1 = barrier_lyapunov(&out.e1, &ctl.bounds()).unwrap();
+    assert_close(v1, c(0.127_998_689), tol, "V1");
     assert_eq!(st.last_tau(), out.tau, "the state keeps the torque");
     let sums = [13.958_107_870, -20.937_169_293, 3.489_515_734];
     for (i, want) in sums.iter().enumerate() {
