@@ -78,7 +78,7 @@ impl<T: Real> Model<T> {
 
     /// G(q) = ∂Ep/∂q, eq. (7) corrected by MODEL.md E3 (sign of G3) and E4 (k in G2).
     pub fn gravity(&self, q: &Vector3<T>) -> Vector3<T> {
-        let (sr, cr) = q.x.sin_cos();
+        let (sr, cr) = crate::fastmath::sin_cos(q.x);
         self.gravity_with(q, sr, cr)
     }
 
@@ -87,7 +87,7 @@ impl<T: Real> Model<T> {
     fn gravity_with(&self, q: &Vector3<T>, sr: T, cr: T) -> Vector3<T> {
         let p = &self.params;
         let r = p.k * q.y;
-        let (sa, ca) = (p.alpha + q.z).sin_cos();
+        let (sa, ca) = crate::fastmath::sin_cos(p.alpha + q.z);
         let mg = p.m1 * p.g;
         Vector3::new(
             mg * (p.r1 - r) * sa * sr,

@@ -101,7 +101,11 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
         let cutoff: T = c(-40.0);
         for (e, li) in xi.iter_mut().zip(l.iter()) {
             let d = *li - max;
-            *e = if d > cutoff { d.exp() } else { T::zero() };
+            *e = if d > cutoff {
+                crate::fastmath::exp(d)
+            } else {
+                T::zero()
+            };
             sum += *e;
         }
         if sum.is_finite() && sum >= T::one() {

@@ -91,8 +91,8 @@ pub(crate) struct Trig<T> {
 
 impl<T: Real> Trig<T> {
     pub(crate) fn of(m: &Model<T>, q: &Vector3<T>) -> Self {
-        let (sr, cr) = q.x.sin_cos();
-        let (sp, cp) = q.z.sin_cos();
+        let (sr, cr) = crate::fastmath::sin_cos(q.x);
+        let (sp, cp) = crate::fastmath::sin_cos(q.z);
         Self {
             k: m.params.k,
             r: m.params.k * q.y,

@@ -22,6 +22,7 @@ extern crate std;
 pub mod blf;
 pub mod controller;
 pub mod dynamics;
+mod fastmath;
 pub mod fault;
 pub mod fuzzy;
 pub mod kinematics;

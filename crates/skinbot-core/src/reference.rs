@@ -133,7 +133,7 @@ impl<T: Real> Trajectory<T> for Sinusoid<T> {
         let mut sn = Vector3::zeros();
         let mut cs = Vector3::zeros();
         for ((s_, c_), a) in sn.iter_mut().zip(cs.iter_mut()).zip(arg.iter()) {
-            (*s_, *c_) = a.sin_cos();
+            (*s_, *c_) = crate::fastmath::sin_cos(*a);
         }
         let aw = self.amplitude.component_mul(&self.omega);
         RefSample {
