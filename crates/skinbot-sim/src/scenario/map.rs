@@ -153,6 +153,16 @@ fn initial(
             "either an explicit joint state (q, qd) or offsets from the reference, not both",
         ));
     }
+    // a start past the barrier says so; past a guard, `guards` says what was wrong
+    let refused = |field: &str, value: [f64; 3], f: skinbot_core::Fault, guards: String| {
+        let allowed = match f {
+            skinbot_core::Fault::BarrierReached { .. } => {
+                format!("a start inside the barrier ({f})")
+            }
+            _ => guards,
+        };
+        at.invalid(field, format!("{value:?}"), allowed)
+    };
     if explicit {
         let q = raw
             .q
@@ -160,15 +170,11 @@ fn initial(
         Initial::joint(model, &r0, v3(q), v3(raw.qd.unwrap_or_default()), bounds).map_err(|e| {
             match e {
                 InitialError::Param(p) => at.param("initial", p),
-                InitialError::Outside(f) => at.invalid(
+                InitialError::Outside(f) => refused(
                     "initial.q",
-                    format!("{:?}", q.0),
-                    match f {
-                        skinbot_core::Fault::BarrierReached { .. } => {
-                            format!("a start inside the barrier ({f})")
-                        }
-                        _ => format!("a joint state inside the guards ({f})"),
-                    },
+                    q.0,
+                    f,
+                    format!("a joint state inside the guards ({f})"),
                 ),
             }
         })
@@ -177,19 +183,15 @@ fn initial(
         let dv = raw.velocity_offset.unwrap_or_default();
         Initial::at_offset(model, &r0, v3(dp), v3(dv), bounds).map_err(|e| match e {
             InitialError::Param(p) => at.param("initial", p),
-            InitialError::Outside(f) => at.invalid(
-                "initial.position_offset",
-                format!("{:?}", dp.0),
-                match f {
-                    skinbot_core::Fault::BarrierReached { .. } => {
-                        format!("a start inside the barrier ({f})")
-                    }
-                    _ => format!(
-                        "a start inside the guards ({f} at x(0) = {:?} m)",
-                        <[f64; 3]>::from(r0.pos + v3(dp))
-                    ),
-                },
-            ),
+            InitialError::Outside(f) => {
+                let x0 = <[f64; 3]>::from(r0.pos + v3(dp));
+                refused(
+                    "initial.position_offset",
+                    dp.0,
+                    f,
+                    format!("a start inside the guards ({f} at x(0) = {x0:?} m)"),
+                )
+            }
         })
     }
 }
