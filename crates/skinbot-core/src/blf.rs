@@ -212,6 +212,12 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
                 *v = T::zero()
             }
         });
+        // a finite output with an overflowed θ would fault every later step: refuse it now
+        if !theta.iter().all(|v| v.is_finite()) {
+            return Err(Fault::NonFinite {
+                input: "adaptive weights θ (overflow)",
+            });
+        }
         let out = finish(ControlOutput {
             tau,
             fx,

@@ -4,16 +4,19 @@
 //! precision, which a Cortex-M4F's single-precision FPU runs in software: they were most of
 //! the controller step's instructions. These are Cephes' single-precision routines (a
 //! Cody-Waite reduction by π/4 in three parts and minimax polynomials on [−π/4, π/4]; for exp
-//! a reduction by ln 2 and a degree-6 polynomial), accurate to about 1e-7 relative, for
-//! |x| ≤ 8192 (sin, cos) and x ≤ 88 (exp). Outside those ranges, and for every type but `f32`,
+//! a reduction by ln 2 and a degree-6 polynomial). sin and cos are within 8e-8 absolute of
+//! the exact values for |x| ≤ 8192 (relative to a value near a zero of sin or cos the error
+//! grows, to some hundred ulps at large |x|: the reduction is by f32 multiples of π/4);
+//! exp is within 1 ulp for −87 < x < 88. Outside those ranges, and for every type but `f32`,
 //! the ordinary functions are used, so f64 results are the standard library's, bit for bit.
 
 use crate::Real;
 
-/// T as f32, when T is f32 (the only 4-byte scalar type the crate is used with).
+/// x as f32 when T is f32 (by type, not by size: another 4-byte scalar type keeps its own
+/// functions).
 #[inline(always)]
 fn as_f32<T: Real>(x: T) -> Option<f32> {
-    if core::mem::size_of::<T>() == 4 {
+    if core::any::TypeId::of::<T>() == core::any::TypeId::of::<f32>() {
         nalgebra::try_convert::<T, f32>(x)
     } else {
         None
@@ -68,7 +71,7 @@ pub(crate) fn sin_cos_f32(x: f32) -> Option<(f32, f32)> {
         4 => (-sin_poly, -cos_poly),
         _ => (-cos_poly, sin_poly), // 6
     };
-    Some((if x < 0.0 { -s } else { s }, c))
+    Some((if x.is_sign_negative() { -s } else { s }, c))
 }
 
 /// Cephes `expf`: `None` above 88 (overflow), below −87 (the result is then below f32's

@@ -21,8 +21,6 @@ pub struct Plant {
     slope: Slope,
     /// The model on a constant slope, built once.
     constant: Option<Model<f64>>,
-    /// f_dis at the last time asked: RK4's two middle stages share t + h/2.
-    last_disturbance: std::cell::Cell<Option<(f64, Vector3<f64>)>>,
 }
 
 impl Plant {
@@ -44,7 +42,6 @@ impl Plant {
             disturbance,
             slope,
             constant,
-            last_disturbance: std::cell::Cell::new(None),
         }
     }
 
@@ -88,22 +85,31 @@ impl Plant {
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let ext = self.disturbance_at(t) + self.friction.force(qd);
+        self.acceleration_with(t, q, qd, tau, &self.disturbance.force(t))
+    }
+
+    fn acceleration_with(
+        &self,
+        t: f64,
+        q: &Vector3<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+        f_dis: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let ext = f_dis + self.friction.force(qd);
         match &self.constant {
             Some(m) => m.forward_dynamics(q, qd, tau, &ext),
             None => self.model_at(t).forward_dynamics(q, qd, tau, &ext),
         }
     }
 
-    /// f_dis(t), computed once per distinct time.
-    fn disturbance_at(&self, t: f64) -> Vector3<f64> {
-        match self.last_disturbance.get() {
-            Some((t0, f)) if t0.to_bits() == t.to_bits() => f,
-            _ => {
-                let f = self.disturbance.force(t);
-                self.last_disturbance.set(Some((t, f)));
-                f
-            }
+    /// The plant for one integration step: the same equations, with f_dis computed once per
+    /// distinct stage time (RK4's two middle stages share t + h/2). Short-lived and local, so
+    /// the plant itself stays plain data (`Sync`, compared by its parameters).
+    pub fn stepping(&self) -> Stepping<'_> {
+        Stepping {
+            plant: self,
+            last: std::cell::Cell::new(None),
         }
     }
 
@@ -138,6 +144,28 @@ impl Dynamics<6> for Plant {
     fn eom(&self, t: f64, y: &JointState, tau: &Vector3<f64>) -> JointState {
         let (q, qd) = split(y);
         join(&qd, &self.acceleration(t, &q, &qd, tau))
+    }
+}
+
+/// [`Plant::stepping`]: the plant with the disturbance of the last stage time kept.
+pub struct Stepping<'a> {
+    plant: &'a Plant,
+    last: std::cell::Cell<Option<(f64, Vector3<f64>)>>,
+}
+
+impl Dynamics<6> for Stepping<'_> {
+    type Input = Vector3<f64>;
+    fn eom(&self, t: f64, y: &JointState, tau: &Vector3<f64>) -> JointState {
+        let f_dis = match self.last.get() {
+            Some((t0, f)) if t0.to_bits() == t.to_bits() => f,
+            _ => {
+                let f = self.plant.disturbance.force(t);
+                self.last.set(Some((t, f)));
+                f
+            }
+        };
+        let (q, qd) = split(y);
+        join(&qd, &self.plant.acceleration_with(t, &q, &qd, tau, &f_dis))
     }
 }
 
@@ -188,6 +216,32 @@ mod tests {
     }
 
     /// The plant's RK4 error falls by about 2⁴ when the step halves.
+    /// The stepping plant integrates exactly as the plant does, and the plant stays plain
+    /// data: equal after use, and shareable across threads.
+    #[test]
+    fn stepping_is_the_plant() {
+        fn sync<T: Sync + Send>(_: &T) {}
+        let p = Plant::new(
+            Model::paper(),
+            Friction::paper(),
+            Disturbance::paper(),
+            Slope::constant(0.5).unwrap(),
+        );
+        let q = p.clone();
+        sync(&p);
+        let rk = Rk4::new(1e-3).unwrap();
+        let y0 = join(&Vector3::new(0.3, 1.5, 0.2), &Vector3::new(0.4, 0.0, -0.3));
+        let tau = Vector3::new(1.0, -2.0, 0.5);
+        let (mut a, mut b) = (y0, y0);
+        for i in 0..100 {
+            let t = f64::from(i) * 1e-3;
+            a = rk.step(&p, t, &a, &tau);
+            b = rk.step(&p.stepping(), t, &b, &tau);
+        }
+        assert_eq!(a, b, "bit for bit");
+        assert_eq!(p, q);
+    }
+
     #[test]
     fn rk4_is_fourth_order_on_plant() {
         let p = unforced();

@@ -133,10 +133,11 @@ impl Simulation {
         observe(&sample);
         // zero-order hold of τ over the period, `substeps` RK4 steps
         let h = self.rk.h();
+        let plant = self.plant.stepping();
         for i in 0..self.timing.substeps() {
             self.y = self
                 .rk
-                .step(&self.plant, t + f64::from(i) * h, &self.y, &out.tau);
+                .step(&plant, t + f64::from(i) * h, &self.y, &out.tau);
         }
         self.tick += 1;
         Ok(())

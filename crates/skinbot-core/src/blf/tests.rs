@@ -409,3 +409,26 @@ fn f32_tracking_after_hours_and_days_is_as_at_the_start() {
     // and a phase that is not 0: from 10 h + 1.234 s as from 1.234 s
     assert_eq!(f32_loop_from(36_001_234), f32_loop_from(1_234));
 }
+
+/// Valid but extreme gains (γ/(2a) far above K2 + l) and an absurd reference velocity: the
+/// torque stays finite while θ would overflow. The step must fault and leave θ as it was, so
+/// that the next ordinary step works (a found-by-review regression).
+#[test]
+fn an_overflowing_theta_is_a_fault_not_a_committed_state() {
+    let m = Model::<f64>::paper();
+    let mut g = BlfGains::paper();
+    (g.k2, g.l, g.gamma, g.a) = (Vector3::repeat(0.6), 0.01, 1e6, 1.5);
+    let ctl = BlfConfig::try_new(m, g, FuzzyBasis::paper(), Period::PAPER).unwrap();
+    let mut st = ctl.init_state();
+    let good = input_at(&m, Vector3::zeros());
+    let mut bad = good;
+    bad.reference.vel = Vector3::new(-1e306, 0.0, 0.0);
+    let before = st;
+    assert!(ctl.step(&mut st, &bad).is_err());
+    assert_eq!(st, before, "θ untouched");
+    assert!(
+        ctl.step(&mut st, &good).is_ok(),
+        "the next ordinary step works"
+    );
+    assert!(st.theta().iter().all(|v| v.is_finite()));
+}
