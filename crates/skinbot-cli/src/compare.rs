@@ -60,12 +60,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
         crate::run::check_log_size(&a.scenario, &s, every)?;
-        if std::fs::metadata(&a.log_dir).is_ok_and(|m| !m.is_dir()) {
-            return Err(CliError::Input(format!(
-                "--log-dir {}: exists and is not a directory",
-                a.log_dir.display()
-            )));
-        }
+        plan.directory("--log-dir", &a.log_dir)?;
         for t in &targets {
             plan.output("--log-dir", t)?;
         }

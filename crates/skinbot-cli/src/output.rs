@@ -137,6 +137,18 @@ impl Plan {
         }
     }
 
+    /// Checks a directory outputs go into (given by `flag`): it must be a directory or not
+    /// exist yet.
+    pub fn directory(&self, flag: &str, dir: &Path) -> Result<(), CliError> {
+        match std::fs::metadata(dir) {
+            Ok(m) if !m.is_dir() => Err(CliError::Input(format!(
+                "{flag} {}: exists and is not a directory",
+                dir.display()
+            ))),
+            _ => Ok(()),
+        }
+    }
+
     /// Adds the output `path`, named `what` in errors (`-o`, `--summary`, `figure`), after
     /// checking it against the inputs and the outputs added before.
     pub fn output(&mut self, what: &str, path: &Path) -> Result<(), CliError> {

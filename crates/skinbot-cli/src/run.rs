@@ -181,7 +181,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     }
     if let Some(path) = &a.summary {
         let text = serde_json::to_string_pretty(&summary).context("cannot encode the summary")?;
-        write_atomic(path, text.as_bytes())?;
+        crate::output::write_file(path, text.as_bytes())?;
         crate::say!("  summary: {}", path.display());
     }
     if summary.completed {
@@ -194,9 +194,4 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
             .unwrap_or_default();
         Err(CliError::Faulted(format!("the run ended in a fault: {f}")))
     }
-}
-
-/// Writes a file through a temporary file renamed into place (see [`crate::output`]).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    crate::output::write_file(path, bytes).map(|_| ())
 }

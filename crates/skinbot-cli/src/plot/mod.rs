@@ -76,14 +76,7 @@ pub fn plan_figures(
     dir: &Path,
     names: &[&str],
 ) -> Result<(), CliError> {
-    if let Ok(m) = std::fs::metadata(dir) {
-        if !m.is_dir() {
-            return Err(CliError::Input(format!(
-                "{flag} {}: exists and is not a directory",
-                dir.display()
-            )));
-        }
-    }
+    plan.directory(flag, dir)?;
     for name in names {
         for ext in ["svg", "png"] {
             plan.output("figure", &dir.join(format!("{name}.{ext}")))?;
