@@ -18,6 +18,8 @@ fn schema_for(topic: &str) -> Value {
         "/tf" => "foxglove/FrameTransforms.json",
         "/joint_states" => "foxglove/JointStates.json",
         "/robot_description" => "skinbot.RobotDescription.json",
+        "/gait" => "skinbot.Gait.json",
+        "/gait/phase" => "skinbot.PhaseEnd.json",
         other => panic!("layout uses a topic the log does not have: {other}"),
     };
     let p = workspace_root()
@@ -146,10 +148,10 @@ fn panels(node: &Value, out: &mut Vec<String>) {
     }
 }
 
-#[test]
-fn layout_paths_resolve_against_the_log_schemas() {
-    let text =
-        std::fs::read_to_string(workspace_root().join("foxglove/skinbot-layout.json")).unwrap();
+/// Checks the layout `file` (following `follow` in 3D) and returns its panel ids and the
+/// number of plotted paths.
+fn check_layout(file: &str, follow: &str) -> (Vec<String>, usize) {
+    let text = std::fs::read_to_string(workspace_root().join(file)).unwrap();
     let l: Value = serde_json::from_str(&text).unwrap();
     let cfg = l["configById"].as_object().unwrap();
     let mut ids = Vec::new();
@@ -173,7 +175,10 @@ fn layout_paths_resolve_against_the_log_schemas() {
                     node = node["properties"][f].clone();
                     assert!(!node.is_null(), "{path}: no field {f}");
                 }
-                assert_eq!(node["type"], "number", "{path} is not a number");
+                assert!(
+                    node["type"] == "number" || node["type"] == "integer",
+                    "{path} is not a number"
+                );
                 plotted += 1;
             }
         } else if id.starts_with("RosOut!") {
@@ -189,7 +194,7 @@ fn layout_paths_resolve_against_the_log_schemas() {
                 &c["scene"]["transforms"],
                 SCENE_TRANSFORMS_KEYS,
             );
-            assert_eq!(c["followTf"], "surface");
+            assert_eq!(c["followTf"], follow);
             let shown: Vec<&String> = c["topics"].as_object().unwrap().keys().collect();
             for t in &shown {
                 assert_eq!(schema_for(t)["title"], "foxglove.SceneUpdate");
@@ -222,8 +227,25 @@ fn layout_paths_resolve_against_the_log_schemas() {
             panic!("unexpected panel {id}");
         }
     }
+    (ids, plotted)
+}
+
+#[test]
+fn layout_paths_resolve_against_the_log_schemas() {
+    let (ids, plotted) = check_layout("foxglove/skinbot-layout.json", "surface");
     assert!(plotted >= 20);
     for fig in ["Plot!fig4", "Plot!fig5", "Plot!fig6", "Plot!fig7"] {
         assert!(ids.iter().any(|i| i == fig), "{fig} missing");
+    }
+}
+
+/// The mission layout follows the inner frame and plots the walk's own channels (its frames
+/// are checked against a mission log's /tf in tests/mission.rs).
+#[test]
+fn mission_layout_paths_resolve_against_the_log_schemas() {
+    let (ids, plotted) = check_layout("foxglove/skinbot-mission-layout.json", "inner");
+    assert!(plotted >= 10, "{plotted}");
+    for p in ["Plot!clearance", "Plot!adhesion", "Plot!phase"] {
+        assert!(ids.iter().any(|i| i == p), "{p} missing");
     }
 }

@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use serde_json::Value;
-use skinbot_workspace::{paper_scenario, scratch, skinbot_with, workspace_root};
+use skinbot_workspace::{paper_scenario, python_reader, scratch, skinbot_with, workspace_root};
 
 const TOPICS: [(&str, &str); 12] = [
     ("/robot/joint_state", "skinbot.JointState"),
@@ -128,32 +128,10 @@ fn python_check(log: &Path, every: u32) {
 }
 
 fn python_check_with(log: &Path, every: u32, more: &[&std::ffi::OsStr]) {
-    let py = match std::env::var("SKINBOT_PYTHON") {
-        Ok(p) if !p.is_empty() => p,
-        _ => {
-            assert!(
-                std::env::var("CI").is_err(),
-                "CI must set SKINBOT_PYTHON (see .ci/run)"
-            );
-            eprintln!("note: SKINBOT_PYTHON not set; the independent Python reader was not run (scripts/test.sh sets it)");
-            return;
-        }
-    };
-    let script = workspace_root().join("tests/python/check_mcap.py");
-    let out = std::process::Command::new(py)
-        .arg(script)
-        .arg(log)
-        .args(["--every", &every.to_string()])
-        .args(more)
-        .output()
-        .expect("python could not start");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "python reader failed:\n{text}");
-    assert!(text.contains(" passed, 0 failed"), "{text}");
+    let every = every.to_string();
+    let mut args: Vec<&std::ffi::OsStr> = vec!["--every".as_ref(), every.as_ref()];
+    args.extend_from_slice(more);
+    python_reader(log, &args);
 }
 
 #[test]

@@ -7,14 +7,19 @@ conventions (times as {sec, nsec}, enums as numbers), is validated against the J
 its type: the one stored in the file (JSON logs) or the repository's copy
 (crates/skinbot-cli/schemas: Foxglove's published schemas and skinbot's own).
 
-Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap]
+Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
   --every N       validate every N-th message of the high-rate channels (all of the others)
+  --mission       the log of a walk on a fuselage: /gait and /gait/phase too, and the walk's
+                  geometry checked from the messages alone (the foot's clearance is its
+                  distance to the fuselage's axis less R; /tf places the moving frame's foot
+                  where /gait says; the fuselage is a CylinderPrimitive of radius R)
   --same-as OTHER every message of LOG equals the message of OTHER at the same place (the
                   same run written in the other encoding)
 Exit code 0 when every message decodes and validates; prints 'N passed, N failed'.
 """
 import base64
 import json
+import math
 import os
 import struct
 import sys
@@ -39,8 +44,11 @@ EXPECTED = {
     "/events": "foxglove.Event",
     "/log": "foxglove.Log",
 }
+MISSION = {"/gait": "skinbot.Gait", "/gait/phase": "skinbot.PhaseEnd"}
 # the channels that --every thins out (every other one is validated whole)
-HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states"}
+# (and the scene updates: the path ones hold up to 2000 points, the costliest to validate)
+HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait",
+             "/scene", "/scene/path"}
 SCHEMA_ENCODING = {"protobuf": "protobuf", "json": "jsonschema"}
 SCHEMAS = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "skinbot-cli", "schemas")
 
@@ -98,10 +106,69 @@ def as_dict(msg):
     return out
 
 
+class Walk:
+    """The geometry of a walk's log, checked from its messages."""
+
+    def __init__(self):
+        self.radius = float("nan")
+        self.gait = {}  # log time -> (mover, foot)
+        self.phases = []
+        self.cylinder = None
+        self.tf_checked = 0
+        self.gait_seen = 0
+
+    def see(self, topic, t, m):
+        if topic == "/gait":
+            foot = m["foot"]
+            # f32 in the log: the clearance and the foot agree to a few f32 ulps of R
+            clearance = math.hypot(foot["y"], foot["z"]) - self.radius
+            if abs(clearance - m["clearance"]) > 2e-6 * self.radius:
+                yield f"clearance {m['clearance']} but the foot is {clearance} m off the skin"
+            if m["inner_attached"] == m["outer_attached"]:
+                yield "exactly one frame must hold"
+            if (m["mover"] == "inner") != m["outer_attached"]:
+                yield f"mover {m['mover']} but inner_attached = {m['inner_attached']}"
+            self.gait[t] = (m["mover"], foot)
+            self.gait_seen += 1
+        elif topic == "/tf":
+            g = self.gait.get(t)
+            for tr in m["transforms"]:
+                if g is not None and tr["parent_frame_id"] == "fuselage" and tr["child_frame_id"] == g[0]:
+                    at = tr["translation"]
+                    d = math.dist([at["x"], at["y"], at["z"]], [g[1][k] for k in "xyz"])
+                    if d > 1e-5:
+                        yield f"/tf puts the {g[0]} foot {d} m from where /gait says"
+                    self.tf_checked += 1
+        elif topic == "/scene/static":
+            for e in m["entities"]:
+                if e["id"] == "fuselage" and e.get("cylinders"):
+                    self.cylinder = e["cylinders"][0]["size"]
+        elif topic == "/gait/phase":
+            self.phases.append(m)
+
+    def finish(self):
+        if self.cylinder is None:
+            yield "no fuselage CylinderPrimitive on /scene/static"
+        elif abs(self.cylinder["x"] - 2 * self.radius) > 1e-9 or abs(self.cylinder["y"] - 2 * self.radius) > 1e-9:
+            yield f"the fuselage cylinder is {self.cylinder}, not of radius {self.radius}"
+        if self.tf_checked == 0 or self.gait_seen == 0:
+            yield "no /tf of the moving foot to check against /gait"
+        for i, p in enumerate(self.phases):
+            if p["phase"] != i:
+                yield f"phase {p['phase']} at position {i}"
+        movers = [p["mover"] for p in self.phases]
+        if any(a == b for a, b in zip(movers, movers[1:])):
+            yield "the frames do not alternate"
+        print(f"walk: {len(self.phases)} phases, {self.gait_seen} /gait samples, {self.tf_checked} feet in /tf checked")
+
+
 def main() -> int:
     path = sys.argv[1]
     every = int(sys.argv[sys.argv.index("--every") + 1]) if "--every" in sys.argv else 1
     other = sys.argv[sys.argv.index("--same-as") + 1] if "--same-as" in sys.argv else None
+    mission = "--mission" in sys.argv
+    expected = dict(EXPECTED, **MISSION) if mission else EXPECTED
+    walk = Walk() if mission else None
     failed = 0
     passed = 0
     counts = Counter()
@@ -121,7 +188,13 @@ def main() -> int:
             return 1
         encoding = encodings.pop()
         topics = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
-        for topic, name in EXPECTED.items():
+        if mission:
+            meta = {k: v for m in reader.iter_metadata() if m.name == "skinbot" for k, v in m.metadata.items()}
+            if meta.get("mission") != "true":
+                print(f"{path}: the metadata does not say mission = true")
+                failed += 1
+            walk.radius = float(meta.get("fuselage_radius_m", "nan"))
+        for topic, name in expected.items():
             schema = topics.get(topic)
             if schema is None or schema.name != name or schema.encoding != SCHEMA_ENCODING[encoding]:
                 print(f"{path}: channel {topic} missing or with the wrong schema: {schema}")
@@ -146,6 +219,10 @@ def main() -> int:
                 failed += 1
             if other is not None:
                 decoded.append((channel.topic, message.log_time, data))
+            if walk is not None:
+                for problem in walk.see(channel.topic, message.log_time, data):
+                    print(f"{channel.topic} at {message.log_time} ns: {problem}")
+                    failed += 1
             if counts[channel.topic] % every and channel.topic in HIGH_RATE:
                 continue
             v = validators.get(schema.id)
@@ -168,6 +245,10 @@ def main() -> int:
             failed += 1
         if not any(a.name.endswith(".toml") for a in reader.iter_attachments()):
             print("no scenario attachment")
+            failed += 1
+    if walk is not None:
+        for problem in walk.finish():
+            print(f"walk: {problem}")
             failed += 1
     if other is not None:
         failed += compare(decoded, other)

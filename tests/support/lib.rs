@@ -106,3 +106,35 @@ pub fn skinbot_with(
     all.extend_from_slice(args);
     skinbot(dir, &all)
 }
+
+/// Runs the independent Python reader (`tests/python/check_mcap.py`) on `log` with `args`
+/// and asserts that every message passed; returns its output. Skipped (with a note, and
+/// `None`) when `SKINBOT_PYTHON` is not set, which CI refuses.
+pub fn python_reader(log: &std::path::Path, args: &[&std::ffi::OsStr]) -> Option<String> {
+    let py = match std::env::var("SKINBOT_PYTHON") {
+        Ok(p) if !p.is_empty() => p,
+        _ => {
+            assert!(
+                std::env::var("CI").is_err(),
+                "CI must set SKINBOT_PYTHON (see .ci/run)"
+            );
+            eprintln!("note: SKINBOT_PYTHON not set; the independent Python reader was not run (scripts/test.sh sets it)");
+            return None;
+        }
+    };
+    let script = workspace_root().join("tests/python/check_mcap.py");
+    let out = std::process::Command::new(py)
+        .arg(script)
+        .arg(log)
+        .args(args)
+        .output()
+        .expect("python could not start");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "python reader failed:\n{text}");
+    assert!(text.contains(" passed, 0 failed"), "{text}");
+    Some(text)
+}

@@ -62,18 +62,47 @@ pub fn main(a: Args) -> Result<(), CliError> {
     // every output (both logs, every figure) checked against the input and each other first
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        crate::run::check_log_size(&a.scenario, &s, every)?;
+        match s.mission() {
+            Some(m) => crate::run::check_samples(
+                &a.scenario,
+                crate::mission::log_samples(m, every),
+                || format!("a walk of {} phases", m.phases.len()),
+            )?,
+            None => crate::run::check_log_size(&a.scenario, &s, every)?,
+        }
         plan.directory("--log-dir", &a.log_dir)?;
         for t in &targets {
             plan.output("--log-dir", t)?;
         }
     }
     if let Some(dir) = &a.plot {
-        crate::plot::plan_figures(&mut plan, "--plot", dir, &crate::plot::COMPARE_FIGURES)?;
+        let names: &[&str] = match s.mission() {
+            Some(_) => &crate::plot::WALK_FIGURES,
+            None => &crate::plot::COMPARE_FIGURES,
+        };
+        crate::plot::plan_figures(&mut plan, "--plot", dir, names)?;
     }
     if !a.no_log {
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
+    }
+    if let Some(m) = s.mission() {
+        let logs = (!a.no_log).then(|| {
+            targets.each_ref().map(|t| crate::log::LogSpec {
+                path: Some(t.as_path()),
+                every,
+                encoding: a.encoding,
+            })
+        });
+        return crate::mission::compare(
+            &s,
+            m,
+            crate::mission::CompareSpec {
+                logs,
+                json: a.json,
+                plot: a.plot.as_deref(),
+            },
+        );
     }
     let mut runs: Vec<(Summary, Series)> = Vec::new();
     let mut logs = Vec::new();

@@ -1,101 +1,352 @@
-//! `skinbot run` on a mission scenario (`[mission]`): the walk on a fuselage, phase by phase,
-//! with its table in the terminal and, with `--summary`, as JSON. Missions write no MCAP log
-//! yet (docs/scenario.md says so).
+//! Missions (`[mission]`): the walk on a fuselage with `skinbot run` (its phase table in the
+//! terminal, the JSON summary, the MCAP log in world coordinates) and `skinbot compare` (the
+//! walk with each controller).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use serde_json::json;
-use skinbot_sim::gait::{run_walk, GaitError, PhaseReport};
+use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample};
 use skinbot_sim::scenario::Mission;
-use skinbot_sim::Scenario;
+use skinbot_sim::{ControllerKind, Scenario};
 
+use crate::live::Live;
+use crate::log::{Level, LogSpec, Logger};
 use crate::CliError;
 
-fn row(i: usize, p: &PhaseReport) -> serde_json::Value {
-    let e = p.error_min.abs().sup(&p.error_max.abs());
-    json!({
-        "phase": i,
-        "mover": p.phase.mover.name(),
-        "holder_s_m": p.phase.holder.s,
-        "holder_phi_deg": p.phase.holder.phi.to_degrees(),
-        "alpha_deg": p.alpha.to_degrees(),
-        "step_length_m": p.step_length,
-        "duration_s": p.duration_s,
-        "error_max_abs_m": [e.x, e.y, e.z],
-        "clearance_min_m": p.clearance_min,
-        "landing_tilt_deg": p.landing_tilt.to_degrees(),
-        "adhesion_margin_min": p.adhesion_margin_min,
-        "end_error_m": p.end_error,
+mod summary;
+use summary::summarise;
+pub use summary::{PhaseRow, SkinContact, WalkSummary};
+
+/// The outcome of one walk.
+struct Walked {
+    summary: WalkSummary,
+    failure: Option<GaitError>,
+    log: Option<PathBuf>,
+}
+
+/// Sees the walk: logs it and stops on a signal.
+struct Observer<'a> {
+    logger: Option<&'a mut Logger>,
+}
+
+impl WalkObserver for Observer<'_> {
+    fn sample(&mut self, s: &WalkSample<'_>) -> bool {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            lg.walk_sample(s);
+        }
+        !crate::output::stop_requested()
+    }
+
+    fn phase_end(&mut self, index: usize, start_ns: u64, r: Result<&PhaseReport, &GaitError>) {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            lg.walk_phase_end(index, start_ns, r);
+        }
+    }
+}
+
+/// A phase's duration, ns.
+pub(super) fn phase_ns(m: &Mission) -> u64 {
+    let w = &m.walk;
+    let period = 1_000_000_000 / u64::from(w.rate_hz.max(1));
+    let s = w.durations.iter().sum::<f64>() + w.settle_s;
+    (s * f64::from(w.rate_hz)).round() as u64 * period
+}
+
+/// Log samples a mission would hold at decimation `every`.
+pub fn log_samples(m: &Mission, every: u64) -> u64 {
+    let period = 1_000_000_000 / u64::from(m.walk.rate_hz.max(1));
+    (phase_ns(m) / period * m.phases.len() as u64).div_ceil(every.max(1))
+}
+
+/// Walks `m` with `kind`, logging to `log` (and `live`) when given.
+fn walk(
+    s: &Scenario,
+    m: &Mission,
+    kind: ControllerKind,
+    log: Option<LogSpec<'_>>,
+    live: Option<Live>,
+) -> Result<Walked, CliError> {
+    let mut logger = match log {
+        Some(spec) => Some(Logger::create_walk(spec, s, m, kind.name(), live)?),
+        None => None,
+    };
+    if let Some(lg) = logger.as_mut() {
+        lg.log(
+            0,
+            Level::Info,
+            &format!(
+                "mission start: scenario {} ({}), controller {}, {} phases on a fuselage of R = {} m",
+                s.name(),
+                s.description(),
+                kind.name(),
+                m.phases.len(),
+                m.walk.fuselage.radius()
+            ),
+        )?;
+    }
+    let mut obs = Observer {
+        logger: logger.as_mut(),
+    };
+    let (report, failure) = match run_walk(&m.walk, &m.phases, kind, &mut obs) {
+        Ok(r) => (r, None),
+        Err((r, e)) => (r, Some(e)),
+    };
+    let summary = summarise(s, m, kind, &report, failure.as_ref());
+    let log = match logger {
+        Some(mut lg) => {
+            let end_ns = (summary.duration_s * 1e9).round() as u64;
+            let end = format!(
+                "walked {:.3} m in {} of {} phases{}",
+                summary.distance_m,
+                summary.steps,
+                summary.phases_planned,
+                summary
+                    .fault
+                    .as_ref()
+                    .map(|f| format!("; stopped: {f}"))
+                    .unwrap_or_default()
+            );
+            let level = if summary.completed {
+                Level::Info
+            } else {
+                Level::Warning
+            };
+            lg.log(end_ns, level, &format!("mission end: {end}"))?;
+            lg.event(
+                0,
+                end_ns,
+                &[
+                    ("kind", "run"),
+                    ("scenario", s.name()),
+                    ("controller", kind.name()),
+                    (
+                        "completed",
+                        if summary.completed { "true" } else { "false" },
+                    ),
+                    ("summary", &end),
+                ],
+            )?;
+            lg.finish()?
+        }
+        None => None,
+    };
+    Ok(Walked {
+        summary,
+        failure,
+        log,
     })
 }
 
-/// Runs the mission of `s`; `summary` is where the JSON summary goes.
-pub fn run(s: &Scenario, m: &Mission, summary: Option<&Path>) -> Result<(), CliError> {
+/// `x` as printed with `decimals` decimals, without a "-0.000" for a tiny negative.
+fn nonneg_zero(x: f64, decimals: i32) -> f64 {
+    if x.abs() < 0.5 * 10f64.powi(-decimals) {
+        0.0
+    } else {
+        x
+    }
+}
+
+/// Prints the phase table of a walk.
+fn print_table(w: &WalkSummary) {
+    crate::say!(
+        "  phase holder mover  holder s (m)  φ (°)   α (°)  step (m)  |e1| max (mm)  clearance min (mm)  tilt (°)  adhesion margin, limit"
+    );
+    for p in &w.phases {
+        crate::say!(
+            "  {:>5} {:<6} {:<6} {:>12.3} {:>6.1} {:>7.1} {:>9.3} {:>14.2} {:>19.1} {:>9.2} {:>9.3} {:<6}",
+            p.index,
+            p.holder,
+            p.mover,
+            nonneg_zero(p.holder_s_m, 3),
+            p.holder_phi_deg,
+            p.alpha_deg,
+            p.step_length_m,
+            p.error_max_abs() * 1e3,
+            p.clearance_min * 1e3,
+            p.landing_tilt_deg,
+            p.adhesion_margin_min,
+            p.adhesion_limit
+        );
+    }
+    for c in &w.skin_contact {
+        crate::say!(
+            "  skin_contact: phase {}, the foot touched the skin at t = {:.3} s (before its lowering), at most {:.2} mm into it",
+            c.phase,
+            c.time_s,
+            c.depth_m * 1e3
+        );
+    }
+}
+
+/// The exit of a walk: 0 when it completed, else the error its failure is.
+fn outcome(failure: Option<GaitError>, what: &str) -> Result<(), CliError> {
+    match failure {
+        None => Ok(()),
+        Some(e @ GaitError::Interrupted { .. }) => Err(CliError::Interrupted(format!(
+            "{what}stopped by a signal: {e}; the log is complete up to there"
+        ))),
+        Some(
+            e
+            @ (GaitError::Fault { .. } | GaitError::Missed { .. } | GaitError::SkinContact { .. }),
+        ) => Err(CliError::Faulted(format!(
+            "{what}the walk ended early: {e}"
+        ))),
+        Some(e) => Err(CliError::Input(format!("{what}{e}"))),
+    }
+}
+
+/// What `skinbot run` asks of a mission.
+pub struct RunSpec<'a> {
+    /// The JSON summary's file.
+    pub summary: Option<&'a Path>,
+    /// The log.
+    pub log: Option<LogSpec<'a>>,
+    /// The live view.
+    pub live: Option<Live>,
+}
+
+/// Runs the mission of `s` with its controller.
+pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError> {
     let w = &m.walk;
     crate::say!(
-        "mission {} · fuselage R = {} m · {} path points · step {} m · {} phases planned",
+        "mission {} · controller {} · fuselage R = {} m · {} path points · step {} m · {} phases planned",
         s.name(),
+        s.kind().name(),
         w.fuselage.radius(),
         m.path.len(),
         m.step,
         m.phases.len()
     );
-    crate::say!(
-        "  phase mover  holder s (m)  φ (°)   α (°)  step (m)  |e1| max (mm)  clearance min (mm)  tilt (°)  adhesion margin"
-    );
-    let (report, failure) = match run_walk(w, &m.phases) {
-        Ok(r) => (r, None),
-        Err((r, e)) => (r, Some(e)),
-    };
-    for (i, p) in report.phases.iter().enumerate() {
-        let e = p.error_min.abs().sup(&p.error_max.abs()).max();
-        crate::say!(
-            "  {:>5} {:<6} {:>12.3} {:>6.1} {:>7.1} {:>9.3} {:>14.2} {:>19.1} {:>9.2} {:>16.3}",
-            i,
-            p.phase.mover.name(),
-            p.phase.holder.s,
-            p.phase.holder.phi.to_degrees(),
-            p.alpha.to_degrees(),
-            p.step_length,
-            e * 1e3,
-            p.clearance_min * 1e3,
-            p.landing_tilt.to_degrees(),
-            p.adhesion_margin_min
-        );
-    }
-    let time: f64 = report.phases.iter().map(|p| p.duration_s).sum();
+    let walked = walk(s, m, s.kind(), spec.log, spec.live)?;
+    let sum = &walked.summary;
+    print_table(sum);
     crate::say!(
         "  walked {:.3} m in {} phases, {:.1} s{}",
-        report.distance(),
-        report.phases.len(),
-        time,
-        match &failure {
+        sum.distance_m,
+        sum.steps,
+        sum.duration_s,
+        match &walked.failure {
             None => String::new(),
             Some(e) => format!("; stopped: {e}"),
         }
     );
-    crate::say!("  (missions write no MCAP log yet)");
-    if let Some(path) = summary {
-        let doc = json!({
-            "scenario": s.name(),
-            "mission": true,
-            "completed": failure.is_none(),
-            "phases_planned": m.phases.len(),
-            "distance_m": report.distance(),
-            "duration_s": time,
-            "phases": report.phases.iter().enumerate().map(|(i, p)| row(i, p)).collect::<Vec<_>>(),
-            "fault": failure.as_ref().map(|e| e.to_string()),
-        });
-        let text = serde_json::to_string_pretty(&doc).context("cannot encode the summary")?;
+    if let Some(p) = &walked.log {
+        crate::say!(
+            "  log: {} (open it in Foxglove with foxglove/skinbot-mission-layout.json)",
+            p.display()
+        );
+    }
+    if let Some(path) = spec.summary {
+        let text = serde_json::to_string_pretty(sum).context("cannot encode the summary")?;
         crate::output::write_file(path, text.as_bytes())?;
         crate::say!("  summary: {}", path.display());
     }
-    match failure {
-        None => Ok(()),
-        Some(e @ (GaitError::Fault { .. } | GaitError::Missed { .. })) => {
-            Err(CliError::Faulted(format!("the walk ended early: {e}")))
+    outcome(walked.failure, "")
+}
+
+/// What `skinbot compare` asks of a mission.
+pub struct CompareSpec<'a> {
+    /// The two logs (BLF-fuzzy, SMC), when logging.
+    pub logs: Option<[LogSpec<'a>; 2]>,
+    /// Print JSON.
+    pub json: bool,
+    /// The figures' directory.
+    pub plot: Option<&'a Path>,
+}
+
+/// Walks the mission of `s` with each controller and prints them side by side.
+pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), CliError> {
+    let mut runs = Vec::new();
+    for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
+        let log = spec.logs.and_then(|l| l.get(i).copied());
+        runs.push(walk(s, m, kind, log, None)?);
+    }
+    if spec.json {
+        let out = serde_json::json!({
+            "scenario": s.name(),
+            "mission": true,
+            "runs": runs.iter().map(|r| &r.summary).collect::<Vec<_>>(),
+        });
+        crate::say!(
+            "{}",
+            serde_json::to_string_pretty(&out).context("cannot encode")?
+        );
+    } else {
+        crate::say!(
+            "mission {}: {} phases planned on a fuselage of R = {} m, walked with each controller",
+            s.name(),
+            m.phases.len(),
+            m.walk.fuselage.radius()
+        );
+        crate::say!(
+            "  {:<10} {:>7} {:>12} {:>9} {:>14} {:>19} {:>16} {:<7} {:>7}  outcome",
+            "controller",
+            "steps",
+            "distance (m)",
+            "time (s)",
+            "|e1| max (mm)",
+            "clearance min (mm)",
+            "adhesion margin",
+            "limit",
+            "contacts"
+        );
+        for r in &runs {
+            let w = &r.summary;
+            crate::say!(
+                "  {:<10} {:>7} {:>12.3} {:>9.1} {:>14.2} {:>19.1} {:>16.3} {:<7} {:>7}  {}",
+                w.controller,
+                format!("{}/{}", w.steps, w.phases_planned),
+                w.distance_m,
+                w.duration_s,
+                w.error_max_abs_m * 1e3,
+                w.clearance_min * 1e3,
+                w.adhesion_margin_min,
+                w.adhesion_limit,
+                w.skin_contact.len(),
+                w.fault.as_deref().unwrap_or("completed")
+            );
         }
-        Some(e) => Err(CliError::Input(e.to_string())),
+        for r in &runs {
+            if let Some(l) = &r.log {
+                crate::say!(
+                    "  log: {} (open it in Foxglove with foxglove/skinbot-mission-layout.json)",
+                    l.display()
+                );
+            }
+        }
+    }
+    if let Some(dir) = spec.plot {
+        let rows: Vec<crate::plot::WalkRows> = runs
+            .iter()
+            .map(|r| crate::plot::WalkRows::from_summary(&r.summary, m.walk.fuselage.radius()))
+            .collect();
+        let files = crate::plot::walk_figures(dir, &rows, s.name())?;
+        if !spec.json {
+            for f in files {
+                crate::say!("  figure: {}", f.display());
+            }
+        }
+    }
+    let mut failed = Vec::new();
+    for r in runs {
+        let who = format!("{}: ", r.summary.controller);
+        if let Err(e) = outcome(r.failure, &who) {
+            failed.push(e);
+        }
+    }
+    let text = failed
+        .iter()
+        .map(|e| e.to_string())
+        .collect::<Vec<_>>()
+        .join("; ");
+    let any = |f: fn(&CliError) -> bool| failed.iter().any(f);
+    if failed.is_empty() {
+        Ok(())
+    } else if any(|e| matches!(e, CliError::Interrupted(_))) {
+        Err(CliError::Interrupted(text))
+    } else if any(|e| matches!(e, CliError::Input(_))) {
+        Err(CliError::Input(text))
+    } else {
+        Err(CliError::Faulted(text))
     }
 }

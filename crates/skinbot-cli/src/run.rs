@@ -102,19 +102,26 @@ pub const MAX_LOG_SAMPLES: u64 = 2_000_000;
 /// 20 000 samples; its JSON log is 7.0 MB).
 pub const LOG_BYTES_PER_SAMPLE: u64 = 300;
 
-/// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
-pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliError> {
-    let n = s.simulation().steps().div_ceil(every.max(1));
+/// Refuses a log of `n` samples, more than [`MAX_LOG_SAMPLES`] (`what` says of what).
+pub fn check_samples(file: &Path, n: u64, what: impl Fn() -> String) -> Result<(), CliError> {
     if n > MAX_LOG_SAMPLES {
-        let rate = u64::from(s.simulation().control_rate_hz()) / every.max(1);
         return Err(CliError::Input(format!(
-            "{}: the log would hold {n} samples ({} s at {rate} Hz): at most {MAX_LOG_SAMPLES}; \
+            "{}: the log would hold {n} samples ({}): at most {MAX_LOG_SAMPLES}; \
              use --log-rate to decimate it or --no-log",
             file.display(),
-            s.simulation().duration_s()
+            what()
         )));
     }
     Ok(())
+}
+
+/// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
+pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliError> {
+    let n = s.simulation().steps().div_ceil(every.max(1));
+    let rate = u64::from(s.simulation().control_rate_hz()) / every.max(1);
+    check_samples(file, n, || {
+        format!("{} s at {rate} Hz", s.simulation().duration_s())
+    })
 }
 
 /// The log decimation for `--log-rate`, or a one-line input error.
@@ -209,19 +216,6 @@ pub fn run_logged(
 /// Runs `skinbot run`.
 pub fn main(a: RunArgs) -> Result<(), CliError> {
     let s = Scenario::load(&a.scenario)?;
-    if let Some(m) = s.mission() {
-        if a.live || a.output.is_some() || a.log_rate.is_some() {
-            return Err(CliError::Input(format!(
-                "{}: a mission writes no log yet: -o, --log-rate and --live are not available for it",
-                a.scenario.display()
-            )));
-        }
-        let mut plan = Plan::reading(&[&a.scenario]);
-        if let Some(path) = &a.summary {
-            plan.output("--summary", path)?;
-        }
-        return crate::mission::run(&s, m, a.summary.as_deref());
-    }
     let every = decimation(&s, a.log_rate)?;
     let target = a
         .output
@@ -230,7 +224,12 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     // every output checked against the input and the others before anything runs
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        check_log_size(&a.scenario, &s, every)?;
+        match s.mission() {
+            Some(m) => check_samples(&a.scenario, crate::mission::log_samples(m, every), || {
+                format!("a walk of {} phases", m.phases.len())
+            })?,
+            None => check_log_size(&a.scenario, &s, every)?,
+        }
         plan.output("-o", &target)?;
     }
     if let Some(path) = &a.summary {
@@ -270,6 +269,14 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         every,
         encoding: a.encoding,
     });
+    if let Some(m) = s.mission() {
+        let spec = crate::mission::RunSpec {
+            summary: a.summary.as_deref(),
+            log,
+            live,
+        };
+        return crate::mission::run(&s, m, spec);
+    }
     let (result, summary, written) = run_logged(&s, s.kind(), log, live, |_| {})?;
     summary.print();
     if let Some(p) = written {

@@ -28,7 +28,13 @@ pub const EVENTS: &str = "/events";
 /// Log messages (`foxglove.Log`).
 pub const LOG: &str = "/log";
 
-/// Every topic, in channel order.
+/// A walk's state at every logged sample (`skinbot.Gait`; missions only).
+pub const GAIT: &str = "/gait";
+/// A walk's phases, one message at each phase's end (`skinbot.PhaseEnd`; missions only).
+pub const GAIT_PHASE: &str = "/gait/phase";
+
+/// Every topic of a run's log, in channel order (a mission's log adds [`GAIT`] and
+/// [`GAIT_PHASE`]).
 pub const TOPICS: [&str; 12] = [
     JOINT_STATE,
     CARTESIAN,

@@ -181,6 +181,16 @@ impl Disturbance {
         ])
     }
 
+    /// The same disturbance `t0` seconds later: f'(t) = f(t + t0) (each phase φ + ω t0).
+    pub fn delayed(&self, t0: f64) -> Result<Self, ParamError> {
+        let terms: Result<Vec<SineTerm>, ParamError> = self
+            .terms
+            .iter()
+            .map(|t| SineTerm::try_new(t.amplitude, t.omega, t.phase + t.omega * t0))
+            .collect();
+        Self::try_new(terms?)
+    }
+
     /// The sine terms.
     pub fn terms(&self) -> &[SineTerm] {
         &self.terms

@@ -9,20 +9,19 @@
 //! inverse kinematics of the mover's foot in the new holder's frame) and the controller's
 //! adaptive state is reset at every phase: the unknown dynamics change with the mover and
 //! the plane, so what θ learnt in the last phase is not evidence for the next.
+//!
+//! The scenario's friction acts in every phase, and its disturbance is a function of the
+//! mission's time (each phase's f_dis continues where the last one's stopped), on the axes
+//! of the holder's plane frame.
 
 use nalgebra::Vector3;
 use skinbot_core::{
-    BlfConfig, BlfGains, Fuselage, FuzzyBasis, Gravity, Guards, Model, ParamError, Period,
-    RobotParams, SkinPoint, SmcConfig, SmcGains, SuctionCups, Time, Trajectory, Waypoints,
+    AdhesionLimit, BlfGains, Fuselage, FuzzyBasis, ParamError, PlaneFrame, SkinPoint, SmcGains,
+    SuctionCups,
 };
 
-use crate::controller::ControllerKind;
-use crate::initial::Initial;
-use crate::plant::{split, Disturbance, Friction, Plant, Slope};
-use crate::reference::Reference;
-use crate::run::Simulation;
-use crate::sample::TimedFault;
-use crate::timing::SimConfig;
+use crate::plant::{Disturbance, Friction};
+use crate::sample::{Sample, TimedFault};
 
 /// One frame of the robot: what moves in a phase when it is the mover.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,7 +83,7 @@ impl Which {
 }
 
 /// Everything a walk needs besides its path.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Walk {
     /// The skin.
     pub fuselage: Fuselage<f64>,
@@ -104,6 +103,12 @@ pub struct Walk {
     pub gains: BlfGains<f64>,
     /// Fuzzy basis.
     pub fuzzy: FuzzyBasis<f64, 7>,
+    /// The sliding-mode controller's gains (`compare` walks with both controllers).
+    pub smc: SmcGains<f64>,
+    /// Joint friction, in every phase.
+    pub friction: Friction,
+    /// The disturbance, a function of the mission's time.
+    pub disturbance: Disturbance,
     /// Control rate, Hz.
     pub rate_hz: u32,
     /// The clearance height h of a step, m.
@@ -114,12 +119,18 @@ pub struct Walk {
     pub settle_s: f64,
     /// How close to its foothold the mover must end, m.
     pub tolerance: f64,
+    /// A holder's adhesion margin at or below 0 ends the walk (else it is reported).
+    pub stop_on_adhesion_loss: bool,
+    /// A foot touching the skin after lifting off and before its lowering ends the walk
+    /// (else it is reported).
+    pub stop_on_skin_contact: bool,
 }
 
 impl Walk {
     /// MODEL.md section 10's walk: R = 1.98 m, the paper's frames and controller gains, the
     /// stroke [0.10, 0.30] m, a 2 cm clearance, 1 s to lift, 2 s to travel, 1 s to lower,
-    /// 1 s at rest, and the foot within 5 mm (the barrier b) of its foothold at the end.
+    /// 1 s at rest, and the foot within 5 mm (the barrier b) of its foothold at the end; the
+    /// paper's friction, no disturbance; a loss of adhesion or a touch of the skin stops it.
     pub fn paper() -> Self {
         Self {
             fuselage: Fuselage::paper(),
@@ -131,6 +142,9 @@ impl Walk {
             pitch_max: 60f64.to_radians(),
             gains: BlfGains::paper(),
             fuzzy: FuzzyBasis::paper(),
+            smc: SmcGains::paper(),
+            friction: Friction::paper(),
+            disturbance: Disturbance::default(),
             rate_hz: 1000,
             clearance: 0.02,
             durations: [1.0, 2.0, 1.0],
@@ -138,6 +152,22 @@ impl Walk {
             // the barrier b: the controller keeps |e1| below it, and the paper's BLF errors
             // are of a few mm (its steady state against gravity has no integral action)
             tolerance: 5e-3,
+            stop_on_adhesion_loss: true,
+            stop_on_skin_contact: true,
+        }
+    }
+
+    /// The segment of a step at phase time `t`, s.
+    pub fn segment(&self, t: f64) -> Segment {
+        let [lift, travel, lower] = self.durations;
+        if t < lift {
+            Segment::Lift
+        } else if t < lift + travel {
+            Segment::Travel
+        } else if t < lift + travel + lower {
+            Segment::Lower
+        } else {
+            Segment::Settle
         }
     }
 
@@ -145,6 +175,32 @@ impl Walk {
         match which {
             Which::Inner => &self.inner,
             Which::Outer => &self.outer,
+        }
+    }
+}
+
+/// The part of a step a time falls in (MODEL.md section 10's lift / travel / lower, then the
+/// rest).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// The foot rises by h along the holder's normal.
+    Lift,
+    /// The foot travels at h above the plane.
+    Travel,
+    /// The foot comes down onto its foothold.
+    Lower,
+    /// The foot rests on its foothold.
+    Settle,
+}
+
+impl Segment {
+    /// `lift`, `travel`, `lower` or `settle`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Segment::Lift => "lift",
+            Segment::Travel => "travel",
+            Segment::Lower => "lower",
+            Segment::Settle => "settle",
         }
     }
 }
@@ -178,20 +234,29 @@ pub struct PhaseReport {
     pub error_min: Vector3<f64>,
     /// e1 range over the phase, m.
     pub error_max: Vector3<f64>,
-    /// Smallest clearance of the foot over the travel segment, m.
+    /// Smallest clearance of the foot to the skin over the travel segment, m.
     pub clearance_min: f64,
+    /// A touch of the skin (clearance < 0) between the lift-off and the lowering: the phase
+    /// time of the first touch (s) and the deepest the foot went into the skin there (m). The lift-off is the first sample at which the foot
+    /// is [`LIFT_OFF`] h above the skin; a foot still on the skin when the travel begins
+    /// touches it there.
+    pub skin_contact: Option<(f64, f64)>,
     /// Angle between the holder's normal and the skin's at the landing, rad.
     pub landing_tilt: f64,
     /// Smallest adhesion margin of the holder.
     pub adhesion_margin_min: f64,
+    /// The limit that set it, and the phase time, s.
+    pub adhesion_limit: Option<(AdhesionLimit, f64)>,
     /// Where the foot ended, world, m.
     pub end: Vector3<f64>,
     /// Distance from the end to the target, m.
     pub end_error: f64,
+    /// Why the phase did not end on its foothold (it stopped there); none when it did.
+    pub failure: Option<GaitError>,
 }
 
 /// Why a walk cannot be planned or run.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum GaitError {
     /// A parameter of the walk (the message names it).
     #[error("{0}")]
@@ -205,7 +270,7 @@ pub enum GaitError {
         reason: String,
     },
     /// A phase ended in a fault.
-    #[error("phase {phase} ({mover} frame moving): {} at t = {} s", fault.fault, fault.time_ns as f64 * 1e-9)]
+    #[error("phase {phase} ({mover} frame moving): {} at t = {:.3} s of the phase", fault.fault, fault.time_ns as f64 * 1e-9)]
     Fault {
         /// Phase index.
         phase: usize,
@@ -222,6 +287,22 @@ pub enum GaitError {
         /// The longest the stroke allows, m.
         max: f64,
     },
+    /// The moving foot touched the skin before its lowering (and the walk stops on it).
+    #[error("phase {phase} ({mover} frame moving): skin contact: the foot touched the skin at t = {time_s:.3} s of the phase, before its lowering segment")]
+    SkinContact {
+        /// Phase index.
+        phase: usize,
+        /// The mover.
+        mover: &'static str,
+        /// Phase time of the first touch, s.
+        time_s: f64,
+    },
+    /// The observer stopped the walk (a signal).
+    #[error("phase {phase}: interrupted")]
+    Interrupted {
+        /// Phase index.
+        phase: usize,
+    },
     /// A phase ended away from its foothold.
     #[error("phase {phase}: the foot ended {error} m from its foothold (tolerance {tolerance} m)")]
     Missed {
@@ -234,127 +315,47 @@ pub enum GaitError {
     },
 }
 
-/// The model of a phase: the mover's frame on the holder's plane, exact gravity, the stroke
-/// as the slide guard.
-fn phase_model(w: &Walk, mover: &FrameSpec, alpha: f64) -> Result<Model<f64>, ParamError> {
-    let params = RobotParams::try_new(mover.m, mover.r1, mover.length, w.k, w.g, alpha)?
-        .with_gravity(Gravity::Exact);
-    let guards = Guards::try_new(
-        w.pitch_max,
-        1e-3,
-        Some((w.stroke.0 / w.k, w.stroke.1 / w.k)),
-    )?;
-    Model::try_new(params, guards)
+/// What an observer of a walk sees at each control sample.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkSample<'a> {
+    /// Phase index.
+    pub index: usize,
+    /// The phase as run (the holder where the last mover really ended).
+    pub phase: &'a Phase,
+    /// The holder's plane frame: the sample's x, x_d, e1 are in it.
+    pub frame: &'a PlaneFrame<f64>,
+    /// Mission time of the phase's start, ns: the sample's mission time is this plus its
+    /// own `time_ns`.
+    pub start_ns: u64,
+    /// The step's segment.
+    pub segment: Segment,
+    /// The moving foot, world, m.
+    pub foot: Vector3<f64>,
+    /// Its clearance to the skin, m (< 0: inside).
+    pub clearance: f64,
+    /// The control sample, in the holder's plane frame.
+    pub sample: &'a Sample<'a>,
 }
 
-/// The step's reference in the holder's plane frame: lift by h, travel at h above the start,
-/// lower onto the target; rest-to-rest quintic segments.
-fn step_reference(
-    w: &Walk,
-    start: Vector3<f64>,
-    target: Vector3<f64>,
-) -> Result<Waypoints<f64, 64>, ParamError> {
-    let up = Vector3::new(0.0, 0.0, w.clearance);
-    let high = Vector3::new(target.x, target.y, start.z + w.clearance);
-    let d: Result<Vec<Period>, ParamError> = w
-        .durations
-        .iter()
-        .map(|s| Period::from_secs_f64(*s))
-        .collect();
-    Waypoints::try_new(&[start, start + up, high, target], &d?)
-}
-
-/// Runs one phase (numbered `index` in errors).
-pub fn run_phase(w: &Walk, index: usize, p: &Phase) -> Result<PhaseReport, GaitError> {
-    let mover = w.frame(p.mover);
-    let holder = w.frame(p.mover.other());
-    let frame = w.fuselage.frame(&p.holder);
-    let start = frame.to_local(&p.from);
-    let target_world = w.fuselage.point(&p.to);
-    let target = frame.to_local(&target_world);
-    let model = phase_model(w, mover, frame.alpha)?;
-    let waypoints = step_reference(w, start, target)?;
-    let reference = Reference::Waypoints(Box::new(waypoints));
-    let r0 = reference.sample(Time::ZERO);
-    let period = Period::from_hz(w.rate_hz)?;
-    let blf = BlfConfig::try_new(model, w.gains, w.fuzzy, period)?;
-    let smc = SmcConfig::try_new(model, SmcGains::paper(), period)?;
-    let reach = |reason: String| GaitError::Reach {
-        waypoint: index,
-        reason,
-    };
-    let q0 = model
-        .inverse(&start)
-        .map_err(|f| reach(format!("the start is out of reach: {f}")))?;
-    model
-        .inverse(&target)
-        .map_err(|f| reach(format!("the foothold is out of reach: {f}")))?;
-    let initial = Initial::joint(&model, &r0, q0, Vector3::zeros(), &blf.bounds())
-        .map_err(|e| reach(format!("cannot start there: {e:?}")))?;
-    let moving: f64 = w.durations.iter().sum();
-    let timing = SimConfig::try_new(moving + w.settle_s, w.rate_hz, 1)?;
-    let plant = Plant::new(
-        model,
-        Friction::paper(),
-        Disturbance::try_new(Vec::new())?,
-        Slope::constant(frame.alpha)?,
-    );
-    let cups = holder.cups.with_holder_mass(holder.m)?;
-    let sim = Simulation::from_parts(
-        plant,
-        reference,
-        ControllerKind::BlfFuzzy,
-        &blf,
-        &smc,
-        &initial,
-        timing,
-        cups,
-        true,
-    );
-    let (travel_from, travel_to) = (w.durations[0], w.durations[0] + w.durations[1]);
-    let mut clearance_min = f64::INFINITY;
-    let result = sim.run(|s| {
-        if s.t >= travel_from && s.t <= travel_to {
-            clearance_min = clearance_min.min(w.fuselage.clearance(&frame.to_world(&s.out.x)));
-        }
-    });
-    if let Some(fault) = result.faults.first() {
-        return Err(GaitError::Fault {
-            phase: index,
-            mover: p.mover.name(),
-            fault: *fault,
-        });
+/// Watches a walk: every control sample, and every phase's end.
+pub trait WalkObserver {
+    /// A control sample; returning false stops the walk (`GaitError::Interrupted`).
+    fn sample(&mut self, _s: &WalkSample<'_>) -> bool {
+        true
     }
-    let (q, _) = split(&result.final_state);
-    let end = frame.to_world(&model.forward(&q));
-    let end_error = (end - target_world).norm();
-    if end_error > w.tolerance {
-        return Err(GaitError::Missed {
-            phase: index,
-            error: end_error,
-            tolerance: w.tolerance,
-        });
-    }
-    let n_holder = w.fuselage.normal(&p.holder);
-    let n_target = w.fuselage.normal(&p.to);
-    let m = &result.metrics;
-    Ok(PhaseReport {
-        phase: *p,
-        alpha: frame.alpha,
-        step_length: (target_world - p.from).norm(),
-        duration_s: moving + w.settle_s,
-        error_min: m.error_min,
-        error_max: m.error_max,
-        clearance_min,
-        landing_tilt: n_holder.dot(&n_target).clamp(-1.0, 1.0).acos(),
-        adhesion_margin_min: m.adhesion_min.map_or(f64::NAN, |(v, _, _)| v),
-        end,
-        end_error,
-    })
+    /// A phase ended: its report (with its `failure`, if any), or why it could not start. A
+    /// failure ends the walk.
+    fn phase_end(&mut self, _index: usize, _start_ns: u64, _r: Result<&PhaseReport, &GaitError>) {}
 }
 
+/// Watches nothing.
+impl WalkObserver for () {}
+
+mod phase;
 mod plan;
-pub use plan::{max_step, plan, run_walk, WalkReport, STROKE_MARGIN};
+use phase::phase_model;
+pub use phase::{run_phase, LIFT_OFF};
+pub use plan::{max_step, plan, run_walk, WalkReport, MAX_PHASES, STROKE_MARGIN};
 
 #[cfg(test)]
 mod tests;

@@ -317,6 +317,12 @@ mod tests {
             0.12 * 1f64.sin() + 0.13 * (1.5 + pi / 4.0).sin(),
         );
         assert!((d - expect).norm() < 1e-15);
+        // delayed by t0, it is the same function of t + t0
+        let later = Disturbance::paper().delayed(2.5).unwrap();
+        for t in [0.0, 0.3, 7.0] {
+            let (a, b) = (later.force(t), Disturbance::paper().force(t + 2.5));
+            assert!((a - b).norm() < 1e-14, "{t}: {a} {b}");
+        }
         let smooth = Friction::try_new(Vector3::repeat(0.3), 0.01).unwrap();
         assert!(
             (smooth.force(&Vector3::new(1.0, 0.005, 0.0))

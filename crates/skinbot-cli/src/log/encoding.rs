@@ -14,7 +14,9 @@ use foxglove::messages::{
 };
 use serde_json::Value;
 
-use super::messages::{Adhesion, Cartesian, Controller, JointState, RobotDescription};
+use super::messages::{
+    Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, RobotDescription,
+};
 
 /// How the messages of a log are encoded.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -72,7 +74,7 @@ macro_rules! skinbot_message {
             }
             fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> anyhow::Result<()> {
                 match encoding {
-                    // the same bytes as prost::Message::encode (tested), faster
+                    // the same bytes as prost::Message::encode (tested)
                     Encoding::Protobuf => super::wire::Wire::wire(self, buf),
                     Encoding::Json => serde_json::to_writer(buf, self)?,
                 }
@@ -82,6 +84,8 @@ macro_rules! skinbot_message {
     };
 }
 
+skinbot_message!(Gait, "skinbot.Gait", "skinbot.Gait.json");
+skinbot_message!(PhaseEnd, "skinbot.PhaseEnd", "skinbot.PhaseEnd.json");
 skinbot_message!(JointState, "skinbot.JointState", "skinbot.JointState.json");
 skinbot_message!(Cartesian, "skinbot.Cartesian", "skinbot.Cartesian.json");
 skinbot_message!(Controller, "skinbot.Controller", "skinbot.Controller.json");
@@ -299,6 +303,60 @@ mod tests {
             moment: v,
         };
         complete(&decode("skinbot.Adhesion", ad.encode_to_vec()), "Adhesion");
+        let g = Gait {
+            timestamp: ts,
+            phase: 3,
+            mover: "outer".into(),
+            segment: "travel".into(),
+            inner_attached: true,
+            outer_attached: true,
+            clearance: 0.01,
+            foot: v,
+            holder_s: 0.5,
+            holder_phi_deg: 45.0,
+            alpha_deg: 45.0,
+            target_s: 0.7,
+            target_phi_deg: 46.0,
+        };
+        let m = decode("skinbot.Gait", g.encode_to_vec());
+        complete(&m, "Gait");
+        assert_eq!(*m.get_field_by_name("phase").unwrap(), V::U32(3));
+        assert_eq!(
+            *m.get_field_by_name("outer_attached").unwrap(),
+            V::Bool(true)
+        );
+        let p = PhaseEnd {
+            timestamp: ts,
+            phase: 1,
+            mover: "inner".into(),
+            completed: true,
+            fault: "none".into(),
+            holder_s: 1.0,
+            holder_phi_deg: 2.0,
+            alpha_deg: 3.0,
+            target_s: 4.0,
+            target_phi_deg: 5.0,
+            end_s: 6.0,
+            end_phi_deg: 7.0,
+            step_length: 8.0,
+            duration_s: 9.0,
+            e1_min: v,
+            e1_max: v,
+            clearance_min: 10.0,
+            skin_contact_s: 11.0,
+            adhesion_margin_min: 12.0,
+            adhesion_limit: "tip".into(),
+            landing_tilt_deg: 13.0,
+            end_error: 14.0,
+            fuselage_radius: 15.0,
+        };
+        let m = decode("skinbot.PhaseEnd", p.encode_to_vec());
+        complete(&m, "PhaseEnd");
+        assert_eq!(
+            *m.get_field_by_name("fuselage_radius").unwrap(),
+            V::F64(15.0)
+        );
+        assert_eq!(*m.get_field_by_name("end_error").unwrap(), V::F64(14.0));
     }
 
     /// JSON carries enum numbers, as Foxglove's JSON schemas say, not the crate's names, and

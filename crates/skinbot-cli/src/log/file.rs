@@ -10,7 +10,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Writer};
 use skinbot_sim::Scenario;
 
-use super::writer::LogSpec;
+use super::writer::{LogSpec, Subject};
 use super::URDF;
 
 /// Messages bound for the writer thread, in order.
@@ -75,6 +75,7 @@ pub(super) fn write_batches(
 pub(super) fn write_records(
     w: &mut Writer<BufWriter<File>>,
     scenario: &Scenario,
+    subject: Subject<'_>,
     controller: &'static str,
     spec: LogSpec<'_>,
 ) -> anyhow::Result<()> {
@@ -103,16 +104,26 @@ pub(super) fn write_records(
         "encoding".to_string(),
         encoding.message_encoding().to_string(),
     );
-    meta.insert("duration_s".to_string(), sim.duration_s().to_string());
-    meta.insert(
-        "control_rate_hz".to_string(),
-        sim.control_rate_hz().to_string(),
-    );
+    let (duration_s, rate_hz, substeps) = match subject {
+        Subject::Plane => (sim.duration_s(), sim.control_rate_hz(), sim.substeps()),
+        Subject::Walk(m) => {
+            meta.insert("mission".to_string(), "true".to_string());
+            meta.insert("phases".to_string(), m.phases.len().to_string());
+            meta.insert(
+                "fuselage_radius_m".to_string(),
+                m.walk.fuselage.radius().to_string(),
+            );
+            let phase_s = m.walk.durations.iter().sum::<f64>() + m.walk.settle_s;
+            (phase_s * m.phases.len() as f64, m.walk.rate_hz, 1)
+        }
+    };
+    meta.insert("duration_s".to_string(), duration_s.to_string());
+    meta.insert("control_rate_hz".to_string(), rate_hz.to_string());
     meta.insert(
         "log_rate_hz".to_string(),
-        (u64::from(sim.control_rate_hz()) / every).to_string(),
+        (u64::from(rate_hz) / every).to_string(),
     );
-    meta.insert("substeps".to_string(), sim.substeps().to_string());
+    meta.insert("substeps".to_string(), substeps.to_string());
     w.write_metadata(&Metadata {
         name: "skinbot".to_string(),
         metadata: meta,

@@ -216,6 +216,124 @@ pub struct RobotDescription {
     pub data: String,
 }
 
+/// `skinbot.Gait` on `/gait`: a walk's state at every logged sample (missions only).
+#[derive(Clone, PartialEq, prost::Message, Serialize, Deserialize)]
+pub struct Gait {
+    /// mission time
+    #[prost(message, required, tag = "1")]
+    pub timestamp: Timestamp,
+    /// phase index
+    #[prost(uint32, tag = "2")]
+    pub phase: u32,
+    /// inner or outer
+    #[prost(string, tag = "3")]
+    pub mover: String,
+    /// lift, travel, lower or settle
+    #[prost(string, tag = "4")]
+    pub segment: String,
+    /// the inner frame holds
+    #[prost(bool, tag = "5")]
+    pub inner_attached: bool,
+    /// the outer frame holds
+    #[prost(bool, tag = "6")]
+    pub outer_attached: bool,
+    /// the moving foot's clearance to the skin, m
+    #[prost(float, tag = "7")]
+    pub clearance: f32,
+    /// the moving foot, world, m
+    #[prost(message, required, tag = "8")]
+    pub foot: Xyz,
+    /// the holder's foothold s, m
+    #[prost(float, tag = "9")]
+    pub holder_s: f32,
+    /// the holder's foothold φ, °
+    #[prost(float, tag = "10")]
+    pub holder_phi_deg: f32,
+    /// the holder's plane's α, °
+    #[prost(float, tag = "11")]
+    pub alpha_deg: f32,
+    /// the target foothold s, m
+    #[prost(float, tag = "12")]
+    pub target_s: f32,
+    /// the target foothold φ, °
+    #[prost(float, tag = "13")]
+    pub target_phi_deg: f32,
+}
+
+/// `skinbot.PhaseEnd` on `/gait/phase`: one phase's row of the table, at its end.
+#[derive(Clone, PartialEq, prost::Message, Serialize, Deserialize)]
+pub struct PhaseEnd {
+    /// mission time at the phase's end
+    #[prost(message, required, tag = "1")]
+    pub timestamp: Timestamp,
+    /// phase index
+    #[prost(uint32, tag = "2")]
+    pub phase: u32,
+    /// inner or outer
+    #[prost(string, tag = "3")]
+    pub mover: String,
+    /// ended on its foothold
+    #[prost(bool, tag = "4")]
+    pub completed: bool,
+    /// why not
+    #[prost(string, tag = "5")]
+    pub fault: String,
+    /// m
+    #[prost(double, tag = "6")]
+    pub holder_s: f64,
+    /// °
+    #[prost(double, tag = "7")]
+    pub holder_phi_deg: f64,
+    /// °
+    #[prost(double, tag = "8")]
+    pub alpha_deg: f64,
+    /// m
+    #[prost(double, tag = "9")]
+    pub target_s: f64,
+    /// °
+    #[prost(double, tag = "10")]
+    pub target_phi_deg: f64,
+    /// m
+    #[prost(double, tag = "11")]
+    pub end_s: f64,
+    /// °
+    #[prost(double, tag = "12")]
+    pub end_phi_deg: f64,
+    /// m
+    #[prost(double, tag = "13")]
+    pub step_length: f64,
+    /// s
+    #[prost(double, tag = "14")]
+    pub duration_s: f64,
+    /// m
+    #[prost(message, required, tag = "15")]
+    pub e1_min: Xyz,
+    /// m
+    #[prost(message, required, tag = "16")]
+    pub e1_max: Xyz,
+    /// m
+    #[prost(double, tag = "17")]
+    pub clearance_min: f64,
+    /// s, < 0: none
+    #[prost(double, tag = "18")]
+    pub skin_contact_s: f64,
+    /// 1
+    #[prost(double, tag = "19")]
+    pub adhesion_margin_min: f64,
+    /// detach, slip, tip or twist
+    #[prost(string, tag = "20")]
+    pub adhesion_limit: String,
+    /// °
+    #[prost(double, tag = "21")]
+    pub landing_tilt_deg: f64,
+    /// m
+    #[prost(double, tag = "22")]
+    pub end_error: f64,
+    /// m
+    #[prost(double, tag = "23")]
+    pub fuselage_radius: f64,
+}
+
 /// Foxglove log levels.
 #[derive(Clone, Copy)]
 pub enum Level {

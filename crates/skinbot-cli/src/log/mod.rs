@@ -11,6 +11,8 @@ pub mod encoding;
 mod file;
 pub mod messages;
 mod scene;
+mod walk;
+mod walk_scene;
 mod wire;
 mod writer;
 

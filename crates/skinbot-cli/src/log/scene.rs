@@ -21,21 +21,21 @@ use super::{MAX_PATH_POINTS, PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RA
 /// What the 3D view remembers between samples.
 #[derive(Default)]
 pub(super) struct Scene3d {
-    last_tf_ns: Option<u64>,
-    last_scene_ns: Option<u64>,
-    last_path_ns: Option<u64>,
-    last_point_ns: Option<u64>,
+    pub(super) last_tf_ns: Option<u64>,
+    pub(super) last_scene_ns: Option<u64>,
+    pub(super) last_path_ns: Option<u64>,
+    pub(super) last_point_ns: Option<u64>,
     /// The whole travelled path, every `stride`-th point at [`PATH_SPACING_NS`].
-    path: Vec<Vector3<f64>>,
+    pub(super) path: Vec<Vector3<f64>>,
     stride: u64,
     points: u64,
     /// The points since the last `/scene/path` (the first is its last point, so they join).
-    recent: Vec<Vector3<f64>>,
+    pub(super) recent: Vec<Vector3<f64>>,
 }
 
 impl Scene3d {
     /// Adds a point of the travelled path (every [`PATH_SPACING_NS`]).
-    fn add_point(&mut self, x: Vector3<f64>) {
+    pub(super) fn add_point(&mut self, x: Vector3<f64>) {
         if self.stride == 0 {
             self.stride = 1;
         }
@@ -52,7 +52,7 @@ impl Scene3d {
 }
 
 /// True when `period_ns` has passed since `last` (or there was none), and then `last` is now.
-fn due(last: &mut Option<u64>, ns: u64, period_ns: u64) -> bool {
+pub(super) fn due(last: &mut Option<u64>, ns: u64, period_ns: u64) -> bool {
     let go = last.is_none_or(|t| ns >= t + period_ns);
     if go {
         *last = Some(ns);
@@ -89,7 +89,7 @@ pub(super) fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
     Color { r, g, b, a }
 }
 
-fn origin() -> Pose {
+pub(super) fn origin() -> Pose {
     Pose {
         position: Some(vector(Vector3::zeros())),
         orientation: Some(quaternion(UnitQuaternion::identity())),
@@ -97,7 +97,7 @@ fn origin() -> Pose {
 }
 
 /// An entity at time `ns` in `frame_id`, frame-locked (it follows `/tf`), kept until replaced.
-fn entity(ns: u64, frame_id: &str, id: &str) -> SceneEntity {
+pub(super) fn entity(ns: u64, frame_id: &str, id: &str) -> SceneEntity {
     SceneEntity {
         timestamp: Some(time(ns)),
         frame_id: frame_id.to_string(),
@@ -129,6 +129,59 @@ pub(super) fn line_entity(
         indices: Vec::new(),
     });
     e
+}
+
+/// The transform from `parent` to `child` at `ns`: `child`'s origin `at` and orientation
+/// `rot` in `parent`.
+pub(super) fn transform(
+    ns: u64,
+    parent: &str,
+    child: &str,
+    at: Vector3<f64>,
+    rot: UnitQuaternion<f64>,
+) -> FrameTransform {
+    FrameTransform {
+        timestamp: Some(time(ns)),
+        parent_frame_id: parent.to_string(),
+        child_frame_id: child.to_string(),
+        translation: Some(vector(at)),
+        rotation: Some(quaternion(rot)),
+    }
+}
+
+/// The frames in the surface (the plane frame with O at the joint axis): `robot` (point A,
+/// axes along the arm), `holder` (the URDF's root, at O) and `reference` (x_d, the barrier's).
+pub(super) fn arm_frames(s: &Sample<'_>, ns: u64) -> [FrameTransform; 3] {
+    let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
+    let still = UnitQuaternion::identity();
+    [
+        transform(ns, "surface", "robot", s.out.x, arm),
+        transform(ns, "surface", "holder", Vector3::zeros(), still),
+        transform(ns, "surface", "reference", s.reference.pos, still),
+    ]
+}
+
+/// The URDF's joints, in its units: the slide is r = k θs in metres (its effort is left out:
+/// τs is a screw torque, not the URDF's force).
+pub(super) fn joint_states(s: &Sample<'_>, ns: u64) -> JointStates {
+    let x = s.out.x;
+    let r = x.norm();
+    let joint = |name: &str, position: f64, velocity: f64, effort: Option<f64>| JointState {
+        name: name.to_string(),
+        position: Some(position),
+        velocity: Some(velocity),
+        acceleration: None,
+        effort,
+    };
+    let r_dot = s.out.xdot.dot(&x) / r.max(f64::MIN_POSITIVE);
+    JointStates {
+        timestamp: Some(time(ns)),
+        joints: vec![
+            joint("rotation", s.q.x, s.qd.x, Some(s.out.tau.x)),
+            joint("pitch", s.q.z, s.qd.z, Some(s.out.tau.z)),
+            joint("slide", r, r_dot, None),
+        ],
+    }
 }
 
 impl Logger {
@@ -200,64 +253,18 @@ impl Logger {
 
     /// The 3D view's share of a sample: `/tf` and `/joint_states` (50 Hz), the travelled
     /// path's points (50 Hz), `/scene/path` (1 Hz) and `/scene` (10 Hz).
-    pub(super) fn scene_sample(&mut self, s: &Sample<'_>) -> anyhow::Result<()> {
-        let ns = s.time_ns;
-        let ts = Some(time(ns));
+    pub(super) fn scene_sample(&mut self, s: &Sample<'_>, ns: u64) -> anyhow::Result<()> {
         let x = s.out.x;
         if due(&mut self.scene3d.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
             // world → surface (tilted by α about world y) → robot (point A, axes along the
             // arm), holder (the URDF's root, at O); surface → reference (x_d, the barrier's)
             let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -s.slope);
-            let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
-            let frame = |parent: &str, child: &str, at: Vector3<f64>, rot: UnitQuaternion<f64>| {
-                FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: parent.to_string(),
-                    child_frame_id: child.to_string(),
-                    translation: Some(vector(at)),
-                    rotation: Some(quaternion(rot)),
-                }
-            };
-            let tf = FrameTransforms {
-                transforms: vec![
-                    frame("world", "surface", Vector3::zeros(), tilt),
-                    frame("surface", "robot", x, arm),
-                    frame(
-                        "surface",
-                        "holder",
-                        Vector3::zeros(),
-                        UnitQuaternion::identity(),
-                    ),
-                    frame(
-                        "surface",
-                        "reference",
-                        s.reference.pos,
-                        UnitQuaternion::identity(),
-                    ),
-                ],
-            };
+            let mut transforms = vec![transform(ns, "world", "surface", Vector3::zeros(), tilt)];
+            transforms.extend(arm_frames(s, ns));
+            let tf = FrameTransforms { transforms };
             let ch = self.ch.tf;
             self.write(ch, ns, &tf)?;
-            // the URDF's joints, in its units: the slide is r = k θs in metres
-            let r = x.norm();
-            // (the slide's effort is left out: τs is a screw torque, not the URDF's force)
-            let joint =
-                |name: &str, position: f64, velocity: f64, effort: Option<f64>| JointState {
-                    name: name.to_string(),
-                    position: Some(position),
-                    velocity: Some(velocity),
-                    acceleration: None,
-                    effort,
-                };
-            let r_dot = s.out.xdot.dot(&x) / r.max(f64::MIN_POSITIVE);
-            let js = JointStates {
-                timestamp: ts,
-                joints: vec![
-                    joint("rotation", s.q.x, s.qd.x, Some(s.out.tau.x)),
-                    joint("pitch", s.q.z, s.qd.z, Some(s.out.tau.z)),
-                    joint("slide", r, r_dot, None),
-                ],
-            };
+            let js = joint_states(s, ns);
             let ch = self.ch.joint_states;
             self.write(ch, ns, &js)?;
         }

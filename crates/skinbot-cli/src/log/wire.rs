@@ -6,7 +6,9 @@
 
 use foxglove::messages::Timestamp;
 
-use super::messages::{Adhesion, Cartesian, Controller, Joint, JointState, RobotDescription, Xyz};
+use super::messages::{
+    Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, RobotDescription, Xyz,
+};
 
 const VARINT: u8 = 0;
 const LEN: u8 = 2;
@@ -162,6 +164,21 @@ impl Wire for Adhesion {
 impl Wire for RobotDescription {
     fn wire(&self, buf: &mut Vec<u8>) {
         string(buf, 1, &self.data);
+    }
+}
+
+/// A walk's `/gait` message: one more per sample, with strings; prost's own encoder (the
+/// direct one is for the three messages that are most of a log).
+impl Wire for Gait {
+    fn wire(&self, buf: &mut Vec<u8>) {
+        prost::Message::encode_raw(self, buf);
+    }
+}
+
+/// One message per phase: prost's own encoder.
+impl Wire for PhaseEnd {
+    fn wire(&self, buf: &mut Vec<u8>) {
+        prost::Message::encode_raw(self, buf);
     }
 }
 

@@ -10,12 +10,14 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use foxglove::messages::{Event, FrameTransforms, JointStates, KeyValuePair, Log, SceneUpdate};
 use mcap::WriteOptions;
+use skinbot_sim::scenario::Mission;
 use skinbot_sim::{Sample, Scenario};
 
 use super::encoding::{Encoding, LogMessage};
 use super::file::{write_batches, write_records, Batch, BATCHES, BATCH_BYTES};
 use super::messages::*;
 use super::scene::Scene3d;
+use super::walk::WalkScene;
 use super::*;
 use crate::live::Live;
 use crate::output::Output;
@@ -45,6 +47,15 @@ pub(super) struct Channels {
     pub(super) robot_description: u16,
     pub(super) events: u16,
     pub(super) log: u16,
+    /// `/gait` and `/gait/phase`, for a walk.
+    pub(super) gait: Option<(u16, u16)>,
+}
+
+/// What a log holds: a run on the plane, or a walk on a fuselage.
+#[derive(Clone, Copy)]
+pub(super) enum Subject<'a> {
+    Plane,
+    Walk(&'a Mission),
 }
 
 /// Writes one run's MCAP log.
@@ -68,6 +79,9 @@ pub struct Logger {
     controller: Controller,
     /// The `/adhesion` message, reused (its limit's string is not reallocated).
     adhesion: Adhesion,
+    /// A walk's 3D view and the mission time of the current phase's start (0 on the plane).
+    pub(super) walk: Option<WalkScene>,
+    pub(super) offset_ns: u64,
     encoding: Encoding,
     /// The live view the same messages go to (`run --live`).
     live: Option<Live>,
@@ -84,18 +98,30 @@ impl Logger {
         controller: &'static str,
         live: Option<Live>,
     ) -> anyhow::Result<Self> {
+        Self::open(spec, scenario, Subject::Plane, controller, live)
+    }
+
+    /// Opens the log of `subject` (see [`Logger::create`]).
+    pub(super) fn open(
+        spec: LogSpec<'_>,
+        scenario: &Scenario,
+        subject: Subject<'_>,
+        controller: &'static str,
+        live: Option<Live>,
+    ) -> anyhow::Result<Self> {
         let file = spec.path.map(Output::create).transpose()?;
         let shown = spec
             .path
             .map_or("the live view".into(), |p| p.display().to_string());
         // on an error the Output is dropped, which removes its temporary file
-        Self::start(file, scenario, controller, spec, live)
+        Self::start(file, scenario, subject, controller, spec, live)
             .with_context(|| format!("cannot write {shown}"))
     }
 
     fn start(
         file: Option<(Output, File)>,
         scenario: &Scenario,
+        subject: Subject<'_>,
         controller: &'static str,
         spec: LogSpec<'_>,
         mut live: Option<Live>,
@@ -160,9 +186,15 @@ impl Logger {
             robot_description: ch!(RobotDescription, topics::ROBOT_DESCRIPTION),
             events: ch!(Event, topics::EVENTS),
             log: ch!(Log, topics::LOG),
+            gait: match subject {
+                Subject::Plane => None,
+                Subject::Walk(_) => {
+                    Some((ch!(Gait, topics::GAIT), ch!(PhaseEnd, topics::GAIT_PHASE)))
+                }
+            },
         };
         if let Some(w) = w.as_mut() {
-            write_records(w, scenario, controller, spec)?;
+            write_records(w, scenario, subject, controller, spec)?;
         }
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES);
         let (back, spare) = std::sync::mpsc::sync_channel::<Batch>(BATCHES + 1);
@@ -194,11 +226,19 @@ impl Logger {
                 ..Default::default()
             },
             adhesion: Adhesion::default(),
+            walk: match subject {
+                Subject::Plane => None,
+                Subject::Walk(m) => Some(WalkScene::new(m)),
+            },
+            offset_ns: 0,
             encoding,
             live,
             error: None,
         };
-        lg.static_scene(scenario)?;
+        match subject {
+            Subject::Plane => lg.static_scene(scenario)?,
+            Subject::Walk(m) => lg.walk_static_scene(m)?,
+        }
         let ch = lg.ch.robot_description;
         lg.write(
             ch,
@@ -292,16 +332,38 @@ impl Logger {
         if self.error.is_some() || !s.tick.is_multiple_of(self.every) {
             return;
         }
+        self.sample_logged(s);
+    }
+
+    /// Logs a sample already chosen by the decimation; errors are kept as by `sample`.
+    pub(super) fn sample_logged(&mut self, s: &Sample<'_>) {
         if let Some(live) = self.live.as_mut() {
-            live.pace(s.time_ns);
+            live.pace(s.time_ns + self.offset_ns);
         }
         if let Err(e) = self.sample_inner(s) {
             self.error = Some(e);
         }
     }
 
+    /// Whether logging has stopped on an error (kept for [`Logger::finish`]).
+    pub(super) fn failed(&self) -> bool {
+        self.error.is_some()
+    }
+
+    /// Keeps the first error of a sample's logging for [`Logger::finish`].
+    pub(super) fn keep(&mut self, r: anyhow::Result<()>) {
+        if let (Err(e), None) = (r, &self.error) {
+            self.error = Some(e);
+        }
+    }
+
+    /// Every `every`-th tick is logged.
+    pub(super) fn every(&self) -> u64 {
+        self.every
+    }
+
     fn sample_inner(&mut self, s: &Sample<'_>) -> anyhow::Result<()> {
-        let ns = s.time_ns;
+        let ns = s.time_ns + self.offset_ns;
         let ts = time(ns);
         let o = s.out;
         let (jc, cc, kc) = (self.ch.joint, self.ch.cartesian, self.ch.controller);
@@ -364,7 +426,11 @@ impl Logger {
         let written = self.write(ac, ns, &m);
         self.adhesion = m;
         written?;
-        self.scene_sample(s)
+        if self.walk.is_some() {
+            self.walk_scene_sample(s, ns)
+        } else {
+            self.scene_sample(s, ns)
+        }
     }
 
     /// Finishes the file (summary, indexes) and renames it to its final name (none for a

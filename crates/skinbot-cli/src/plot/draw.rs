@@ -26,11 +26,17 @@ pub(super) struct Trace {
     pub(super) points: Vec<(f64, f64)>,
     pub(super) color: RGBColor,
     pub(super) dashed: bool,
+    /// A dot at every point.
+    pub(super) marker: bool,
 }
 
-/// A figure: a title and stacked panels (y label, traces).
+/// The x axis of a figure over time.
+pub(super) const TIME: &str = "time t (s)";
+
+/// A figure: a title, the x axis's label and stacked panels (y label, traces).
 pub(super) struct Figure {
     pub(super) title: String,
+    pub(super) x_label: String,
     pub(super) panels: Vec<(String, Vec<Trace>)>,
 }
 
@@ -92,7 +98,7 @@ where
             .map_err(err)?;
         chart
             .configure_mesh()
-            .x_desc("time t (s)")
+            .x_desc(fig.x_label.as_str())
             .y_desc(ylabel.as_str())
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
@@ -123,6 +129,15 @@ where
                         ShapeStyle::from(&color).stroke_width(2),
                     )
                 });
+            }
+            if tr.marker {
+                chart
+                    .draw_series(
+                        tr.points
+                            .iter()
+                            .map(|p| Circle::new(*p, 3, ShapeStyle::from(&color).filled())),
+                    )
+                    .map_err(err)?;
             }
         }
         chart

@@ -14,8 +14,10 @@ use crate::CliError;
 
 mod draw;
 mod series;
+mod walk;
 use draw::*;
 pub use series::{Series, Q};
+pub use walk::{walk_figures, WalkRow, WalkRows, WALK_FIGURES};
 
 /// Arguments of `skinbot plot`.
 #[derive(clap::Args, Debug)]
@@ -41,12 +43,14 @@ fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
             points: vec![(t0, b), (t1, b)],
             color: C_BOUND,
             dashed: true,
+            marker: false,
         },
         Trace {
             label: String::new(),
             points: vec![(t0, -b), (t1, -b)],
             color: C_BOUND,
             dashed: true,
+            marker: false,
         },
     ]
 }
@@ -113,12 +117,14 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                             points: s.column(data_b, i),
                             color: C_REF,
                             dashed: false,
+                            marker: false,
                         },
                         Trace {
                             label: la.to_string(),
                             points: s.column(data_a, i),
                             color: C_ACTUAL,
                             dashed: false,
+                            marker: false,
                         },
                     ],
                 )
@@ -126,6 +132,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             .collect()
     };
     let fig4 = Figure {
+        x_label: TIME.into(),
         title: format!("Fig. 4: tracking trajectory{who}"),
         panels: per_axis(Q::X, "actual x", Q::Xd, "reference x_d", "m", AXES),
     };
@@ -137,6 +144,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
         &[s],
     )?);
     let fig5 = Figure {
+        x_label: TIME.into(),
         title: format!("Fig. 5: position tracking errors e1 = x − x_d{who}"),
         panels: (0..3)
             .map(|i| {
@@ -145,6 +153,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                     points: s.column(Q::E1, i),
                     color: C_ACTUAL,
                     dashed: false,
+                    marker: false,
                 }];
                 v.extend(bound_traces(s, i));
                 (format!("e1 {} (m)", AXES[i]), v)
@@ -153,6 +162,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     };
     files.extend(write_figure(dir, "fig5_errors", &fig5)?);
     let fig6 = Figure {
+        x_label: TIME.into(),
         title: format!("Fig. 6: motor driving torques{who}"),
         panels: (0..3)
             .map(|i| {
@@ -163,6 +173,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                         points: s.column(Q::Tau, i),
                         color: C_ACTUAL,
                         dashed: false,
+                        marker: false,
                     }],
                 )
             })
@@ -170,6 +181,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     };
     files.extend(write_figure(dir, "fig6_torques", &fig6)?);
     let fig7 = Figure {
+        x_label: TIME.into(),
         title: format!("Fig. 7: fuzzy approximation Φ of the unknown dynamics f{who}"),
         panels: per_axis(Q::Phi, "Φ (fuzzy estimate)", Q::F, "f (true)", "N", AXES),
     };
@@ -183,6 +195,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     register_font();
     let mut files = Vec::new();
     let fig5 = Figure {
+        x_label: TIME.into(),
         title: "Fig. 5: tracking errors, sliding mode vs BLF backstepping".into(),
         panels: (0..3)
             .map(|i| {
@@ -192,12 +205,14 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                         points: smc.column(Q::E1, i),
                         color: C_OTHER,
                         dashed: false,
+                        marker: false,
                     },
                     Trace {
                         label: "BLF-fuzzy backstepping".into(),
                         points: blf.column(Q::E1, i),
                         color: C_ACTUAL,
                         dashed: false,
+                        marker: false,
                     },
                 ];
                 v.extend(bound_traces(blf, i));
@@ -207,6 +222,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     };
     files.extend(write_figure(dir, "fig5_errors_compare", &fig5)?);
     let fig6 = Figure {
+        x_label: TIME.into(),
         title: "Fig. 6: joint torques, sliding mode vs BLF backstepping".into(),
         panels: (0..3)
             .map(|i| {
@@ -218,12 +234,14 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                             points: smc.column(Q::Tau, i),
                             color: C_OTHER,
                             dashed: false,
+                            marker: false,
                         },
                         Trace {
                             label: "BLF-fuzzy backstepping".into(),
                             points: blf.column(Q::Tau, i),
                             color: C_ACTUAL,
                             dashed: false,
+                            marker: false,
                         },
                     ],
                 )
@@ -233,6 +251,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_figure(dir, "fig6_torques_compare", &fig6)?);
     // the paper's question: does the controller shake the cups loose?
     let adhesion = Figure {
+        x_label: TIME.into(),
         title:
             "Adhesion of the holder: contact force N and margin, sliding mode vs BLF backstepping"
                 .into(),
@@ -248,12 +267,14 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     points: smc.column(Q::Adhesion, axis),
                     color: C_OTHER,
                     dashed: false,
+                    marker: false,
                 },
                 Trace {
                     label: "BLF-fuzzy backstepping".into(),
                     points: blf.column(Q::Adhesion, axis),
                     color: C_ACTUAL,
                     dashed: false,
+                    marker: false,
                 },
             ];
             if axis == 1 {
@@ -263,6 +284,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     points: vec![(t0, 0.0), (t1, 0.0)],
                     color: C_BOUND,
                     dashed: true,
+                    marker: false,
                 });
             }
             (label.to_string(), v)
@@ -282,9 +304,26 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
 /// Runs `skinbot plot`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.log]);
-    plan_figures(&mut plan, "-o", &a.output, &FIGURES)?;
+    plan.directory("-o", &a.output)?;
     let s = Series::from_mcap(&a.log).map_err(|e| CliError::Input(format!("{e:#}")))?;
-    let files = figures(&a.output, &s)?;
+    // a mission's log (it has /gait/phase) gets the walk's figures
+    let names: &[&str] = if s.phases.is_empty() {
+        &FIGURES
+    } else {
+        &WALK_FIGURES
+    };
+    plan_figures(&mut plan, "-o", &a.output, names)?;
+    let files = if s.phases.is_empty() {
+        figures(&a.output, &s)?
+    } else {
+        let rows = WalkRows::from_phase_ends(&s.controller, &s.phases);
+        let name = a
+            .log
+            .file_stem()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        walk_figures(&a.output, &[rows], &name)?
+    };
     for f in files {
         crate::say!("{}", f.display());
     }

@@ -14,7 +14,7 @@ use std::path::Path;
 use anyhow::{anyhow, bail, Context};
 use skinbot_sim::Sample;
 
-use crate::log::messages::{Cartesian, Controller, JointState};
+use crate::log::messages::{Cartesian, Controller, JointState, PhaseEnd};
 use crate::topics;
 
 /// Buckets a figure is drawn from (about twice the pixel width of a panel).
@@ -28,6 +28,9 @@ pub const MAX_RECORD: usize = 32 << 20;
 
 /// Longest controller name kept from a log (it goes into every figure title).
 const MAX_NAME: usize = 64;
+
+/// Most phases a mission log may hold (the planner's own limit).
+const MAX_PHASES: usize = skinbot_sim::gait::MAX_PHASES + 1;
 
 /// The plotted quantities, each per axis (x, y, z; for τ: rotation, slide, pitch).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,6 +105,8 @@ pub struct Series {
     /// (x, x_d) every `path_stride`-th sample.
     path: Vec<([f64; 3], [f64; 3])>,
     path_stride: u64,
+    /// A mission log's phases (`/gait/phase`), in order.
+    pub phases: Vec<PhaseEnd>,
 }
 
 fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
@@ -236,6 +241,25 @@ impl Series {
                 mcap::sans_io::MessageReadEvent::Message(m) => {
                     let encoding = m.channel.message_encoding.as_str();
                     let at = || format!("{shown}: {} at t = {} ns", m.channel.topic, m.log_time);
+                    if m.channel.topic == topics::GAIT_PHASE {
+                        let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());
+                        if schema != Some("skinbot.PhaseEnd") {
+                            bail!(
+                                "{shown}: channel {} has schema {:?}, not skinbot.PhaseEnd (not a skinbot log)",
+                                m.channel.topic,
+                                schema.unwrap_or("")
+                            );
+                        }
+                        if s.phases.len() >= MAX_PHASES {
+                            bail!(
+                                "{shown}: more than {MAX_PHASES} phases on {}",
+                                topics::GAIT_PHASE
+                            );
+                        }
+                        let e: PhaseEnd = decode(encoding, &m.data).with_context(at)?;
+                        s.phases.push(e);
+                        continue;
+                    }
                     if !matches!(
                         m.channel.topic.as_str(),
                         topics::CARTESIAN | topics::JOINT_STATE | topics::CONTROLLER

@@ -11,7 +11,9 @@
 use nalgebra::Vector2;
 use skinbot_core::{Model, SkinPoint};
 
-use super::{phase_model, run_phase, GaitError, Phase, PhaseReport, Walk, Which};
+use super::phase::phase_timing;
+use super::{phase_model, run_phase, GaitError, Phase, PhaseReport, Walk, WalkObserver, Which};
+use crate::controller::ControllerKind;
 
 /// How far inside each end of the stroke a foothold is planned, m: room for the lift (the
 /// foot rises h above the plane) and for the tracking error.
@@ -196,8 +198,10 @@ fn reachable(w: &Walk, p: &Phase, waypoint: usize) -> Result<(), GaitError> {
 /// What a walk did, phase by phase.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WalkReport {
-    /// Every phase, in order.
+    /// Every phase that ended on its foothold, in order.
     pub phases: Vec<PhaseReport>,
+    /// The phase that ran and failed (the walk stopped there), up to where it stopped.
+    pub failed: Option<Box<PhaseReport>>,
 }
 
 impl WalkReport {
@@ -208,14 +212,32 @@ impl WalkReport {
             .iter()
             .filter(|p| p.phase.mover == Which::Inner)
             .map(|p| p.step_length)
-            .sum()
+            .fold(0.0, |a, b| a + b)
     }
 }
 
-/// Runs the planned phases in order: each new holder stands where the last mover ended, each
-/// new mover starts at its own foothold. On a failure, the phases that ran come with it.
-pub fn run_walk(w: &Walk, phases: &[Phase]) -> Result<WalkReport, (WalkReport, GaitError)> {
+/// Runs the planned phases in order with `kind`: each new holder stands where the last
+/// mover ended, each new mover starts at its own foothold; phase i starts at mission time
+/// i × the phase's duration. `obs` sees every sample and every phase's end. On a failure,
+/// the phases that ran come with it.
+pub fn run_walk(
+    w: &Walk,
+    phases: &[Phase],
+    kind: ControllerKind,
+    obs: &mut dyn WalkObserver,
+) -> Result<WalkReport, (WalkReport, GaitError)> {
     let mut done: Vec<PhaseReport> = Vec::with_capacity(phases.len());
+    let timing = match phase_timing(w) {
+        Ok(t) => t,
+        Err(e) => {
+            let report = WalkReport {
+                phases: done,
+                failed: None,
+            };
+            return Err((report, e.into()));
+        }
+    };
+    let phase_ns = timing.steps() * timing.period_ns();
     for (i, planned) in phases.iter().enumerate() {
         let mut p = *planned;
         if let Some(last) = done.last() {
@@ -228,10 +250,31 @@ pub fn run_walk(w: &Walk, phases: &[Phase]) -> Result<WalkReport, (WalkReport, G
             p.holder.phi = p.holder.phi.clamp(-right, right);
             p.from = w.fuselage.point(&last.phase.holder);
         }
-        match run_phase(w, i, &p) {
-            Ok(r) => done.push(r),
-            Err(e) => return Err((WalkReport { phases: done }, e)),
+        let start_ns = phase_ns.saturating_mul(i as u64);
+        let r = run_phase(w, i, &p, kind, start_ns, obs);
+        obs.phase_end(i, start_ns, r.as_ref());
+        match r {
+            Ok(r) => match r.failure.clone() {
+                None => done.push(r),
+                Some(e) => {
+                    let report = WalkReport {
+                        phases: done,
+                        failed: Some(Box::new(r)),
+                    };
+                    return Err((report, e));
+                }
+            },
+            Err(e) => {
+                let report = WalkReport {
+                    phases: done,
+                    failed: None,
+                };
+                return Err((report, e));
+            }
         }
     }
-    Ok(WalkReport { phases: done })
+    Ok(WalkReport {
+        phases: done,
+        failed: None,
+    })
 }

@@ -283,6 +283,7 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
         gamma: v3(s.gamma),
         delta: v3(s.delta),
     };
+    let smc_gains = gains;
     let smc = SmcConfig::try_new(model, gains, simulation.period())
         .map_err(at.in_table("controller.smc"))?;
     let kind = match raw.controller.kind {
@@ -302,12 +303,18 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
         .map(|m| {
             super::mission::mission(
                 m,
-                &params,
-                &guards,
-                blf_gains,
-                blf_fuzzy,
-                simulation.control_rate_hz(),
-                cups,
+                super::mission::Shared {
+                    robot: &params,
+                    guards: &guards,
+                    gains: blf_gains,
+                    fuzzy: blf_fuzzy,
+                    smc: smc_gains,
+                    friction,
+                    disturbance: disturbance.clone(),
+                    rate_hz: simulation.control_rate_hz(),
+                    cups,
+                    stop_on_adhesion_loss: a.stop_on_loss,
+                },
                 at,
             )
         })

@@ -3,12 +3,13 @@
 //! refuses a path the robot cannot walk, naming the waypoint.
 
 use skinbot_core::{
-    BlfGains, Fuselage, FuzzyBasis, Guards, Period, RobotParams, SkinPoint, SuctionCups,
+    BlfGains, Fuselage, FuzzyBasis, Guards, Period, RobotParams, SkinPoint, SmcGains, SuctionCups,
 };
 
 use super::error::{At, ScenarioError};
 use super::raw::{RawFrame, RawMission};
 use crate::gait::{plan, FrameSpec, GaitError, Phase, Walk};
+use crate::plant::{Disturbance, Friction};
 
 /// A mission: the walk's parameters, its path and the planned phases.
 #[derive(Clone, Debug)]
@@ -41,19 +42,48 @@ fn frame(
     })
 }
 
-/// The mission of `raw`, with the robot's k and g, the pitch guard, the BLF gains, the
-/// control rate and the cups of the rest of the scenario.
-#[allow(clippy::too_many_arguments)]
+/// What a mission takes from the rest of the scenario.
+pub(crate) struct Shared<'a> {
+    /// `[robot]`: k and g.
+    pub robot: &'a RobotParams<f64>,
+    /// `[guards]`: the pitch guard.
+    pub guards: &'a Guards<f64>,
+    /// `[controller.blf]`.
+    pub gains: BlfGains<f64>,
+    /// `[controller.blf]`.
+    pub fuzzy: FuzzyBasis<f64, 7>,
+    /// `[controller.smc]`.
+    pub smc: SmcGains<f64>,
+    /// `[friction]`.
+    pub friction: Friction,
+    /// `[disturbance]`.
+    pub disturbance: Disturbance,
+    /// `[simulation] control_rate_hz`.
+    pub rate_hz: u32,
+    /// `[adhesion]`, both frames'.
+    pub cups: SuctionCups<f64>,
+    /// `[adhesion] stop_on_loss`.
+    pub stop_on_adhesion_loss: bool,
+}
+
+/// The mission of `raw` with what it shares with the rest of the scenario.
 pub(crate) fn mission(
     raw: &RawMission,
-    robot: &RobotParams<f64>,
-    guards: &Guards<f64>,
-    gains: BlfGains<f64>,
-    fuzzy: FuzzyBasis<f64, 7>,
-    rate_hz: u32,
-    cups: SuctionCups<f64>,
+    shared: Shared<'_>,
     at: &At<'_>,
 ) -> Result<Mission, ScenarioError> {
+    let Shared {
+        robot,
+        guards,
+        gains,
+        fuzzy,
+        smc,
+        friction,
+        disturbance,
+        rate_hz,
+        cups,
+        stop_on_adhesion_loss,
+    } = shared;
     let bad = |field: &str, message: String| ScenarioError::Mission {
         file: at.file.to_string(),
         field: format!("mission.{field}"),
@@ -91,11 +121,16 @@ pub(crate) fn mission(
         pitch_max: guards.pitch_max(),
         gains,
         fuzzy,
+        smc,
+        friction,
+        disturbance,
         rate_hz,
         clearance: raw.clearance,
         durations: raw.step_durations.0,
         settle_s: raw.settle_s,
         tolerance: raw.tolerance,
+        stop_on_adhesion_loss,
+        stop_on_skin_contact: raw.stop_on_skin_contact,
     };
     let path: Vec<SkinPoint<f64>> = raw
         .path

@@ -116,6 +116,7 @@ pub(crate) struct RawMission {
     pub stroke: Arr<2>,
     pub inner: RawFrame,
     pub outer: RawFrame,
+    pub stop_on_skin_contact: bool,
 }
 
 impl Default for RawMission {
@@ -132,6 +133,7 @@ impl Default for RawMission {
             stroke: Arr([w.stroke.0, w.stroke.1]),
             inner: RawFrame::of(&w.inner),
             outer: RawFrame::of(&w.outer),
+            stop_on_skin_contact: w.stop_on_skin_contact,
         }
     }
 }

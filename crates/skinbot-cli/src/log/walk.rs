@@ -1,0 +1,271 @@
+//! The log of a walk on a fuselage (a mission): the same per-sample channels as a run, each
+//! phase's in its holder's plane frame and at mission time, and a 3D view in world
+//! coordinates.
+//!
+//! - `/scene/static`, once at t = 0: the fuselage (a `CylinderPrimitive`), the inspection
+//!   path on the skin, and the planned footholds of both frames;
+//! - `/scene/path`, at 1 Hz: both feet's travelled paths and the footholds landed so far;
+//! - `/scene`, at 10 Hz: the arm, the moving foot's recent path, and each frame's cup ring,
+//!   green while it holds, orange while it moves;
+//! - `/tf`: world → fuselage → inner, outer (each frame's foot) and fuselage → surface (the
+//!   holder's tangent-plane frame at its foothold), under which the URDF stands as on the
+//!   plane;
+//! - `/gait` at the log rate: the phase, the mover, the segment, the attached state of each
+//!   frame, the foot and its clearance; `/gait/phase` once per phase: its row of the table.
+
+use foxglove::messages::{KeyValuePair, Pose, SceneEntity, SpherePrimitive};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use skinbot_core::{Fuselage, PlaneFrame, SkinPoint};
+use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample, Which};
+use skinbot_sim::scenario::Mission;
+use skinbot_sim::Scenario;
+
+use super::messages::{time, PhaseEnd};
+use super::scene::{color, entity, quaternion, vector, Scene3d};
+use super::writer::{LogSpec, Logger, Subject};
+use super::Level;
+use crate::live::Live;
+
+/// Colours of the two frames, the same in every view.
+const INNER: (f64, f64, f64) = (0.15, 0.45, 0.9);
+const OUTER: (f64, f64, f64) = (0.85, 0.35, 0.1);
+
+/// The phase being logged.
+pub(super) struct Now {
+    pub(super) mover: Which,
+    pub(super) holder: SkinPoint<f64>,
+    pub(super) target: SkinPoint<f64>,
+    pub(super) frame: PlaneFrame<f64>,
+    pub(super) index: u32,
+    pub(super) segment: &'static str,
+    pub(super) foot: Vector3<f64>,
+    pub(super) clearance: f64,
+}
+
+/// A walk's 3D view and its state between samples.
+pub(crate) struct WalkScene {
+    pub(super) period_ns: u64,
+    /// The cups' ring radius, m (the discs of the view).
+    pub(super) ring: f64,
+    pub(super) fuselage: Fuselage<f64>,
+    /// Each frame's foot, world: the mover's follows the samples.
+    pub(super) feet: [Vector3<f64>; 2],
+    /// The travelled paths of the inner and the outer foot.
+    pub(super) trails: [Scene3d; 2],
+    /// Footholds landed on, in order.
+    pub(super) landed: Vec<(Which, Vector3<f64>)>,
+    pub(super) now: Option<Now>,
+    /// Mission time of the last sample seen, ns.
+    pub(super) last_ns: u64,
+}
+
+impl WalkScene {
+    /// The view at the start of `mission`: the first phase's feet, nothing travelled.
+    pub(super) fn new(mission: &Mission) -> Self {
+        let w = &mission.walk;
+        let mut feet = [Vector3::zeros(); 2];
+        if let Some(p) = mission.phases.first() {
+            feet[slot(p.mover)] = p.from;
+            let holder = match p.mover {
+                Which::Inner => Which::Outer,
+                Which::Outer => Which::Inner,
+            };
+            feet[slot(holder)] = w.fuselage.point(&p.holder);
+        }
+        WalkScene {
+            period_ns: 1_000_000_000 / u64::from(w.rate_hz.max(1)),
+            ring: w.inner.cups.ring_radius().max(w.outer.cups.ring_radius()),
+            fuselage: w.fuselage,
+            feet,
+            trails: Default::default(),
+            landed: Vec::new(),
+            now: None,
+            last_ns: 0,
+        }
+    }
+}
+
+pub(super) fn slot(w: Which) -> usize {
+    match w {
+        Which::Inner => 0,
+        Which::Outer => 1,
+    }
+}
+
+pub(super) fn rgb(c: (f64, f64, f64), a: f64) -> foxglove::messages::Color {
+    color(c.0, c.1, c.2, a)
+}
+
+pub(super) fn frame_colour(w: Which) -> (f64, f64, f64) {
+    match w {
+        Which::Inner => INNER,
+        Which::Outer => OUTER,
+    }
+}
+
+pub(super) fn rotation(axes: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*axes))
+}
+
+pub(super) fn spheres(ns: u64, id: &str, feet: &[(Which, Vector3<f64>)], size: f64) -> SceneEntity {
+    let mut e = entity(ns, "fuselage", id);
+    for (w, at) in feet {
+        e.spheres.push(SpherePrimitive {
+            pose: Some(Pose {
+                position: Some(vector(*at)),
+                orientation: Some(quaternion(UnitQuaternion::identity())),
+            }),
+            size: Some(vector(Vector3::repeat(size))),
+            color: Some(rgb(frame_colour(*w), 0.9)),
+        });
+    }
+    e
+}
+
+pub(super) fn what(e: &mut SceneEntity, text: String) {
+    e.metadata.push(KeyValuePair {
+        key: "what".to_string(),
+        value: text,
+    });
+}
+
+impl Logger {
+    /// Opens `spec.path` for the log of `mission`'s walk with `controller`, as
+    /// [`Logger::create`] does for a run.
+    pub fn create_walk(
+        spec: LogSpec<'_>,
+        scenario: &Scenario,
+        mission: &Mission,
+        controller: &'static str,
+        live: Option<Live>,
+    ) -> anyhow::Result<Self> {
+        Self::open(spec, scenario, Subject::Walk(mission), controller, live)
+    }
+
+    /// Logs a sample of a walk (every `every`-th control tick of the mission's clock).
+    pub fn walk_sample(&mut self, ws: &WalkSample<'_>) {
+        let Some(walk) = self.walk.as_mut() else {
+            return;
+        };
+        let ns = ws.start_ns + ws.sample.time_ns;
+        walk.last_ns = ns;
+        let tick = ns / walk.period_ns;
+        walk.feet[slot(ws.phase.mover)] = ws.foot;
+        walk.now = Some(Now {
+            mover: ws.phase.mover,
+            holder: ws.phase.holder,
+            target: ws.phase.to,
+            frame: *ws.frame,
+            index: ws.index as u32,
+            segment: ws.segment.name(),
+            foot: ws.foot,
+            clearance: ws.clearance,
+        });
+        if self.failed() || !tick.is_multiple_of(self.every()) {
+            return;
+        }
+        self.offset_ns = ws.start_ns;
+        self.sample_logged(ws.sample);
+    }
+
+    /// A phase of the walk ended: its row on `/gait/phase`, a line on `/log` and its time
+    /// range on `/events`.
+    pub fn walk_phase_end(
+        &mut self,
+        index: usize,
+        start_ns: u64,
+        r: Result<&PhaseReport, &GaitError>,
+    ) {
+        let r = self.walk_phase_end_inner(index, start_ns, r);
+        self.keep(r);
+    }
+
+    fn walk_phase_end_inner(
+        &mut self,
+        index: usize,
+        start_ns: u64,
+        r: Result<&PhaseReport, &GaitError>,
+    ) -> anyhow::Result<()> {
+        let (Some(walk), Some((_, phase_ch))) = (self.walk.as_mut(), self.ch.gait) else {
+            return Ok(());
+        };
+        let end_ns = walk.last_ns.max(start_ns);
+        let fuselage = walk.fuselage;
+        let deg = f64::to_degrees;
+        let mut m = PhaseEnd {
+            timestamp: time(end_ns),
+            phase: index as u32,
+            skin_contact_s: -1.0,
+            fuselage_radius: fuselage.radius(),
+            ..Default::default()
+        };
+        if let Some(now) = &walk.now {
+            m.mover = now.mover.name().to_string();
+            m.holder_s = now.holder.s;
+            m.holder_phi_deg = deg(now.holder.phi);
+            m.alpha_deg = deg(now.frame.alpha);
+            m.target_s = now.target.s;
+            m.target_phi_deg = deg(now.target.phi);
+        }
+        let text = match r {
+            Ok(p) => {
+                let end = fuselage.skin_point_of(&p.end);
+                m.completed = p.failure.is_none();
+                if m.completed {
+                    walk.landed.push((p.phase.mover, p.end));
+                }
+                if let Some(e) = &p.failure {
+                    m.fault = e.to_string();
+                }
+                m.end_s = end.s;
+                m.end_phi_deg = deg(end.phi);
+                m.step_length = p.step_length;
+                m.duration_s = p.duration_s;
+                m.e1_min = p.error_min.into();
+                m.e1_max = p.error_max.into();
+                m.clearance_min = p.clearance_min;
+                m.skin_contact_s = p.skin_contact.map_or(-1.0, |(t, _)| t);
+                m.adhesion_margin_min = p.adhesion_margin_min;
+                m.adhesion_limit = p
+                    .adhesion_limit
+                    .map_or(String::new(), |(l, _)| l.name().to_string());
+                m.landing_tilt_deg = deg(p.landing_tilt);
+                m.end_error = p.end_error;
+                match &p.failure {
+                    Some(e) => format!("the walk stopped: {e}"),
+                    None => format!(
+                    "phase {index} ({} frame moving) ended on its foothold (s = {:.3} m, φ = {:.1}°), {:.1} mm off; clearance min {:.1} mm, adhesion margin min {:.3}",
+                    p.phase.mover.name(),
+                    end.s,
+                    deg(end.phi),
+                    p.end_error * 1e3,
+                    p.clearance_min * 1e3,
+                    p.adhesion_margin_min
+                ),
+                }
+            }
+            Err(e) => {
+                m.fault = e.to_string();
+                format!("the walk stopped: {e}")
+            }
+        };
+        self.write(phase_ch, end_ns, &m)?;
+        let (level, kind) = if m.completed {
+            (Level::Info, "phase")
+        } else {
+            (Level::Error, "fault")
+        };
+        self.log(end_ns, level, &text)?;
+        let index = index.to_string();
+        self.event(
+            start_ns,
+            end_ns,
+            &[
+                ("kind", kind),
+                ("phase", &index),
+                ("mover", &m.mover),
+                ("message", &text),
+            ],
+        )
+    }
+}

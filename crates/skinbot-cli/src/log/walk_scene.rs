@@ -1,0 +1,282 @@
+//! A walk's 3D view: the static scene (the fuselage, the inspection path, the planned
+//! footholds) and each sample's share (`/gait`, `/tf`, `/joint_states`, the feet's paths,
+//! the cup rings); see `walk` for the topics.
+
+use foxglove::messages::{
+    CubePrimitive, CylinderPrimitive, FrameTransforms, KeyValuePair, Pose, SceneUpdate,
+};
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use skinbot_core::SkinPoint;
+use skinbot_sim::gait::Which;
+use skinbot_sim::scenario::Mission;
+use skinbot_sim::Sample;
+
+use super::messages::{time, Gait};
+use super::scene::{
+    arm_frames, color, due, entity, joint_states, line_entity, origin, point, quaternion,
+    transform, vector,
+};
+use super::walk::{frame_colour, rgb, rotation, slot, spheres, what};
+use super::writer::Logger;
+use super::{PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RATE_HZ};
+
+impl Logger {
+    /// The fuselage, the inspection path on the skin and the planned footholds: sent once.
+    pub(super) fn walk_static_scene(&mut self, mission: &Mission) -> anyhow::Result<()> {
+        let w = &mission.walk;
+        let radius = w.fuselage.radius();
+        let (lo, hi) = mission
+            .path
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.s), hi.max(p.s))
+            });
+        let length = hi - lo + 1.0;
+        let mut fuselage = entity(0, "fuselage", "fuselage");
+        fuselage.cylinders.push(CylinderPrimitive {
+            // the cylinder's axis is its z: turned onto the fuselage's X
+            pose: Some(Pose {
+                position: Some(vector(Vector3::new((lo + hi) / 2.0, 0.0, 0.0))),
+                orientation: Some(quaternion(UnitQuaternion::from_axis_angle(
+                    &Vector3::y_axis(),
+                    std::f64::consts::FRAC_PI_2,
+                ))),
+            }),
+            size: Some(vector(Vector3::new(2.0 * radius, 2.0 * radius, length))),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color: Some(color(0.6, 0.65, 0.7, 0.35)),
+        });
+        what(
+            &mut fuselage,
+            format!("the fuselage: a cylinder of radius {radius} m about the world X axis"),
+        );
+        // the inspection path on the skin, every centimetre of the unrolled path
+        let mut pts = Vec::new();
+        for pair in mission.path.windows(2) {
+            let (a, b) = (unrolled(radius, &pair[0]), unrolled(radius, &pair[1]));
+            let n = ((b - a).norm() / 0.01).ceil().max(1.0) as usize;
+            for i in 0..=n {
+                let u = a + (b - a) * (i as f64 / n as f64);
+                let p = SkinPoint {
+                    s: u.x,
+                    phi: u.y / radius,
+                };
+                // 2 mm above the skin, so the cylinder does not hide it
+                pts.push(point(w.fuselage.point(&p) + w.fuselage.normal(&p) * 2e-3));
+            }
+        }
+        let mut path = line_entity(0, "fuselage", "inspection_path", pts, 2.0, {
+            color(0.2, 0.75, 0.3, 1.0)
+        });
+        what(
+            &mut path,
+            "the inspection path on the skin (the rivet line)".to_string(),
+        );
+        let mut planned: Vec<(Which, Vector3<f64>)> = Vec::new();
+        if let Some(p) = mission.phases.first() {
+            let holder = match p.mover {
+                Which::Inner => Which::Outer,
+                Which::Outer => Which::Inner,
+            };
+            planned.push((holder, w.fuselage.point(&p.holder)));
+            planned.push((p.mover, p.from));
+        }
+        planned.extend(
+            mission
+                .phases
+                .iter()
+                .map(|p| (p.mover, w.fuselage.point(&p.to))),
+        );
+        let mut footholds = spheres(0, "footholds_planned", &planned, 0.02);
+        what(
+            &mut footholds,
+            format!(
+                "the planned footholds: the inner frame's blue, the outer's orange ({} phases)",
+                mission.phases.len()
+            ),
+        );
+        let upd = SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![fuselage, path, footholds],
+        };
+        let ch = self.ch.scene_static;
+        self.write(ch, 0, &upd)
+    }
+
+    /// A walk's share of a sample: `/gait`, `/tf` and `/joint_states` (50 Hz), the feet's
+    /// paths (50 Hz), `/scene/path` (1 Hz) and `/scene` (10 Hz).
+    pub(super) fn walk_scene_sample(&mut self, s: &Sample<'_>, ns: u64) -> anyhow::Result<()> {
+        let (Some(walk), Some((gait_ch, _))) = (self.walk.as_mut(), self.ch.gait) else {
+            return Ok(());
+        };
+        let Some(now) = walk.now.as_ref() else {
+            return Ok(());
+        };
+        let deg = |a: f64| a.to_degrees() as f32;
+        let gait = Gait {
+            timestamp: time(ns),
+            phase: now.index,
+            mover: now.mover.name().to_string(),
+            segment: now.segment.to_string(),
+            inner_attached: now.mover == Which::Outer,
+            outer_attached: now.mover == Which::Inner,
+            clearance: now.clearance as f32,
+            foot: now.foot.into(),
+            holder_s: now.holder.s as f32,
+            holder_phi_deg: deg(now.holder.phi),
+            alpha_deg: deg(now.frame.alpha),
+            target_s: now.target.s as f32,
+            target_phi_deg: deg(now.target.phi),
+        };
+        let (mover, frame, foot) = (now.mover, now.frame, now.foot);
+        let feet = walk.feet;
+        let ring = walk.ring;
+        if due(
+            &mut walk.trails[slot(mover)].last_point_ns,
+            ns,
+            PATH_SPACING_NS,
+        ) {
+            walk.trails[slot(mover)].add_point(foot);
+        }
+        self.write(gait_ch, ns, &gait)?;
+        if due(&mut self.scene3d.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
+            let plane = rotation(&frame.axes);
+            let mut transforms = vec![
+                transform(
+                    ns,
+                    "world",
+                    "fuselage",
+                    Vector3::zeros(),
+                    UnitQuaternion::identity(),
+                ),
+                transform(ns, "fuselage", "surface", frame.origin, plane),
+            ];
+            transforms.extend(arm_frames(s, ns));
+            // each frame's foot: the holder's on its foothold, the mover's where it is; both
+            // with the holder's plane's axes (the frames slide, they do not turn)
+            transforms.push(transform(ns, "fuselage", "inner", feet[0], plane));
+            transforms.push(transform(ns, "fuselage", "outer", feet[1], plane));
+            let tf = FrameTransforms { transforms };
+            let ch = self.ch.tf;
+            self.write(ch, ns, &tf)?;
+            let js = joint_states(s, ns);
+            let ch = self.ch.joint_states;
+            self.write(ch, ns, &js)?;
+        }
+        let walk = self.walk.as_mut().map(|w| &mut w.trails);
+        let Some(trails) = walk else {
+            return Ok(());
+        };
+        if due(
+            &mut self.scene3d.last_path_ns,
+            ns,
+            1_000_000_000 / PATH_RATE_HZ,
+        ) {
+            let mut entities = Vec::new();
+            for (w, trail) in [Which::Inner, Which::Outer].into_iter().zip(trails.iter()) {
+                let mut pts: Vec<_> = trail.path.iter().copied().map(point).collect();
+                if w == mover {
+                    pts.push(point(foot));
+                }
+                entities.push(line_entity(
+                    ns,
+                    "fuselage",
+                    &format!("{}_path", w.name()),
+                    pts,
+                    2.0,
+                    rgb(frame_colour(w), 1.0),
+                ));
+            }
+            for trail in trails.iter_mut() {
+                trail.recent.clear();
+            }
+            trails[slot(mover)].recent.push(foot);
+            let landed = self
+                .walk
+                .as_ref()
+                .map(|w| w.landed.clone())
+                .unwrap_or_default();
+            let mut e = spheres(ns, "footholds_landed", &landed, 0.03);
+            what(&mut e, "the footholds landed on so far".to_string());
+            entities.push(e);
+            let upd = SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            };
+            let ch = self.ch.scene_path;
+            self.write(ch, ns, &upd)?;
+        }
+        if due(
+            &mut self.scene3d.last_scene_ns,
+            ns,
+            1_000_000_000 / SCENE_RATE_HZ,
+        ) {
+            let recent = self
+                .walk
+                .as_ref()
+                .map(|w| w.trails[slot(mover)].recent.clone())
+                .unwrap_or_default();
+            let mut pts: Vec<_> = recent.into_iter().map(point).collect();
+            pts.push(point(foot));
+            let mut entities = vec![
+                line_entity(
+                    ns,
+                    "fuselage",
+                    "travelled_path_recent",
+                    pts,
+                    2.0,
+                    rgb(frame_colour(mover), 1.0),
+                ),
+                line_entity(
+                    ns,
+                    "robot",
+                    "arm",
+                    vec![
+                        point(Vector3::zeros()),
+                        point(Vector3::new(-s.out.x.norm(), 0.0, 0.0)),
+                    ],
+                    3.0,
+                    color(0.3, 0.3, 0.3, 1.0),
+                ),
+            ];
+            for w in [Which::Inner, Which::Outer] {
+                let holds = w != mover;
+                let mut e = entity(ns, w.name(), &format!("{}_cups", w.name()));
+                e.cylinders.push(CylinderPrimitive {
+                    pose: Some(origin()),
+                    size: Some(vector(Vector3::new(2.0 * ring, 2.0 * ring, 0.01))),
+                    bottom_scale: 1.0,
+                    top_scale: 1.0,
+                    color: Some(if holds {
+                        color(0.1, 0.7, 0.2, 0.6)
+                    } else {
+                        color(0.95, 0.6, 0.1, 0.6)
+                    }),
+                });
+                e.cubes.push(CubePrimitive {
+                    pose: Some(origin()),
+                    size: Some(vector(Vector3::new(0.04, 0.04, 0.04))),
+                    color: Some(rgb(frame_colour(w), 1.0)),
+                });
+                e.metadata.push(KeyValuePair {
+                    key: "state".to_string(),
+                    value: if holds { "attached" } else { "moving" }.to_string(),
+                });
+                entities.push(e);
+            }
+            let upd = SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            };
+            let ch = self.ch.scene;
+            self.write(ch, ns, &upd)?;
+        }
+        Ok(())
+    }
+}
+
+/// A skin point as (s, R φ) on the skin unrolled.
+fn unrolled(radius: f64, p: &SkinPoint<f64>) -> Vector2<f64> {
+    Vector2::new(p.s, radius * p.phi)
+}
