@@ -18,6 +18,10 @@ pub struct Args {
     /// The scenario file; it is run once with each controller (same robot, reference,
     /// disturbance and initial state).
     scenario: PathBuf,
+    /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5);
+    /// repeatable, applied in order.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::run::parse_override)]
+    set: Vec<skinbot_sim::scenario::Override>,
     /// Print the comparison as JSON.
     #[arg(long)]
     json: bool,
@@ -55,7 +59,7 @@ const SMC_NOTE: &str = "The sliding-mode law is MODEL.md section 6's (s = ė1 + 
 
 /// Runs `skinbot compare`.
 pub fn main(a: Args) -> Result<(), CliError> {
-    let s = Scenario::load(&a.scenario)?;
+    let s = Scenario::load_with(&a.scenario, &a.set)?;
     let every = crate::run::decimation(&s, a.log_rate)?;
     let targets =
         ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name(), k.name())));

@@ -11,6 +11,7 @@ pub mod output;
 pub mod plot;
 pub mod run;
 pub mod summary;
+pub mod sweep;
 pub mod topics;
 
 /// An error with its exit code. Messages are one line.

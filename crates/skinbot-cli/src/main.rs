@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use skinbot_cli::{compare, console, inspect, output, plot, run};
+use skinbot_cli::{compare, console, inspect, output, plot, run, sweep};
 
 /// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
 ///
@@ -26,7 +26,8 @@ struct Cli {
 }
 
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 I/O or internal error; 2 bad input (usage, \
-invalid scenario, state outside the guards); 3 the run ended in a fault.";
+invalid scenario, state outside the guards); 3 the run ended in a fault; 130/143 stopped by \
+SIGINT/SIGTERM (the finished part is written).";
 
 #[derive(Subcommand, Debug)]
 enum Command {
@@ -40,6 +41,12 @@ enum Command {
     Compare(compare::Args),
     /// Render the paper's figures (Figs. 4-7) from an MCAP log.
     Plot(plot::Args),
+    /// Run a parameter sweep or Monte Carlo study of a scenario, in parallel or as one shard
+    /// of a cluster job: a Parquet table of every run and a sweep.json of the totals.
+    Sweep(sweep::Args),
+    /// Merge the part files of a sharded sweep into one table and recompute its totals.
+    #[command(name = "sweep-merge")]
+    SweepMerge(sweep::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -70,6 +77,8 @@ fn main() -> ExitCode {
         Command::Run(a) => run::main(a),
         Command::Compare(a) => compare::main(a),
         Command::Plot(a) => plot::main(a),
+        Command::Sweep(a) => sweep::main(a),
+        Command::SweepMerge(a) => sweep::merge(a),
     };
     let code = match result {
         Ok(()) => 0,

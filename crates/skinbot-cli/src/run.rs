@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use skinbot_sim::scenario::Override;
 use skinbot_sim::{ControllerKind, RunResult, Sample, Scenario, Simulation};
 
 use crate::live::{Live, LiveSpec};
@@ -16,6 +17,15 @@ use crate::CliError;
 pub struct CheckArgs {
     /// The scenario file (TOML; see docs/scenario.md).
     scenario: PathBuf,
+    /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5,
+    /// controller.blf.k1=[8,8,8], controller.kind=smc); repeatable, applied in order.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+    set: Vec<Override>,
+}
+
+/// `--set KEY=VALUE` for clap.
+pub fn parse_override(text: &str) -> Result<Override, String> {
+    Override::parse(text)
 }
 
 /// Arguments of `skinbot run`.
@@ -23,6 +33,10 @@ pub struct CheckArgs {
 pub struct RunArgs {
     /// The scenario file (TOML; see docs/scenario.md).
     pub scenario: PathBuf,
+    /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5,
+    /// controller.blf.k1=[8,8,8], controller.kind=smc); repeatable, applied in order.
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+    pub set: Vec<Override>,
     /// Write the summary as JSON to FILE (also when the run ends in a fault).
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
@@ -66,7 +80,7 @@ pub struct RunArgs {
 
 /// Runs `skinbot check`.
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
-    let s = Scenario::load(&a.scenario)?;
+    let s = Scenario::load_with(&a.scenario, &a.set)?;
     if let Some(m) = s.mission() {
         crate::say!(
             "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach)",
@@ -215,7 +229,7 @@ pub fn run_logged(
 
 /// Runs `skinbot run`.
 pub fn main(a: RunArgs) -> Result<(), CliError> {
-    let s = Scenario::load(&a.scenario)?;
+    let s = Scenario::load_with(&a.scenario, &a.set)?;
     let every = decimation(&s, a.log_rate)?;
     let target = a
         .output

@@ -23,6 +23,7 @@ pub mod rk4;
 pub mod run;
 pub mod sample;
 pub mod scenario;
+pub mod sweep;
 pub mod timing;
 
 pub use controller::ControllerKind;

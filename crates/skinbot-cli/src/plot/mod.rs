@@ -14,9 +14,11 @@ use crate::CliError;
 
 mod draw;
 mod series;
+mod sweep;
 mod walk;
 use draw::*;
 pub use series::{Series, Q};
+pub use sweep::{sweep_figures, SWEEP_FIGURES};
 pub use walk::{walk_figures, WalkRow, WalkRows, WALK_FIGURES};
 
 /// Arguments of `skinbot plot`.

@@ -198,6 +198,26 @@ pub(crate) fn parse<T: serde::de::DeserializeOwned>(
     })
 }
 
+/// Reads `T` from a TOML tree (a file with `--set` overrides applied), naming `file` and the
+/// field's path.
+pub(crate) fn parse_tree<T: serde::de::DeserializeOwned>(
+    tree: toml::Table,
+    file: &str,
+) -> Result<T, ScenarioError> {
+    serde_path_to_error::deserialize(toml::Value::Table(tree)).map_err(|e| {
+        let path = e.path().to_string();
+        ScenarioError::Parse {
+            file: file.to_string(),
+            path: if path == "." {
+                "(top level)".to_string()
+            } else {
+                path
+            },
+            message: one_line(&e.into_inner().to_string()),
+        }
+    })
+}
+
 /// Largest scenario or robot file read, bytes (the paper's scenario is 3 kB).
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 

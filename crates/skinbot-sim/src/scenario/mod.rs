@@ -16,7 +16,11 @@ use skinbot_core::{BlfConfig, RobotParams, SmcConfig, SuctionCups};
 mod error;
 mod map;
 mod mission;
+mod overrides;
+pub(crate) use error::read as read_file;
 pub use mission::Mission;
+pub(crate) use overrides::apply as apply_overrides;
+pub use overrides::{value_of, Override};
 pub mod raw;
 
 pub use crate::initial::Initial;
@@ -27,7 +31,7 @@ pub use raw::RawRobot;
 
 use crate::controller::ControllerKind;
 use crate::plant::Plant;
-use error::{parse, read, At};
+use error::{parse, parse_tree, read, At};
 
 /// A validated scenario: every part is a validated type, and the parts agree with each
 /// other (the controllers run at the simulation's period, the initial state lies inside
@@ -145,6 +149,39 @@ impl Scenario {
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
         let raw: raw::Raw = parse(text, file)?;
         map::scenario(raw, text, &At { file })
+    }
+
+    /// Reads and validates a scenario file with `overrides` applied (`--set`).
+    pub fn load_with(path: &Path, overrides: &[Override]) -> Result<Self, ScenarioError> {
+        let (file, text) = read(path)?;
+        Self::from_toml_with(&text, &file, overrides)
+    }
+
+    /// Parses and validates scenario text with `overrides` applied in order: each value goes
+    /// through the same types and rules as the file's, and errors name the file and the
+    /// overrides (`paper.toml with --set robot.m1=-1: robot.m1 = -1: ...`). The scenario's
+    /// source (what a log attaches) is then the effective TOML, headed by a comment saying
+    /// so; without overrides it is the file as written.
+    pub fn from_toml_with(
+        text: &str,
+        file: &str,
+        overrides: &[Override],
+    ) -> Result<Self, ScenarioError> {
+        if overrides.is_empty() {
+            return Self::from_toml(text, file);
+        }
+        let mut tree: toml::Table = parse(text, file)?;
+        let shown: Vec<String> = overrides.iter().map(Override::shown).collect();
+        let label = format!("{file} with --set {}", shown.join(" --set "));
+        overrides::apply(&mut tree, overrides, file)?;
+        let effective = toml::to_string(&tree).map_err(|e| ScenarioError::Parse {
+            file: label.clone(),
+            path: "(file)".into(),
+            message: format!("cannot write the effective scenario: {e}"),
+        })?;
+        let source = format!("# {label}: the effective scenario\n{effective}");
+        let raw: raw::Raw = parse_tree(tree, &label)?;
+        map::scenario(raw, &source, &At { file: &label })
     }
 }
 

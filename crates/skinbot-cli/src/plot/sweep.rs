@@ -1,0 +1,313 @@
+//! The figures of a sweep: the distributions of the largest tracking error and of the torque
+//! total variation per controller (histograms), and a scatter of two swept parameters with
+//! every run coloured by pass (completed, within ±b, attached) or fail.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::draw::{err, padded, register_font, FONT, H, W};
+use crate::output::render_to;
+use crate::sweep::table::{Column, Table};
+
+/// The figures of `skinbot sweep --plot` (each as `.svg` and `.png`).
+pub const SWEEP_FIGURES: [&str; 3] = [
+    "fig_sweep_error_hist",
+    "fig_sweep_torque_tv_hist",
+    "fig_sweep_scatter",
+];
+
+const COLOURS: [RGBColor; 2] = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
+const PASS: RGBColor = RGBColor(30, 150, 60);
+const FAIL: RGBColor = RGBColor(200, 30, 30);
+const BINS: usize = 30;
+
+/// Each controller's rows of `t`.
+fn by_controller(t: &Table) -> Vec<(String, Vec<usize>)> {
+    let mut out: Vec<(String, Vec<usize>)> = Vec::new();
+    if let Some(Column::Str(who)) = t.column("controller") {
+        for (r, c) in who.iter().enumerate() {
+            match out.iter_mut().find(|(n, _)| n == c) {
+                Some((_, rows)) => rows.push(r),
+                None => out.push((c.clone(), vec![r])),
+            }
+        }
+    }
+    out
+}
+
+fn histogram<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    groups: &[(String, Vec<f64>)],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let all: Vec<f64> = groups.iter().flat_map(|(_, v)| v.iter().copied()).collect();
+    let (lo, hi) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    let xr = padded(lo, hi, 0.02).ok_or_else(|| anyhow!("{title}: no finite values"))?;
+    let width = (xr.end - xr.start) / BINS as f64;
+    let counts: Vec<Vec<usize>> = groups
+        .iter()
+        .map(|(_, v)| {
+            let mut c = vec![0usize; BINS];
+            for x in v {
+                let b = (((x - xr.start) / width) as usize).min(BINS - 1);
+                c[b] += 1;
+            }
+            c
+        })
+        .collect();
+    let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(xr.clone(), 0.0..top * 1.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("runs")
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(err)?;
+    for (((name, v), c), colour) in groups.iter().zip(&counts).zip(COLOURS) {
+        chart
+            .draw_series(c.iter().enumerate().map(|(b, n)| {
+                let x0 = xr.start + b as f64 * width;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + width, *n as f64)],
+                    colour.mix(0.45).filled(),
+                )
+            }))
+            .map_err(err)?
+            .label(format!("{name} ({} runs)", v.len()))
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.mix(0.6).filled())
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// (x label, y label, points, pass) of the scatter.
+type Scatter = (String, String, Vec<(f64, f64, bool, usize)>);
+
+fn scatter<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    (xl, yl, pts): &Scatter,
+    controllers: &[String],
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let fold = |f: fn(&(f64, f64, bool, usize)) -> f64| {
+        pts.iter()
+            .map(f)
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (x0, x1) = fold(|p| p.0);
+    let (y0, y1) = fold(|p| p.1);
+    let xr = padded(x0, x1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
+    let yr = padded(y0, y1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr, yr)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(xl.as_str())
+        .y_desc(yl.as_str())
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(err)?;
+    for (ci, name) in controllers.iter().enumerate() {
+        for (pass, colour, what) in [(true, PASS, "pass"), (false, FAIL, "fail")] {
+            let mine: Vec<(f64, f64)> = pts
+                .iter()
+                .filter(|p| p.3 == ci && p.2 == pass)
+                .map(|p| (p.0, p.1))
+                .collect();
+            let label = format!("{name}: {what} ({})", mine.len());
+            let series = if ci == 0 {
+                chart
+                    .draw_series(mine.iter().map(|p| Circle::new(*p, 4, colour.filled())))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(
+                        mine.iter()
+                            .map(|p| TriangleMarker::new(*p, 5, colour.filled())),
+                    )
+                    .map_err(err)?
+            };
+            let round = ci == 0;
+            series
+                .label(label)
+                .legend(move |(x, y)| -> DynElement<'static, _, _> {
+                    if round {
+                        Circle::new((x + 7, y), 4, colour.filled()).into_dyn()
+                    } else {
+                        TriangleMarker::new((x + 7, y), 5, colour.filled()).into_dyn()
+                    }
+                });
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Draws `$draw` (a closure of the drawing area, for each backend) as `$name`.svg and .png.
+macro_rules! both {
+    ($dir:expr, $name:expr, |$area:ident| $draw:expr) => {{
+        let svg = $dir.join(format!("{}.svg", $name));
+        let png = $dir.join(format!("{}.png", $name));
+        let svg = render_to(&svg, |p| {
+            let $area = SVGBackend::new(p, (W, H)).into_drawing_area();
+            $draw.with_context(|| format!("cannot draw {}", svg.display()))
+        })?;
+        let png = render_to(&png, |p| {
+            let $area = BitMapBackend::new(p, (W, H)).into_drawing_area();
+            $draw.with_context(|| format!("cannot draw {}", png.display()))
+        })?;
+        vec![svg, png]
+    }};
+}
+
+/// The parameter columns of a sweep table: the numeric ones between `controller` and the
+/// first metric.
+fn parameters(t: &Table) -> Vec<String> {
+    let start = t
+        .names
+        .iter()
+        .position(|n| n == "controller")
+        .map_or(0, |i| i + 1);
+    let end = t
+        .names
+        .iter()
+        .position(|n| n == "error_min_x")
+        .unwrap_or(t.names.len());
+    t.names
+        .get(start..end)
+        .unwrap_or_default()
+        .iter()
+        .filter(|n| matches!(t.column(n), Some(Column::F64(_))))
+        .cloned()
+        .collect()
+}
+
+/// Draws the sweep figures of `t` into `dir`.
+pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    register_font();
+    let groups = by_controller(t);
+    let values = |name: &str, scale: f64| -> Vec<(String, Vec<f64>)> {
+        let col = t.f64s(name);
+        groups
+            .iter()
+            .map(|(c, rows)| {
+                let v = rows
+                    .iter()
+                    .filter_map(|r| col.get(*r))
+                    .filter(|x| x.is_finite())
+                    .map(|x| x * scale)
+                    .collect();
+                (c.clone(), v)
+            })
+            .collect()
+    };
+    let mut files = Vec::new();
+    let e = values("error_max_abs", 1e3);
+    let title = format!("Largest tracking error |e1| of each run, sweep {sweep}");
+    files.extend(both!(dir, "fig_sweep_error_hist", |a| histogram(
+        a,
+        &title,
+        "max |e1| over the run and the axes (mm)",
+        &e
+    )));
+    let tv = values("torque_tv", 1.0);
+    let title = format!("Torque total variation Σ|Δτ| of each run, sweep {sweep}");
+    files.extend(both!(dir, "fig_sweep_torque_tv_hist", |a| histogram(
+        a,
+        &title,
+        "Σ|Δτ| over the three joints (N·m)",
+        &tv
+    )));
+    let params = parameters(t);
+    let (xn, yn, ys) = match params.as_slice() {
+        [a, b, ..] => (a.clone(), b.clone(), 1.0),
+        [a] => (a.clone(), "error_max_abs".to_string(), 1e3),
+        [] => ("case".to_string(), "error_max_abs".to_string(), 1e3),
+    };
+    let flag = |n: &str| match t.column(n) {
+        Some(Column::Bool(v)) => v.clone(),
+        _ => Vec::new(),
+    };
+    let (done, within, attached) = (flag("completed"), flag("within_barrier"), flag("attached"));
+    let xcol: Vec<f64> = match t.column(&xn) {
+        Some(Column::F64(v)) => v.clone(),
+        Some(Column::I64(v)) => v.iter().map(|x| *x as f64).collect(),
+        _ => Vec::new(),
+    };
+    let ycol = t.f64s(&yn);
+    let mut pts = Vec::new();
+    for (ci, (_, rows)) in groups.iter().enumerate() {
+        for r in rows {
+            let ok = [&done, &within, &attached]
+                .iter()
+                .all(|f| f.get(*r) == Some(&true));
+            if let (Some(x), Some(y)) = (xcol.get(*r), ycol.get(*r)) {
+                pts.push((*x, *y * ys, ok, ci));
+            }
+        }
+    }
+    let ylabel = if ys == 1.0 {
+        yn.clone()
+    } else {
+        "max |e1| (mm)".to_string()
+    };
+    let names: Vec<String> = groups.iter().map(|(c, _)| c.clone()).collect();
+    let title = format!("Pass (completed, within ±b, attached) or fail, sweep {sweep}");
+    let sc: Scatter = (xn, ylabel, pts);
+    files.extend(both!(dir, "fig_sweep_scatter", |a| scatter(
+        a, &title, &sc, &names
+    )));
+    Ok(files)
+}

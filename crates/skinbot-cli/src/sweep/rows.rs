@@ -1,0 +1,330 @@
+//! A sweep's rows: one per case and controller, with the case's parameters and the run's
+//! metrics, as a typed [`Table`]; and the totals of a table (pass rates, percentiles), the
+//! same whether computed from the runs or from merged Parquet parts.
+
+use serde_json::{json, Value as Json};
+use skinbot_sim::sweep::Sweep;
+use toml::Value;
+
+use super::table::{Column, Table};
+use crate::summary::Summary;
+
+/// One run of a case.
+pub struct Row {
+    /// The case.
+    pub case: u64,
+    /// The controller.
+    pub controller: &'static str,
+    /// The parameters' values, in parameter order.
+    pub values: Vec<Value>,
+    /// The run's summary, or why the case is not a valid scenario.
+    pub outcome: Result<Summary, String>,
+}
+
+/// A metric column: its name and how to read it off a summary.
+type Metric = (&'static str, fn(&Summary) -> f64);
+
+/// The metric columns, after the case's.
+const F64_METRICS: &[Metric] = &[
+    ("error_min_x", |s| s.error_min[0]),
+    ("error_min_y", |s| s.error_min[1]),
+    ("error_min_z", |s| s.error_min[2]),
+    ("error_max_x", |s| s.error_max[0]),
+    ("error_max_y", |s| s.error_max[1]),
+    ("error_max_z", |s| s.error_max[2]),
+    ("error_rms_x", |s| s.error_rms[0]),
+    ("error_rms_y", |s| s.error_rms[1]),
+    ("error_rms_z", |s| s.error_rms[2]),
+    ("error_max_abs", |s| {
+        s.error_min
+            .iter()
+            .chain(&s.error_max)
+            .fold(0.0, |m, v| m.max(v.abs()))
+    }),
+    ("barrier_usage_max", |s| s.barrier_usage_max),
+    ("torque_max_abs_r", |s| s.torque_max_abs[0]),
+    ("torque_max_abs_s", |s| s.torque_max_abs[1]),
+    ("torque_max_abs_p", |s| s.torque_max_abs[2]),
+    ("torque_tv_r", |s| s.torque_total_variation[0]),
+    ("torque_tv_s", |s| s.torque_total_variation[1]),
+    ("torque_tv_p", |s| s.torque_total_variation[2]),
+    ("torque_tv", |s| s.torque_total_variation.iter().sum()),
+    ("approximation_error_rms_x", |s| {
+        s.approximation_error_rms[0]
+    }),
+    ("approximation_error_rms_y", |s| {
+        s.approximation_error_rms[1]
+    }),
+    ("approximation_error_rms_z", |s| {
+        s.approximation_error_rms[2]
+    }),
+    ("adhesion_margin_min", |s| s.adhesion_margin_min),
+    ("normal_force_min", |s| s.normal_force_min),
+    ("normal_force_max", |s| s.normal_force_max),
+    ("normal_force_tv", |s| s.normal_force_total_variation),
+];
+
+fn number(v: &Value) -> f64 {
+    match v {
+        Value::Float(f) => *f,
+        Value::Integer(i) => *i as f64,
+        _ => f64::NAN,
+    }
+}
+
+/// The parameter columns of `sweep`: name and the index of its parameter, and for an array
+/// its component. From case 0's values (every case has the same shape).
+fn parameter_columns(
+    sweep: &Sweep,
+    first: &[Value],
+) -> Vec<(String, usize, Option<usize>, Column)> {
+    let mut out = Vec::new();
+    for (p, (param, v)) in sweep.parameters.iter().zip(first).enumerate() {
+        let key = param.name.clone();
+        match v {
+            Value::Array(items) => {
+                for k in 0..items.len() {
+                    out.push((format!("{key}[{k}]"), p, Some(k), Column::F64(Vec::new())));
+                }
+            }
+            Value::String(_) => out.push((key, p, None, Column::Str(Vec::new()))),
+            Value::Boolean(_) => out.push((key, p, None, Column::Bool(Vec::new()))),
+            _ => out.push((key, p, None, Column::F64(Vec::new()))),
+        }
+    }
+    out
+}
+
+/// The rows as a table: `case`, `seed`, `controller`, the parameters, the metrics,
+/// `adhesion_limit`, `steps`, `completed`, `within_barrier`, `attached`, `fault`.
+pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
+    let first = sweep.case(0).values;
+    let mut params = parameter_columns(sweep, &first);
+    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); F64_METRICS.len()];
+    let (mut case, mut seed, mut controller) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut limit, mut steps, mut completed) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut within, mut attached, mut fault) = (Vec::new(), Vec::new(), Vec::new());
+    for r in rows {
+        case.push(r.case as i64);
+        seed.push(sweep.seed as i64);
+        controller.push(r.controller.to_string());
+        for (_, p, k, col) in params.iter_mut() {
+            let v = r.values.get(*p);
+            let item = match (v, k) {
+                (Some(Value::Array(items)), Some(k)) => items.get(*k),
+                (v, _) => v,
+            };
+            match col {
+                Column::F64(c) => c.push(item.map_or(f64::NAN, number)),
+                Column::Str(c) => c.push(item.and_then(Value::as_str).unwrap_or("").to_string()),
+                Column::Bool(c) => c.push(item.and_then(Value::as_bool).unwrap_or(false)),
+                Column::I64(c) => c.push(0),
+            }
+        }
+        match &r.outcome {
+            Ok(s) => {
+                for (m, (_, f)) in metrics.iter_mut().zip(F64_METRICS) {
+                    m.push(f(s));
+                }
+                limit.push(s.adhesion_limit.to_string());
+                steps.push(s.steps as i64);
+                completed.push(s.completed);
+                within.push(s.barrier_violations == 0);
+                attached.push(s.adhesion_margin_min > 0.0);
+                fault.push(
+                    s.faults
+                        .first()
+                        .map_or(String::new(), |f| f.message.clone()),
+                );
+            }
+            Err(e) => {
+                for m in metrics.iter_mut() {
+                    m.push(f64::NAN);
+                }
+                limit.push(String::new());
+                steps.push(0);
+                completed.push(false);
+                within.push(false);
+                attached.push(false);
+                fault.push(format!("invalid scenario: {e}"));
+            }
+        }
+    }
+    let mut t = Table::default();
+    let mut add = |name: &str, c: Column| {
+        t.names.push(name.to_string());
+        t.columns.push(c);
+    };
+    add("case", Column::I64(case));
+    add("seed", Column::I64(seed));
+    add("controller", Column::Str(controller));
+    for (name, _, _, col) in params {
+        add(&name, col);
+    }
+    for ((name, _), m) in F64_METRICS.iter().zip(metrics) {
+        add(name, Column::F64(m));
+    }
+    add("adhesion_limit", Column::Str(limit));
+    add("steps", Column::I64(steps));
+    add("completed", Column::Bool(completed));
+    add("within_barrier", Column::Bool(within));
+    add("attached", Column::Bool(attached));
+    add("fault", Column::Str(fault));
+    t
+}
+
+/// The value at fraction `q` of the sorted `v` (nearest rank); NaN for none.
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (q * sorted.len() as f64).ceil().max(1.0) as usize;
+    sorted[rank.min(sorted.len()) - 1]
+}
+
+/// The totals of `t`, per controller: cases, the pass rates (completed, within ±b, attached,
+/// all three), and p5 / p50 / p95 and the extreme of the key metrics.
+pub fn totals(t: &Table) -> Json {
+    let controllers: Vec<String> = match t.column("controller") {
+        Some(Column::Str(v)) => {
+            let mut c: Vec<String> = Vec::new();
+            for x in v {
+                if !c.contains(x) {
+                    c.push(x.clone());
+                }
+            }
+            c
+        }
+        _ => Vec::new(),
+    };
+    let flags = |name: &str| match t.column(name) {
+        Some(Column::Bool(v)) => v.clone(),
+        _ => Vec::new(),
+    };
+    let who: Vec<String> = match t.column("controller") {
+        Some(Column::Str(v)) => v.clone(),
+        _ => Vec::new(),
+    };
+    let (done, within, attached) = (
+        flags("completed"),
+        flags("within_barrier"),
+        flags("attached"),
+    );
+    let faults: Vec<String> = match t.column("fault") {
+        Some(Column::Str(v)) => v.clone(),
+        _ => Vec::new(),
+    };
+    let mut out = serde_json::Map::new();
+    for c in &controllers {
+        let rows: Vec<usize> = (0..t.rows()).filter(|r| who.get(*r) == Some(c)).collect();
+        let n = rows.len();
+        let count = |f: &[bool]| rows.iter().filter(|r| f.get(**r) == Some(&true)).count();
+        let pass = rows
+            .iter()
+            .filter(|r| {
+                [&done, &within, &attached]
+                    .iter()
+                    .all(|f| f.get(**r) == Some(&true))
+            })
+            .count();
+        let invalid = rows
+            .iter()
+            .filter(|r| {
+                faults
+                    .get(**r)
+                    .is_some_and(|f| f.starts_with("invalid scenario"))
+            })
+            .count();
+        let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+        let stats = |name: &str, low_is_bad: bool| {
+            let col = t.f64s(name);
+            let mut v: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| col.get(*r).copied())
+                .filter(|x| x.is_finite())
+                .collect();
+            v.sort_by(f64::total_cmp);
+            let extreme = if low_is_bad {
+                v.first().copied().unwrap_or(f64::NAN)
+            } else {
+                v.last().copied().unwrap_or(f64::NAN)
+            };
+            json!({
+                "p5": percentile(&v, 0.05),
+                "p50": percentile(&v, 0.50),
+                "p95": percentile(&v, 0.95),
+                if low_is_bad { "min" } else { "max" }: extreme,
+            })
+        };
+        out.insert(
+            c.clone(),
+            json!({
+                "cases": n,
+                "invalid": invalid,
+                "completed": rate(count(&done)),
+                "within_barrier": rate(count(&within)),
+                "attached": rate(count(&attached)),
+                "pass": rate(pass),
+                "error_max_abs_m": stats("error_max_abs", false),
+                "torque_tv_nm": stats("torque_tv", false),
+                "barrier_usage_max": stats("barrier_usage_max", false),
+                "adhesion_margin_min": stats("adhesion_margin_min", true),
+            }),
+        );
+    }
+    Json::Object(out)
+}
+
+/// Prints `totals` as a table.
+pub fn print_totals(totals: &Json) {
+    crate::say!(
+        "  {:<10} {:>6} {:>10} {:>10} {:>9} {:>7}   {:>28}   {:>22}   {:>20}",
+        "controller",
+        "cases",
+        "completed",
+        "within ±b",
+        "attached",
+        "pass",
+        "|e1| max (mm) p50/p95/max",
+        "τ TV (N·m) p50/p95",
+        "margin min p5/p50"
+    );
+    let Some(map) = totals.as_object() else {
+        return;
+    };
+    for (c, t) in map {
+        let f = |a: &str, b: &str| t[a][b].as_f64().unwrap_or(f64::NAN);
+        let pc = |a: &str| format!("{:.1}%", 100.0 * t[a].as_f64().unwrap_or(0.0));
+        crate::say!(
+            "  {:<10} {:>6} {:>10} {:>10} {:>9} {:>7}   {:>28}   {:>22}   {:>20}",
+            c,
+            t["cases"],
+            pc("completed"),
+            pc("within_barrier"),
+            pc("attached"),
+            pc("pass"),
+            format!(
+                "{:.3} / {:.3} / {:.3}",
+                f("error_max_abs_m", "p50") * 1e3,
+                f("error_max_abs_m", "p95") * 1e3,
+                f("error_max_abs_m", "max") * 1e3
+            ),
+            format!(
+                "{:.0} / {:.0}",
+                f("torque_tv_nm", "p50"),
+                f("torque_tv_nm", "p95")
+            ),
+            format!(
+                "{:.3} / {:.3}",
+                f("adhesion_margin_min", "p5"),
+                f("adhesion_margin_min", "p50")
+            ),
+        );
+        let invalid = t["invalid"].as_u64().unwrap_or(0);
+        if invalid > 0 {
+            crate::say!(
+                "  {c}: {invalid} cases were not valid scenarios (their fault column says why)"
+            );
+        }
+    }
+}

@@ -1,0 +1,280 @@
+//! The results table of a sweep: typed columns, written as Parquet (the `parquet` crate's own
+//! column writer, no arrow) and CSV, and read back from Parquet (`sweep-merge`).
+
+use std::sync::Arc;
+
+use anyhow::{anyhow, bail, Context};
+use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::record::Field;
+use parquet::schema::types::Type;
+
+/// One column's values.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Column {
+    /// f64 (`DOUBLE`).
+    F64(Vec<f64>),
+    /// i64 (`INT64`).
+    I64(Vec<i64>),
+    /// bool (`BOOLEAN`).
+    Bool(Vec<bool>),
+    /// text (`BYTE_ARRAY`, UTF-8 `STRING`).
+    Str(Vec<String>),
+}
+
+impl Column {
+    fn len(&self) -> usize {
+        match self {
+            Column::F64(v) => v.len(),
+            Column::I64(v) => v.len(),
+            Column::Bool(v) => v.len(),
+            Column::Str(v) => v.len(),
+        }
+    }
+
+    fn empty_like(&self) -> Self {
+        match self {
+            Column::F64(_) => Column::F64(Vec::new()),
+            Column::I64(_) => Column::I64(Vec::new()),
+            Column::Bool(_) => Column::Bool(Vec::new()),
+            Column::Str(_) => Column::Str(Vec::new()),
+        }
+    }
+
+    /// Appends row `i` of `other` (of the same type).
+    fn push_from(&mut self, other: &Column, i: usize) {
+        match (self, other) {
+            (Column::F64(a), Column::F64(b)) => a.extend(b.get(i)),
+            (Column::I64(a), Column::I64(b)) => a.extend(b.get(i)),
+            (Column::Bool(a), Column::Bool(b)) => a.extend(b.get(i)),
+            (Column::Str(a), Column::Str(b)) => a.extend(b.get(i).cloned()),
+            _ => {}
+        }
+    }
+
+    fn cell(&self, i: usize) -> String {
+        match self {
+            Column::F64(v) => v.get(i).map_or(String::new(), |x| {
+                if x.is_finite() {
+                    format!("{x:?}")
+                } else {
+                    String::new()
+                }
+            }),
+            Column::I64(v) => v.get(i).map_or(String::new(), |x| x.to_string()),
+            Column::Bool(v) => v.get(i).map_or(String::new(), |x| x.to_string()),
+            Column::Str(v) => v.get(i).map_or(String::new(), |s| csv_text(s)),
+        }
+    }
+}
+
+fn csv_text(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A table: named, typed columns of equal length.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    /// Column names.
+    pub names: Vec<String>,
+    /// Columns.
+    pub columns: Vec<Column>,
+}
+
+impl Table {
+    /// Rows.
+    pub fn rows(&self) -> usize {
+        self.columns.first().map_or(0, Column::len)
+    }
+
+    /// The column named `name`.
+    pub fn column(&self, name: &str) -> Option<&Column> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .and_then(|i| self.columns.get(i))
+    }
+
+    /// The f64 column `name`.
+    pub fn f64s(&self, name: &str) -> &[f64] {
+        match self.column(name) {
+            Some(Column::F64(v)) => v,
+            _ => &[],
+        }
+    }
+
+    /// The tables' rows one after the other (same columns), sorted by `case` then by row
+    /// order within a case.
+    pub fn concat_sorted(parts: &[Table]) -> anyhow::Result<Table> {
+        let first = parts.first().ok_or_else(|| anyhow!("no parts"))?;
+        for p in parts {
+            if p.names != first.names
+                || p.columns
+                    .iter()
+                    .zip(&first.columns)
+                    .any(|(a, b)| std::mem::discriminant(a) != std::mem::discriminant(b))
+            {
+                bail!("the parts have different columns (not the same sweep)");
+            }
+        }
+        let ci = first
+            .names
+            .iter()
+            .position(|n| n == "case")
+            .ok_or_else(|| anyhow!("no case column"))?;
+        let mut order: Vec<(i64, usize, usize)> = Vec::new();
+        for (pi, p) in parts.iter().enumerate() {
+            if let Some(Column::I64(cases)) = p.columns.get(ci) {
+                order.extend(cases.iter().enumerate().map(|(r, c)| (*c, pi, r)));
+            }
+        }
+        order.sort();
+        let mut out = Table {
+            names: first.names.clone(),
+            columns: first.columns.iter().map(Column::empty_like).collect(),
+        };
+        for (_, pi, r) in order {
+            for (c, col) in out.columns.iter_mut().enumerate() {
+                if let Some(src) = parts.get(pi).and_then(|p| p.columns.get(c)) {
+                    col.push_from(src, r);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// The table as CSV (a header line, then one line per row).
+    pub fn to_csv(&self) -> String {
+        let mut out = self
+            .names
+            .iter()
+            .map(|n| csv_text(n))
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+        for r in 0..self.rows() {
+            let cells: Vec<String> = self.columns.iter().map(|c| c.cell(r)).collect();
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The table as a Parquet file (one row group, Snappy), with `metadata` as the file's
+    /// key-value metadata.
+    pub fn to_parquet(&self, metadata: &[(&str, String)]) -> anyhow::Result<Vec<u8>> {
+        let mut fields = Vec::new();
+        for (name, col) in self.names.iter().zip(&self.columns) {
+            let (physical, logical) = match col {
+                Column::F64(_) => (Physical::DOUBLE, None),
+                Column::I64(_) => (Physical::INT64, None),
+                Column::Bool(_) => (Physical::BOOLEAN, None),
+                Column::Str(_) => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+            };
+            let t = Type::primitive_type_builder(name, physical)
+                .with_repetition(Repetition::REQUIRED)
+                .with_logical_type(logical)
+                .build()?;
+            fields.push(Arc::new(t));
+        }
+        let schema = Type::group_type_builder("sweep")
+            .with_fields(fields)
+            .build()?;
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_created_by(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
+            .set_key_value_metadata(Some(
+                metadata
+                    .iter()
+                    .map(|(k, v)| KeyValue::new(k.to_string(), v.clone()))
+                    .collect(),
+            ))
+            .build();
+        let mut buf = Vec::new();
+        let mut w = SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props))?;
+        let mut rg = w.next_row_group()?;
+        for col in &self.columns {
+            let mut cw = rg
+                .next_column()?
+                .ok_or_else(|| anyhow!("the Parquet writer ran out of columns"))?;
+            match col {
+                Column::F64(v) => {
+                    cw.typed::<DoubleType>().write_batch(v, None, None)?;
+                }
+                Column::I64(v) => {
+                    cw.typed::<Int64Type>().write_batch(v, None, None)?;
+                }
+                Column::Bool(v) => {
+                    cw.typed::<BoolType>().write_batch(v, None, None)?;
+                }
+                Column::Str(v) => {
+                    let b: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
+                    cw.typed::<ByteArrayType>().write_batch(&b, None, None)?;
+                }
+            }
+            cw.close()?;
+        }
+        rg.close()?;
+        w.close()?;
+        Ok(buf)
+    }
+
+    /// Reads a Parquet file written by [`Table::to_parquet`]: its table and its key-value
+    /// metadata.
+    pub fn from_parquet(
+        file: std::fs::File,
+        shown: &str,
+    ) -> anyhow::Result<(Table, Vec<(String, String)>)> {
+        let reader = SerializedFileReader::new(file)
+            .with_context(|| format!("{shown}: not a Parquet file"))?;
+        let meta = reader.metadata().file_metadata();
+        let kv: Vec<(String, String)> = meta
+            .key_value_metadata()
+            .map(|l| {
+                l.iter()
+                    .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let schema = meta.schema_descr();
+        let mut table = Table::default();
+        for c in schema.columns() {
+            table.names.push(c.name().to_string());
+            table.columns.push(match c.physical_type() {
+                Physical::DOUBLE => Column::F64(Vec::new()),
+                Physical::INT64 => Column::I64(Vec::new()),
+                Physical::BOOLEAN => Column::Bool(Vec::new()),
+                Physical::BYTE_ARRAY => Column::Str(Vec::new()),
+                other => bail!(
+                    "{shown}: column {} of type {other}: not a skinbot sweep table",
+                    c.name()
+                ),
+            });
+        }
+        for row in reader.get_row_iter(None)? {
+            let row = row.with_context(|| format!("{shown}: a row cannot be read"))?;
+            for (i, (_, field)) in row.get_column_iter().enumerate() {
+                let col = table
+                    .columns
+                    .get_mut(i)
+                    .ok_or_else(|| anyhow!("{shown}: a row longer than the schema"))?;
+                match (col, field) {
+                    (Column::F64(v), Field::Double(x)) => v.push(*x),
+                    (Column::I64(v), Field::Long(x)) => v.push(*x),
+                    (Column::Bool(v), Field::Bool(x)) => v.push(*x),
+                    (Column::Str(v), Field::Str(x)) => v.push(x.clone()),
+                    (_, f) => bail!("{shown}: column {i}: unexpected value {f}"),
+                }
+            }
+        }
+        Ok((table, kv))
+    }
+}

@@ -1,0 +1,398 @@
+//! Sweeps: a base scenario and, per parameter (any scenario key path), a grid or a
+//! distribution; the cases enumerated deterministically, each one's parameters a function of
+//! (seed, case index) alone (a ChaCha8 stream per case), so a case is the same whichever
+//! thread, process or cluster node runs it.
+//!
+//! Cases: every combination of the grid parameters (the first varies slowest) times
+//! `samples` Monte Carlo draws of the random ones. A parameter's value replaces the base
+//! scenario's at its key, or with `scale = true` multiplies it (element by element for a
+//! vector); a random parameter on a vector draws each component (`per_component = true`, the
+//! default) or one value for all.
+
+use std::path::{Path, PathBuf};
+
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, LogNormal, Normal, Uniform};
+use toml::{Table, Value};
+
+use crate::controller::ControllerKind;
+use crate::scenario::{Override, Scenario, ScenarioError};
+
+/// Most cases a sweep may have (each is one run per controller).
+pub const MAX_CASES: u64 = 10_000_000;
+/// Most draws of a truncated normal before it gives up (the truncation is then too tight).
+const MAX_REJECTIONS: u32 = 10_000;
+
+/// How a parameter's values come.
+#[derive(Clone, Debug)]
+pub enum Source {
+    /// A grid axis: these values, in order.
+    Grid(Vec<Value>),
+    /// Uniform on [low, high).
+    Uniform(Uniform<f64>, f64, f64),
+    /// Normal (mean, std), redrawn until within [low, high].
+    Normal(Normal<f64>, f64, f64),
+    /// exp of a normal (μ, σ).
+    LogNormal(LogNormal<f64>),
+}
+
+/// One swept parameter.
+#[derive(Clone, Debug)]
+pub struct Parameter {
+    /// Its name in the results: `name`, or its first key (with `_scale` after it when the
+    /// value is a factor).
+    pub name: String,
+    /// The scenario keys it sets (each to the same value, or each scaled by the same factor).
+    pub keys: Vec<String>,
+    /// Its values.
+    pub source: Source,
+    /// The value multiplies the base scenario's.
+    pub scale: bool,
+    /// A random value on a vector is drawn per component.
+    pub per_component: bool,
+}
+
+/// A validated sweep.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The sweep file as given.
+    pub file: String,
+    /// The sweep file's text.
+    pub source: String,
+    /// Its description.
+    pub description: String,
+    /// The base scenario's path and text.
+    pub scenario_path: PathBuf,
+    /// The base scenario's text.
+    pub scenario_text: String,
+    /// The overrides applied to every case first (`set`).
+    pub fixed: Vec<Override>,
+    /// The controllers each case runs with.
+    pub controllers: Vec<ControllerKind>,
+    /// Monte Carlo draws per grid point.
+    pub samples: u64,
+    /// The seed.
+    pub seed: u64,
+    /// The parameters.
+    pub parameters: Vec<Parameter>,
+    /// The base tree (the scenario with `set` applied): the base values of `scale`.
+    base: Table,
+}
+
+/// A sweep file refused, one line naming the file, the field and what is allowed.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {field}: {message}")]
+pub struct SweepError {
+    /// The sweep file.
+    pub file: String,
+    /// The field (`parameter[2].normal.std`).
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// One case: its index and the overrides that make it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// Index, from 0.
+    pub index: u64,
+    /// The parameters' values, in parameter order (one per parameter: a number, a string or
+    /// an array; for `scale`, the factor).
+    pub values: Vec<Value>,
+    /// The overrides: the sweep's `set`, then each parameter's keys.
+    pub overrides: Vec<Override>,
+}
+
+fn get<'a>(tree: &'a Table, key: &str) -> Option<&'a Value> {
+    let mut segs = key.split('.');
+    let mut node = tree.get(segs.next()?)?;
+    for s in segs {
+        node = match node {
+            Value::Table(t) => t.get(s)?,
+            Value::Array(a) => a.get(s.parse::<usize>().ok()?)?,
+            _ => return None,
+        };
+    }
+    Some(node)
+}
+
+fn number(v: &Value) -> Option<f64> {
+    match v {
+        Value::Float(f) => Some(*f),
+        Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+impl Sweep {
+    /// Reads and validates a sweep file: its base scenario (a path relative to the sweep
+    /// file) must load with `set` applied, every parameter must be well formed, and case 0
+    /// and every grid value must make a valid scenario.
+    pub fn load(path: &Path) -> Result<Self, SweepError> {
+        let file = path.display().to_string();
+        let bad = |field: &str, message: String| SweepError {
+            file: file.clone(),
+            field: field.to_string(),
+            message,
+        };
+        let (_, text) =
+            crate::scenario::read_file(path).map_err(|e| bad("(file)", e.to_string()))?;
+        let de = toml::Deserializer::parse(&text)
+            .map_err(|e| bad("(file)", format!("not valid TOML: {}", e.message().trim())))?;
+        let raw: RawSweep = serde_path_to_error::deserialize(de).map_err(|e| {
+            let p = e.path().to_string();
+            bad(&p, e.into_inner().message().trim().replace('\n', " "))
+        })?;
+        let base_dir = path.parent().unwrap_or(Path::new("."));
+        let scenario_path = base_dir.join(&raw.scenario);
+        let (_, scenario_text) = crate::scenario::read_file(&scenario_path)
+            .map_err(|e| bad("scenario", e.to_string()))?;
+        let mut fixed = Vec::new();
+        for (i, s) in raw.set.iter().enumerate() {
+            fixed.push(Override::parse(s).map_err(|m| bad(&format!("set[{i}]"), m))?);
+        }
+        let scen_file = scenario_path.display().to_string();
+        let scenario = Scenario::from_toml_with(&scenario_text, &scen_file, &fixed)
+            .map_err(|e| bad("scenario", e.to_string()))?;
+        if scenario.mission().is_some() {
+            return Err(bad(
+                "scenario",
+                format!("{scen_file} is a mission: sweeps take scenarios with a [reference]"),
+            ));
+        }
+        let controllers = match &raw.controllers {
+            None => vec![scenario.kind()],
+            Some(list) if list.is_empty() => {
+                return Err(bad(
+                    "controllers",
+                    "[]: name at least one of blf-fuzzy, smc".into(),
+                ))
+            }
+            Some(list) => {
+                let mut out = Vec::new();
+                for (i, name) in list.iter().enumerate() {
+                    let k = ControllerKind::ALL
+                        .into_iter()
+                        .find(|k| k.name() == name)
+                        .ok_or_else(|| {
+                            bad(
+                                &format!("controllers[{i}]"),
+                                format!("{name:?}: must be blf-fuzzy or smc"),
+                            )
+                        })?;
+                    if out.contains(&k) {
+                        return Err(bad(
+                            &format!("controllers[{i}]"),
+                            format!("{name:?} is named twice"),
+                        ));
+                    }
+                    out.push(k);
+                }
+                out
+            }
+        };
+        let mut base: Table = scenario_text
+            .parse()
+            .map_err(|e: toml::de::Error| bad("scenario", e.message().to_string()))?;
+        crate::scenario::apply_overrides(&mut base, &fixed, &scen_file)
+            .map_err(|e| bad("set", e.to_string()))?;
+        let mut parameters = Vec::new();
+        for (i, p) in raw.parameter.iter().enumerate() {
+            let at = |f: &str| format!("parameter[{i}]{f}");
+            parameters.push(parameter(p, &base, &at).map_err(|(f, m)| bad(&f, m))?);
+        }
+        let any_random = parameters
+            .iter()
+            .any(|p| !matches!(p.source, Source::Grid(_)));
+        let samples = match raw.samples {
+            None => 1,
+            Some(n) if n >= 1 => n as u64,
+            Some(n) => return Err(bad("samples", format!("{n}: must be at least 1"))),
+        };
+        if raw.samples.is_some_and(|n| n > 1) && !any_random {
+            return Err(bad(
+                "samples",
+                format!("{samples}: more than 1 needs a random parameter (uniform, normal, lognormal): the draws would be identical"),
+            ));
+        }
+        let sweep = Sweep {
+            file: file.clone(),
+            source: text,
+            description: raw.description,
+            scenario_path,
+            scenario_text,
+            fixed,
+            controllers,
+            samples,
+            seed: raw.seed,
+            parameters,
+            base,
+        };
+        let n = sweep
+            .grid_points()
+            .checked_mul(samples)
+            .filter(|n| *n <= MAX_CASES);
+        if n.is_none() {
+            return Err(bad(
+                "parameter",
+                format!("the grid times the samples make more than {MAX_CASES} cases"),
+            ));
+        }
+        // case 0, and every value of every grid axis, make valid scenarios
+        let mut probes = vec![0u64];
+        let mut stride = samples;
+        for p in sweep.parameters.iter().rev() {
+            if let Source::Grid(v) = &p.source {
+                for j in 1..v.len() as u64 {
+                    probes.push(j * stride);
+                }
+                stride *= v.len() as u64;
+            }
+        }
+        for i in probes {
+            let case = sweep.case(i);
+            sweep.scenario(&case).map_err(|e| {
+                bad(
+                    "parameter",
+                    format!("case {i} ({}) is not a valid scenario: {e}", case.shown()),
+                )
+            })?;
+        }
+        Ok(sweep)
+    }
+
+    /// The number of grid points (1 without a grid parameter).
+    pub fn grid_points(&self) -> u64 {
+        self.parameters
+            .iter()
+            .map(|p| match &p.source {
+                Source::Grid(v) => v.len() as u64,
+                _ => 1,
+            })
+            .product()
+    }
+
+    /// The number of cases: grid points × samples.
+    pub fn cases(&self) -> u64 {
+        self.grid_points() * self.samples
+    }
+
+    /// Case `index` (< [`Sweep::cases`]): a function of the seed and the index alone.
+    pub fn case(&self, index: u64) -> Case {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(index);
+        // the grid point: the first grid parameter varies slowest
+        let mut rest = index / self.samples;
+        let sizes: Vec<u64> = self
+            .parameters
+            .iter()
+            .map(|p| match &p.source {
+                Source::Grid(v) => v.len() as u64,
+                _ => 1,
+            })
+            .collect();
+        let mut at = vec![0u64; sizes.len()];
+        for (slot, size) in at.iter_mut().zip(&sizes).rev() {
+            *slot = rest % size;
+            rest /= size;
+        }
+        let mut values = Vec::with_capacity(self.parameters.len());
+        let mut overrides = self.fixed.clone();
+        for (p, j) in self.parameters.iter().zip(at) {
+            let shape = p.keys.first().and_then(|k| get(&self.base, k));
+            let v = p.draw(shape, j, &mut rng);
+            for k in &p.keys {
+                let value = if p.scale {
+                    scaled(get(&self.base, k), &v)
+                } else {
+                    v.clone()
+                };
+                overrides.push(Override {
+                    key: k.clone(),
+                    value,
+                });
+            }
+            values.push(v);
+        }
+        Case {
+            index,
+            values,
+            overrides,
+        }
+    }
+
+    /// The scenario of `case`.
+    pub fn scenario(&self, case: &Case) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml_with(
+            &self.scenario_text,
+            &self.scenario_path.display().to_string(),
+            &case.overrides,
+        )
+    }
+}
+
+impl Case {
+    /// `key=value ...` of its parameters.
+    pub fn shown(&self) -> String {
+        self.overrides
+            .iter()
+            .map(Override::shown)
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+impl Parameter {
+    /// Its value at grid index `j` (grid) or drawn from `rng` (random; per component of the
+    /// base value `shape` when it is an array): the value, or for `scale` the factor.
+    fn draw(&self, shape: Option<&Value>, j: u64, rng: &mut ChaCha8Rng) -> Value {
+        let mut draw = || match &self.source {
+            Source::Grid(_) => 0.0,
+            Source::Uniform(u, _, _) => u.sample(rng),
+            Source::Normal(n, lo, hi) => {
+                let mut x = n.sample(rng);
+                let mut tries = 0;
+                while !(x >= *lo && x <= *hi) && tries < MAX_REJECTIONS {
+                    x = n.sample(rng);
+                    tries += 1;
+                }
+                x.clamp(*lo, *hi)
+            }
+            Source::LogNormal(l) => l.sample(rng),
+        };
+        match &self.source {
+            Source::Grid(v) => v.get(j as usize).cloned().unwrap_or(Value::Float(0.0)),
+            _ => match shape {
+                Some(Value::Array(items)) if self.per_component => {
+                    Value::Array(items.iter().map(|_| Value::Float(draw())).collect())
+                }
+                _ => Value::Float(draw()),
+            },
+        }
+    }
+}
+
+/// `base` × `factor`, element by element (a scalar factor scales every element).
+fn scaled(base: Option<&Value>, factor: &Value) -> Value {
+    let f = |i: usize| match factor {
+        Value::Array(a) => a.get(i).and_then(number).unwrap_or(f64::NAN),
+        v => number(v).unwrap_or(f64::NAN),
+    };
+    match base {
+        Some(Value::Array(b)) => Value::Array(
+            b.iter()
+                .enumerate()
+                .map(|(i, b)| Value::Float(number(b).unwrap_or(f64::NAN) * f(i)))
+                .collect(),
+        ),
+        Some(b) => Value::Float(number(b).unwrap_or(f64::NAN) * f(0)),
+        None => factor.clone(),
+    }
+}
+
+mod file;
+use file::{parameter, RawSweep};
+
+#[cfg(test)]
+mod tests;

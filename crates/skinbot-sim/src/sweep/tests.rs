@@ -1,0 +1,181 @@
+//! Sweeps: cases are functions of (seed, index) alone, the grid is enumerated as documented,
+//! the draws follow their distributions and scale their base values, and a bad sweep file is
+//! refused by the field's name.
+
+use super::*;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn fixture() -> Sweep {
+    Sweep::load(&root().join("tests/fixtures/sweep-small.toml")).expect("the test sweep")
+}
+
+/// A sweep file with `body` after a base scenario line, in a fresh temporary directory.
+fn sweep_file(name: &str, body: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("skinbot-sweep-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join("s.toml");
+    let scenario = root().join("scenarios/paper.toml");
+    std::fs::write(
+        &p,
+        format!("scenario = {:?}\n{body}", scenario.display().to_string()),
+    )
+    .unwrap();
+    p
+}
+
+fn number_at(case: &Case, key: &str) -> Value {
+    case.overrides
+        .iter()
+        .rev()
+        .find(|o| o.key == key)
+        .map(|o| o.value.clone())
+        .unwrap_or_else(|| panic!("no override of {key}"))
+}
+
+#[test]
+fn cases_depend_on_the_seed_and_the_index_alone() {
+    let s = fixture();
+    assert_eq!(s.cases(), 12, "2 grid points × 6 samples");
+    let five = s.case(5);
+    // the same case whatever was drawn before, and from another load of the file
+    let _ = (s.case(3), s.case(11));
+    assert_eq!(s.case(5), five);
+    assert_eq!(fixture().case(5), five);
+    // cases differ from each other, and with the seed
+    assert_ne!(s.case(4).values, five.values);
+    let mut other = s.clone();
+    other.seed += 1;
+    assert_ne!(other.case(5).values, five.values);
+    // the grid varies slowest, the samples fastest
+    for i in 0..12 {
+        let k1 = number_at(&s.case(i), "controller.blf.k1");
+        let want = if i < 6 { 8.0 } else { 12.0 };
+        assert_eq!(k1, Value::Array(vec![Value::Float(want); 3]), "case {i}");
+    }
+    // the fixed overrides come first
+    assert_eq!(five.overrides[0].key, "simulation.duration_s");
+}
+
+#[test]
+fn draws_follow_their_distributions_and_scale_the_base() {
+    let s = fixture();
+    let mut factors = Vec::new();
+    for i in 0..s.cases() {
+        let c = s.case(i);
+        let f = number(&c.values[1]).unwrap();
+        assert!((0.7..1.3).contains(&f), "uniform [0.7, 1.3): {f}");
+        // robot.m1 = the paper's 6 kg × the factor, exactly
+        assert_eq!(number_at(&c, "robot.m1"), Value::Float(6.0 * f));
+        factors.push(f);
+        // the truncated normal, per component of friction.coulomb's three
+        let Value::Array(fr) = &c.values[2] else {
+            panic!("{:?}", c.values[2])
+        };
+        assert_eq!(fr.len(), 3);
+        for x in fr {
+            let x = number(x).unwrap();
+            assert!((0.0..=1.0).contains(&x), "{x}");
+        }
+    }
+    // a larger sweep: the mean of U(0.7, 1.3) is 1 within 4 standard errors
+    let mut big = s.clone();
+    big.samples = 4000;
+    let n = big.samples;
+    let mean = (0..n)
+        .map(|i| number(&big.case(i).values[1]).unwrap())
+        .sum::<f64>()
+        / n as f64;
+    let se = 0.6 / 12f64.sqrt() / (n as f64).sqrt();
+    assert!((mean - 1.0).abs() < 4.0 * se, "{mean} ± {se}");
+    assert!(factors.windows(2).any(|w| w[0] != w[1]));
+}
+
+#[test]
+fn every_case_of_the_fixture_is_a_valid_scenario() {
+    let s = fixture();
+    for i in 0..s.cases() {
+        let sc = s.scenario(&s.case(i)).unwrap();
+        assert_eq!(sc.simulation().duration_s(), 2.0);
+    }
+}
+
+#[test]
+fn bad_sweep_files_are_refused_by_name() {
+    let refused = |name: &str, body: &str, field: &str, says: &str| {
+        let e = Sweep::load(&sweep_file(name, body)).unwrap_err();
+        assert_eq!(e.field, field, "{name}: {e}");
+        assert!(e.message.contains(says), "{name}: {e}");
+        assert!(!e.to_string().contains('\n'), "one line: {e}");
+    };
+    refused("unknown", "sampels = 3\n", "sampels", "unknown field");
+    refused(
+        "empty_range",
+        "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = 1.0, stop = 2.0, steps = 0 }\n",
+        "parameter[0].range.steps",
+        "empty range",
+    );
+    refused(
+        "negative_std",
+        "samples = 3\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = -1.0 }\n",
+        "parameter[0].normal.std",
+        "must be > 0",
+    );
+    refused(
+        "zero_samples",
+        "samples = 0\n[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 5.0, high = 7.0 }\n",
+        "samples",
+        "at least 1",
+    );
+    refused(
+        "no_values",
+        "[[parameter]]\nkey = \"robot.m1\"\nvalues = []\n",
+        "parameter[0].values",
+        "at least one",
+    );
+    refused(
+        "low_high",
+        "[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 7.0, high = 5.0 }\n",
+        "parameter[0].uniform",
+        "low < high",
+    );
+    refused(
+        "two_sources",
+        "[[parameter]]\nkey = \"robot.m1\"\nvalues = [1.0]\nuniform = { low = 5.0, high = 7.0 }\n",
+        "parameter[0]",
+        "exactly one",
+    );
+    refused(
+        "unknown_scenario_key",
+        "[[parameter]]\nkey = \"robot.m2\"\nvalues = [1.0]\n",
+        "parameter",
+        "unknown field `m2`",
+    );
+    refused(
+        "bad_value",
+        "[[parameter]]\nkey = \"robot.m1\"\nvalues = [6.0, -1.0]\n",
+        "parameter",
+        "case 1",
+    );
+    refused(
+        "scale_missing",
+        "[[parameter]]\nkey = \"robot.nothing\"\nvalues = [2.0]\nscale = true\n",
+        "parameter[0].keys[0]",
+        "scale = true needs a number",
+    );
+    refused(
+        "samples_without_draws",
+        "samples = 5\n[[parameter]]\nkey = \"robot.m1\"\nvalues = [6.0]\n",
+        "samples",
+        "random parameter",
+    );
+    refused(
+        "controller",
+        "controllers = [\"pid\"]\n",
+        "controllers[0]",
+        "blf-fuzzy or smc",
+    );
+}

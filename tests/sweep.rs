@@ -1,0 +1,356 @@
+//! `skinbot sweep` end to end (issue 14's "done when"): the same sweep with one job, with
+//! eight, and as shards merged (by `--shard`, by Slurm's and by Kubernetes' index) gives the
+//! same rows to the last bit; a case's row is what `skinbot run` of its overrides gives; the
+//! table reads with pyarrow and DuckDB, typed; a bad sweep file or `--set` is refused by name
+//! with exit 2; Ctrl-C keeps the finished cases.
+
+use std::path::Path;
+
+use serde_json::Value;
+use skinbot_workspace::{
+    assert_one_line_error, paper_scenario, scratch, skinbot, skinbot_bin, workspace_root, Output,
+};
+
+fn fixture() -> String {
+    workspace_root()
+        .join("tests/fixtures/sweep-small.toml")
+        .display()
+        .to_string()
+}
+
+fn skinbot_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = std::process::Command::new(skinbot_bin());
+    cmd.args(args).current_dir(dir);
+    for k in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        cmd.env_remove(k);
+    }
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let out = cmd.output().unwrap();
+    Output {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn json(p: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn jobs_and_shards_give_identical_rows() {
+    let dir = scratch("sweep_shards");
+    let sweep = fixture();
+    let run = |args: &[&str], env: &[(&str, &str)]| {
+        let mut all = vec!["sweep", sweep.as_str()];
+        all.extend_from_slice(args);
+        let o = skinbot_env(&dir, &all, env);
+        assert_eq!(o.code, 0, "{args:?} {env:?}: {}", o.stderr);
+        o
+    };
+    let one = run(&["--jobs", "1", "-o", "j1"], &[]);
+    assert!(one.stdout.contains("12 of 12 cases"), "{}", one.stdout);
+    run(&["--jobs", "8", "-o", "j8"], &[]);
+    for i in 0..4 {
+        let shard = format!("{i}/4");
+        run(&["--shard", &shard, "-o", "parts"], &[]);
+    }
+    // Slurm: an array 10-12 (task ids from SLURM_ARRAY_TASK_MIN); Kubernetes: an Indexed Job
+    for id in ["10", "11", "12"] {
+        run(
+            &["-o", "slurm"],
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "10"),
+            ],
+        );
+    }
+    for i in ["0", "1"] {
+        run(
+            &["-o", "k8s", "--shards", "2"],
+            &[("JOB_COMPLETION_INDEX", i)],
+        );
+    }
+    assert!(dir.join("parts/part-00003-of-00004.parquet").is_file());
+    assert!(dir.join("slurm/part-00002-of-00003.parquet").is_file());
+    for d in ["parts", "slurm", "k8s"] {
+        let o = skinbot(&dir, &["sweep-merge", d]);
+        assert_eq!(o.code, 0, "{d}: {}", o.stderr);
+    }
+    let reference = std::fs::read(dir.join("j1/results.parquet")).unwrap();
+    let totals = json(&dir.join("j1/sweep.json"))["totals"].clone();
+    assert_eq!(json(&dir.join("j1/sweep.json"))["rows"], 24);
+    for d in ["j8", "parts", "slurm", "k8s"] {
+        let bytes = std::fs::read(dir.join(d).join("results.parquet")).unwrap();
+        assert!(bytes == reference, "{d}/results.parquet differs from j1's");
+        assert_eq!(
+            json(&dir.join(d).join("sweep.json"))["totals"],
+            totals,
+            "{d}"
+        );
+    }
+    // a shard's own part holds only its cases: i, i + 4, i + 8
+    let part = json(&dir.join("parts/part-00001-of-00004.json"));
+    assert_eq!(part["rows"], 6, "3 cases × 2 controllers");
+    if let Some(text) = python(&dir.join("j1"), 24) {
+        assert!(text.contains(" passed, 0 failed"), "{text}");
+    }
+}
+
+/// The independent reader: pyarrow and DuckDB (`tests/python/check_sweep.py`).
+fn python(dir: &Path, rows: usize) -> Option<String> {
+    let py = match std::env::var("SKINBOT_PYTHON") {
+        Ok(p) if !p.is_empty() => p,
+        _ => {
+            assert!(std::env::var("CI").is_err(), "CI must set SKINBOT_PYTHON");
+            return None;
+        }
+    };
+    let out = std::process::Command::new(py)
+        .arg(workspace_root().join("tests/python/check_sweep.py"))
+        .arg(dir)
+        .arg(rows.to_string())
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "{text}");
+    Some(text)
+}
+
+/// A case's row is exactly what `skinbot run` gives with the case's parameters as `--set`
+/// overrides, read back from the CSV (a case with SMC, so the controller is set too).
+#[test]
+fn a_case_is_the_run_of_its_overrides() {
+    let dir = scratch("sweep_case");
+    let o = skinbot(&dir, &["sweep", &fixture(), "-o", "c", "--csv"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let csv = std::fs::read_to_string(dir.join("c/results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let row: Vec<&str> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|r| r[col("case")] == "9" && r[col("controller")] == "smc")
+        .expect("case 9 with smc");
+    let f = |name: &str| row[col(name)].parse::<f64>().unwrap();
+    let k1 = format!(
+        "controller.blf.k1=[{:?}, {:?}, {:?}]",
+        f("controller.blf.k1[0]"),
+        f("controller.blf.k1[1]"),
+        f("controller.blf.k1[2]")
+    );
+    let m1 = format!("robot.m1={:?}", 6.0 * f("robot.m1_scale"));
+    let fr = format!(
+        "friction.coulomb=[{:?}, {:?}, {:?}]",
+        f("friction.coulomb[0]"),
+        f("friction.coulomb[1]"),
+        f("friction.coulomb[2]")
+    );
+    assert_eq!(
+        f("controller.blf.k1[0]"),
+        12.0,
+        "case 9 is on the second grid point"
+    );
+    let paper = paper_scenario().display().to_string();
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            &paper,
+            "--no-log",
+            "--summary",
+            "one.json",
+            "--set",
+            "simulation.duration_s=2",
+            "--set",
+            &k1,
+            "--set",
+            &m1,
+            "--set",
+            &fr,
+            "--set",
+            "controller.kind=smc",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let s = json(&dir.join("one.json"));
+    assert_eq!(s["controller"], "smc");
+    let same = |a: f64, b: f64, what: &str| {
+        assert!(
+            (a - b).abs() <= 1e-15 * a.abs().max(1e-300),
+            "{what}: {a} vs {b}"
+        );
+    };
+    for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+        same(
+            f(&format!("error_max_{axis}")),
+            s["error_max"][i].as_f64().unwrap(),
+            "error_max",
+        );
+        same(
+            f(&format!("error_rms_{axis}")),
+            s["error_rms"][i].as_f64().unwrap(),
+            "error_rms",
+        );
+    }
+    same(
+        f("torque_tv_r"),
+        s["torque_total_variation"][0].as_f64().unwrap(),
+        "τ TV",
+    );
+    same(
+        f("adhesion_margin_min"),
+        s["adhesion_margin_min"].as_f64().unwrap(),
+        "margin",
+    );
+    assert_eq!(row[col("steps")], s["steps"].to_string());
+}
+
+#[test]
+fn bad_sweeps_and_overrides_are_refused_by_name() {
+    let dir = scratch("sweep_bad");
+    let paper = paper_scenario().display().to_string();
+    let write = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, format!("scenario = {paper:?}\n{body}")).unwrap();
+        p.display().to_string()
+    };
+    for (file, body, says) in [
+        ("unknown.toml", "seeds = 3\n", "seeds: unknown field"),
+        (
+            "range.toml",
+            "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = 1.0, stop = 2.0, steps = 0 }\n",
+            "parameter[0].range.steps: 0: an empty range",
+        ),
+        (
+            "std.toml",
+            "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = -0.5 }\n",
+            "parameter[0].normal.std: -0.5: must be > 0",
+        ),
+        (
+            "samples.toml",
+            "samples = 0\n[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 5.0, high = 7.0 }\n",
+            "samples: 0: must be at least 1",
+        ),
+    ] {
+        let p = write(file, body);
+        let o = skinbot(&dir, &["sweep", &p, "-o", "out"]);
+        assert_eq!(o.code, 2, "{file}: {}", o.stderr);
+        assert_one_line_error(&o);
+        assert!(o.stderr.contains(says), "{file}: {}", o.stderr);
+    }
+    assert!(!dir.join("out").exists(), "nothing written");
+    // --set: the file's rules and messages, naming the file and the override
+    let o = skinbot(&dir, &["run", &paper, "--no-log", "--set", "robot.m1=-1"]);
+    assert_eq!(o.code, 2);
+    assert_one_line_error(&o);
+    assert!(
+        o.stderr
+            .contains("with --set robot.m1=-1: robot.m1 = -1: must be finite and > 0"),
+        "{}",
+        o.stderr
+    );
+    let o = skinbot(&dir, &["check", &paper, "--set", "robot.mass=6"]);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("robot.mass: unknown field `mass`"),
+        "{}",
+        o.stderr
+    );
+    let o = skinbot(
+        &dir,
+        &[
+            "compare",
+            &paper,
+            "--no-log",
+            "--set",
+            "controller.blf.k1=[8,8]",
+        ],
+    );
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("controller.blf.k1: invalid length 2"),
+        "{}",
+        o.stderr
+    );
+    let o = skinbot(&dir, &["check", &paper, "--set", "controller.kind=smc"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("controller smc"), "{}", o.stdout);
+    // a run's log attaches the scenario that ran: with the override in it
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            &paper,
+            "-o",
+            "m.mcap",
+            "--log-rate",
+            "10",
+            "--set",
+            "robot.m1=7.5",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let bytes = std::fs::read(dir.join("m.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let att = summary
+        .attachment_indexes
+        .iter()
+        .find(|a| a.name.ends_with(".toml"))
+        .unwrap();
+    let a = mcap::read::attachment(&bytes, att).unwrap();
+    let text = String::from_utf8(a.data.into_owned()).unwrap();
+    let t: toml::Table = text.parse().unwrap();
+    assert_eq!(t["robot"]["m1"].as_float(), Some(7.5));
+    assert!(text.starts_with("# "), "says it is the effective scenario");
+}
+
+/// SIGINT stops a sweep: the finished cases are written, whole (both controllers), and the
+/// exit code is 130.
+#[cfg(unix)]
+#[test]
+fn a_signal_keeps_the_finished_cases() {
+    let dir = scratch("sweep_signal");
+    let sweep = workspace_root().join("sweeps/mass-friction-mc.toml");
+    let child = std::process::Command::new(skinbot_bin())
+        .args(["sweep", sweep.to_str().unwrap(), "-o", "out", "--jobs", "2"])
+        .current_dir(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let pid = child.id().to_string();
+    let k = std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    let doc = json(&dir.join("out/sweep.json"));
+    assert_eq!(doc["complete"], false);
+    let rows = doc["rows"].as_u64().unwrap();
+    assert!(rows > 0 && rows < 1000, "{rows}");
+    assert_eq!(rows % 2, 0, "whole cases: both controllers");
+    assert_eq!(doc["cases_run"].as_u64().unwrap() * 2, rows);
+    let leftovers: Vec<_> = std::fs::read_dir(dir.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "results.parquet" && n != "sweep.json")
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
