@@ -185,6 +185,20 @@ fn a_mission_log_is_in_world_coordinates() {
     );
     assert_eq!(o.code, 0, "{}", o.stderr);
     let log = dir.join("walk.mcap");
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            &walk_scenario(),
+            "-o",
+            "walk-json.mcap",
+            "--log-rate",
+            "100",
+            "--encoding",
+            "json",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
     let s = read_json(&dir.join("walk.json"));
     let phases = s["phases"].as_array().unwrap();
     // the log beside it holds the same phases, read back by another reader
@@ -242,9 +256,16 @@ fn a_mission_log_is_in_world_coordinates() {
         phases.len()
     );
 
+    let json_log = dir.join("walk-json.mcap");
     if let Some(text) = python_reader(
         &log,
-        &["--mission".as_ref(), "--every".as_ref(), "20".as_ref()],
+        &[
+            "--mission".as_ref(),
+            "--every".as_ref(),
+            "20".as_ref(),
+            "--same-as".as_ref(),
+            json_log.as_os_str(),
+        ],
     ) {
         assert!(text.contains("walk: 34 phases"), "{text}");
     }
@@ -344,6 +365,40 @@ fn compare_walks_a_mission_with_both_controllers() {
         assert!(dir.join(format!("figs/{name}.png")).is_file());
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no logs");
+    // with MODEL.md's 40 kPa the sliding-mode walk slips before its first travel, the
+    // BLF-fuzzy one at phase 27: both faults (exit 3), and the figures still drawn
+    let o = skinbot(
+        &dir,
+        &[
+            "compare",
+            &walk_scenario(),
+            "--no-log",
+            "--json",
+            "--plot",
+            "figs40",
+            "--set",
+            "adhesion.vacuum=40000",
+        ],
+    );
+    assert_eq!(o.code, 3, "{}", o.stderr);
+    let v: Value = serde_json::from_str(&o.stdout).unwrap();
+    for r in v["runs"].as_array().unwrap() {
+        assert_eq!(r["completed"], false, "{r}");
+        for p in r["phases"].as_array().unwrap() {
+            for k in ["clearance_min", "adhesion_margin_min", "duration_s"] {
+                assert!(p[k].as_f64().is_some_and(f64::is_finite), "{k}: {p}");
+            }
+        }
+    }
+    let smc = &v["runs"][1];
+    assert_eq!(smc["steps"], 0);
+    assert!(
+        smc["phases"][0]["duration_s"].as_f64().unwrap() < 1.0,
+        "before its travel"
+    );
+    for name in ["fig_walk_footholds", "fig_walk_phases"] {
+        assert!(dir.join(format!("figs40/{name}.svg")).is_file(), "{name}");
+    }
 }
 
 /// A lift too low for the skin: the outer frame's travel line runs into it. With
@@ -406,4 +461,39 @@ fn a_foot_touching_the_skin_is_a_skin_contact() {
         assert!(o.stdout.contains(&format!("skin_contact: phase {i},")));
     }
     assert!(s["clearance_min"].as_f64().unwrap() < 0.0);
+
+    // the log of the walk that stopped: its last /gait/phase is the contact phase, not
+    // completed, with its fault, and `plot` draws it among the phases
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            fixture.to_str().unwrap(),
+            "-o",
+            "stop.mcap",
+            "--log-rate",
+            "100",
+            "--encoding",
+            "json",
+        ],
+    );
+    assert_eq!(o.code, 3, "{}", o.stderr);
+    let bytes = std::fs::read(dir.join("stop.mcap")).unwrap();
+    let ends: Vec<Value> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/gait/phase")
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect();
+    assert_eq!(ends.len(), 2);
+    assert_eq!(ends[1]["completed"], false);
+    assert!(ends[1]["fault"].as_str().unwrap().contains("skin contact"));
+    assert!(ends[1]["skin_contact_s"].as_f64().unwrap() > 1.0);
+    assert_eq!(ends[1]["scenario"], "skin-contact");
+    let o = skinbot(&dir, &["plot", "stop.mcap", "-o", "figs"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let svg = std::fs::read_to_string(dir.join("figs/fig_walk_phases.svg")).unwrap();
+    assert!(svg.contains("walk skin-contact"), "titled by the scenario");
+    // two phases in each of the three panels: a dot per phase and panel
+    assert_eq!(svg.matches("<circle").count(), 2 * 3, "both phases drawn");
 }

@@ -269,7 +269,7 @@ def compare(decoded, other):
         return 1
     for mine, them in zip(decoded, theirs):
         # skinbot's own values are f32; Foxglove's (/tf, the scenes, ...) are f64, exact
-        if not equal(mine, them, f32_values=EXPECTED[mine[0]].startswith("skinbot.")):
+        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION)[mine[0]].startswith("skinbot.")):
             print(f"differs from {other} at {mine[0]} t = {mine[1]} ns:\n  {mine[2]}\n  {them[2]}")
             return 1
     print(f"all {len(decoded)} messages equal those of {other}")

@@ -52,6 +52,10 @@ pub(super) fn phase_ns(m: &Mission) -> u64 {
     (s * f64::from(w.rate_hz)).round() as u64 * period
 }
 
+/// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (72.3 MB
+/// for 170 000 samples: the plane's channels, `/gait` and the world scene).
+pub const LOG_BYTES_PER_SAMPLE: u64 = 425;
+
 /// Log samples a mission would hold at decimation `every`.
 pub fn log_samples(m: &Mission, every: u64) -> u64 {
     let period = 1_000_000_000 / u64::from(m.walk.rate_hz.max(1));
@@ -162,18 +166,29 @@ fn print_table(w: &WalkSummary) {
             p.alpha_deg,
             p.step_length_m,
             p.error_max_abs() * 1e3,
-            p.clearance_min * 1e3,
+            nonneg_zero(p.clearance_min * 1e3, 1),
             p.landing_tilt_deg,
             p.adhesion_margin_min,
             p.adhesion_limit
         );
     }
     for c in &w.skin_contact {
+        // the phases before it ran to their ends: it started where they add up to
+        let start = w
+            .phases
+            .iter()
+            .take(c.phase)
+            .fold(0.0, |t, q| t + q.duration_s);
+        let into = format!(" ({:.3} s into the phase)", c.time_s - start);
+        let depth = if c.depth_m < 5e-6 {
+            "the walk stopped at the touch".to_string()
+        } else {
+            format!("at most {:.2} mm into it", c.depth_m * 1e3)
+        };
         crate::say!(
-            "  skin_contact: phase {}, the foot touched the skin at t = {:.3} s (before its lowering), at most {:.2} mm into it",
+            "  skin_contact: phase {}, the foot touched the skin before its lowering at t = {:.3} s of the mission{into}; {depth}",
             c.phase,
             c.time_s,
-            c.depth_m * 1e3
         );
     }
 }

@@ -82,12 +82,17 @@ pub struct RunArgs {
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
     if let Some(m) = s.mission() {
+        let samples = crate::mission::log_samples(m, 1);
         crate::say!(
-            "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach)",
+            "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach; \
+             {} control steps at {} Hz; a full-rate log holds {samples} samples, about {:.1} MB)",
             a.scenario.display(),
             s.name(),
             m.path.len(),
-            m.phases.len()
+            m.phases.len(),
+            samples,
+            m.walk.rate_hz,
+            (samples * crate::mission::LOG_BYTES_PER_SAMPLE) as f64 / 1e6
         );
         return Ok(());
     }

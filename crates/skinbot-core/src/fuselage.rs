@@ -61,10 +61,17 @@ impl<T: Real> Fuselage<T> {
         Self { radius: c(1.98) }
     }
 
-    /// Validated construction: R > 0 m, finite.
+    /// Validated construction: 0 < R ≤ 1000 m (beyond, the skin under a 0.3 m robot is
+    /// flat to a micrometre, and a plane scenario says that better).
     pub fn try_new(radius: T) -> Result<Self, ParamError> {
+        let limit = Limit::Within {
+            lo: 0.0,
+            hi: 1e3,
+            lo_open: true,
+            hi_open: false,
+        };
         Ok(Self {
-            radius: check("radius", radius, Limit::POSITIVE)?,
+            radius: check("radius", radius, limit)?,
         })
     }
 
@@ -251,7 +258,10 @@ mod tests {
             "off the silhouette"
         );
         assert!(
-            Fuselage::<f64>::try_new(0.0).is_err() && Fuselage::<f64>::try_new(f64::NAN).is_err()
+            Fuselage::<f64>::try_new(0.0).is_err()
+                && Fuselage::<f64>::try_new(f64::NAN).is_err()
+                && Fuselage::<f64>::try_new(1e300).is_err()
+                && Fuselage::<f64>::try_new(1e3).is_ok()
         );
     }
 }

@@ -111,6 +111,8 @@ pub struct Walk {
     pub disturbance: Disturbance,
     /// Control rate, Hz.
     pub rate_hz: u32,
+    /// RK4 steps per control period.
+    pub substeps: u32,
     /// The clearance height h of a step, m.
     pub clearance: f64,
     /// Durations of the lift, the travel and the lowering, s.
@@ -146,6 +148,7 @@ impl Walk {
             friction: Friction::paper(),
             disturbance: Disturbance::default(),
             rate_hz: 1000,
+            substeps: 1,
             clearance: 0.02,
             durations: [1.0, 2.0, 1.0],
             settle_s: 1.0,
@@ -228,13 +231,14 @@ pub struct PhaseReport {
     pub alpha: f64,
     /// Distance from the start to the target, m.
     pub step_length: f64,
-    /// Duration, s.
+    /// Duration, s: its samples × the control period.
     pub duration_s: f64,
     /// e1 range over the phase, m.
     pub error_min: Vector3<f64>,
     /// e1 range over the phase, m.
     pub error_max: Vector3<f64>,
-    /// Smallest clearance of the foot to the skin over the travel segment, m.
+    /// Smallest clearance of the foot to the skin over the travel segment, m (for a phase
+    /// that stopped before its travel, over its lift since the lift-off; 0 before it).
     pub clearance_min: f64,
     /// A touch of the skin (clearance < 0) between the lift-off and the lowering: the phase
     /// time of the first touch (s) and the deepest the foot went into the skin there (m). The lift-off is the first sample at which the foot
@@ -243,7 +247,7 @@ pub struct PhaseReport {
     pub skin_contact: Option<(f64, f64)>,
     /// Angle between the holder's normal and the skin's at the landing, rad.
     pub landing_tilt: f64,
-    /// Smallest adhesion margin of the holder.
+    /// Smallest adhesion margin of the holder (0 without a sample).
     pub adhesion_margin_min: f64,
     /// The limit that set it, and the phase time, s.
     pub adhesion_limit: Option<(AdhesionLimit, f64)>,
@@ -354,7 +358,7 @@ impl WalkObserver for () {}
 mod phase;
 mod plan;
 use phase::phase_model;
-pub use phase::{run_phase, LIFT_OFF};
+pub use phase::{phase_timing, run_phase, LIFT_OFF};
 pub use plan::{max_step, plan, run_walk, WalkReport, MAX_PHASES, STROKE_MARGIN};
 
 #[cfg(test)]

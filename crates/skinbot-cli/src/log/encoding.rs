@@ -349,6 +349,7 @@ mod tests {
             landing_tilt_deg: 13.0,
             end_error: 14.0,
             fuselage_radius: 15.0,
+            scenario: "walk".into(),
         };
         let m = decode("skinbot.PhaseEnd", p.encode_to_vec());
         complete(&m, "PhaseEnd");

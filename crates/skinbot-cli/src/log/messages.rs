@@ -332,6 +332,9 @@ pub struct PhaseEnd {
     /// m
     #[prost(double, tag = "23")]
     pub fuselage_radius: f64,
+    /// the scenario's name
+    #[prost(string, tag = "24")]
+    pub scenario: String,
 }
 
 /// Foxglove log levels.

@@ -57,11 +57,15 @@ pub(crate) struct WalkScene {
     pub(super) now: Option<Now>,
     /// Mission time of the last sample seen, ns.
     pub(super) last_ns: u64,
+    /// The planned phases (what a phase that could not start was to be).
+    pub(super) planned: Vec<skinbot_sim::gait::Phase>,
+    /// The scenario's name.
+    pub(super) scenario: String,
 }
 
 impl WalkScene {
     /// The view at the start of `mission`: the first phase's feet, nothing travelled.
-    pub(super) fn new(mission: &Mission) -> Self {
+    pub(super) fn new(mission: &Mission, scenario: &str) -> Self {
         let w = &mission.walk;
         let mut feet = [Vector3::zeros(); 2];
         if let Some(p) = mission.phases.first() {
@@ -81,6 +85,8 @@ impl WalkScene {
             landed: Vec::new(),
             now: None,
             last_ns: 0,
+            planned: mission.phases.clone(),
+            scenario: scenario.to_string(),
         }
     }
 }
@@ -151,6 +157,8 @@ impl Logger {
         walk.last_ns = ns;
         let tick = ns / walk.period_ns;
         walk.feet[slot(ws.phase.mover)] = ws.foot;
+        // the holder stands on its foothold, O of the plane frame
+        walk.feet[1 - slot(ws.phase.mover)] = ws.frame.origin;
         walk.now = Some(Now {
             mover: ws.phase.mover,
             holder: ws.phase.holder,
@@ -197,15 +205,22 @@ impl Logger {
             phase: index as u32,
             skin_contact_s: -1.0,
             fuselage_radius: fuselage.radius(),
+            scenario: walk.scenario.clone(),
             ..Default::default()
         };
-        if let Some(now) = &walk.now {
-            m.mover = now.mover.name().to_string();
-            m.holder_s = now.holder.s;
-            m.holder_phi_deg = deg(now.holder.phi);
-            m.alpha_deg = deg(now.frame.alpha);
-            m.target_s = now.target.s;
-            m.target_phi_deg = deg(now.target.phi);
+        // the phase as it ran, or as planned when it could not start
+        let ran = match r {
+            Ok(p) => Some(p.phase),
+            Err(_) => walk.planned.get(index).copied(),
+        };
+        if let Some(p) = ran {
+            let frame = fuselage.frame(&p.holder);
+            m.mover = p.mover.name().to_string();
+            m.holder_s = p.holder.s;
+            m.holder_phi_deg = deg(p.holder.phi);
+            m.alpha_deg = deg(frame.alpha);
+            m.target_s = p.to.s;
+            m.target_phi_deg = deg(p.to.phi);
         }
         let text = match r {
             Ok(p) => {

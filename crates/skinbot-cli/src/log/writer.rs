@@ -228,7 +228,7 @@ impl Logger {
             adhesion: Adhesion::default(),
             walk: match subject {
                 Subject::Plane => None,
-                Subject::Walk(m) => Some(WalkScene::new(m)),
+                Subject::Walk(m) => Some(WalkScene::new(m, scenario.name())),
             },
             offset_ns: 0,
             encoding,

@@ -319,11 +319,13 @@ pub fn main(a: Args) -> Result<(), CliError> {
         figures(&a.output, &s)?
     } else {
         let rows = WalkRows::from_phase_ends(&s.controller, &s.phases);
-        let name = a
-            .log
-            .file_stem()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        // the scenario's name as the log has it (printable characters, bounded)
+        let name: String = s.phases[0]
+            .scenario
+            .chars()
+            .filter(|c| !c.is_control())
+            .take(64)
+            .collect();
         walk_figures(&a.output, &[rows], &name)?
     };
     for f in files {

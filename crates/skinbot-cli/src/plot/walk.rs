@@ -55,7 +55,8 @@ impl WalkRows {
                 .map(|p| WalkRow {
                     mover: p.mover.to_string(),
                     holder: (p.holder_s_m, p.holder_phi_deg),
-                    end: Some((p.end_s_m, p.end_phi_deg)),
+                    // a phase the walk stopped in did not land
+                    end: p.completed.then_some((p.end_s_m, p.end_phi_deg)),
                     clearance_min: p.clearance_min,
                     margin_min: p.adhesion_margin_min,
                     error_max_abs: p.error_max_abs(),
@@ -64,18 +65,18 @@ impl WalkRows {
         }
     }
 
-    /// The phases of a mission log's `/gait/phase` messages.
+    /// The phases of a mission log's `/gait/phase` messages (the one the walk stopped in
+    /// too, up to where it stopped, as `compare --plot` draws it).
     pub fn from_phase_ends(controller: &str, ends: &[PhaseEnd]) -> Self {
         WalkRows {
             controller: controller.to_string(),
             radius: ends.first().map_or(1.0, |e| e.fuselage_radius),
             rows: ends
                 .iter()
-                .filter(|e| e.completed)
                 .map(|e| WalkRow {
                     mover: e.mover.clone(),
                     holder: (e.holder_s, e.holder_phi_deg),
-                    end: Some((e.end_s, e.end_phi_deg)),
+                    end: e.completed.then_some((e.end_s, e.end_phi_deg)),
                     clearance_min: e.clearance_min,
                     margin_min: e.adhesion_margin_min,
                     error_max_abs: e
@@ -161,6 +162,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
                     .iter()
                     .enumerate()
                     .map(|(i, row)| (i as f64, f(row)))
+                    .filter(|(_, y)| y.is_finite())
                     .collect(),
                 color: c,
                 dashed: false,

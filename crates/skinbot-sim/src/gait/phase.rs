@@ -37,10 +37,11 @@ pub(super) fn phase_model(
     Model::try_new(params, guards)
 }
 
-/// A phase's timing: the step's durations and the settling time at the walk's rate.
-pub(super) fn phase_timing(w: &Walk) -> Result<SimConfig, ParamError> {
+/// A phase's timing: the step's durations and the settling time at the walk's rate and
+/// substeps.
+pub fn phase_timing(w: &Walk) -> Result<SimConfig, ParamError> {
     let moving: f64 = w.durations.iter().sum();
-    SimConfig::try_new(moving + w.settle_s, w.rate_hz, 1)
+    SimConfig::try_new(moving + w.settle_s, w.rate_hz, w.substeps)
 }
 
 /// The step's reference in the holder's plane frame: lift by h, travel at h above the start,
@@ -117,6 +118,9 @@ pub fn run_phase(
         w.stop_on_adhesion_loss,
     );
     let mut clearance_min = f64::INFINITY;
+    // (before the travel: for a phase that stops before it)
+    let mut clearance_early = f64::INFINITY;
+    let mut samples = 0u64;
     let mut lifted = false;
     let mut contact: Option<(f64, f64)> = None;
     let mut stopped = false;
@@ -126,8 +130,11 @@ pub fn run_phase(
         let clearance = w.fuselage.clearance(&foot);
         let before_lowering = matches!(segment, Segment::Lift | Segment::Travel);
         lifted |= clearance > LIFT_OFF * w.clearance;
+        samples += 1;
         if segment == Segment::Travel {
             clearance_min = clearance_min.min(clearance);
+        } else if segment == Segment::Lift && lifted {
+            clearance_early = clearance_early.min(clearance);
         }
         // a touch after the lift-off, or a foot still on the skin once the lift is over
         let touch = before_lowering && clearance < 0.0 && (lifted || segment == Segment::Travel);
@@ -177,18 +184,26 @@ pub fn run_phase(
     let n_holder = w.fuselage.normal(&p.holder);
     let n_target = w.fuselage.normal(&p.to);
     let m = &result.metrics;
+    let any = m.samples > 0;
     Ok(PhaseReport {
         phase: *p,
         alpha: frame.alpha,
         step_length: (target_world - p.from).norm(),
-        // up to where it stopped
-        duration_s: result.steps as f64 * timing.period_ns() as f64 * 1e-9,
-        error_min: m.error_min,
-        error_max: m.error_max,
-        clearance_min,
+        // the samples it ran, each a control period (a phase that ran to its end: its
+        // durations and settling time)
+        duration_s: samples as f64 * timing.period_ns() as f64 * 1e-9,
+        error_min: if any { m.error_min } else { Vector3::zeros() },
+        error_max: if any { m.error_max } else { Vector3::zeros() },
+        // over the travel; for a phase that stopped before it, over its lift since the
+        // lift-off; 0 (on the skin) before
+        clearance_min: [clearance_min, clearance_early, 0.0]
+            .into_iter()
+            .find(|c| c.is_finite())
+            .unwrap_or(0.0),
         skin_contact: contact,
         landing_tilt: n_holder.dot(&n_target).clamp(-1.0, 1.0).acos(),
-        adhesion_margin_min: m.adhesion_min.map_or(f64::NAN, |(v, _, _)| v),
+        // (0 without a sample, as a run's summary says)
+        adhesion_margin_min: m.adhesion_min.map_or(0.0, |(v, _, _)| v),
         adhesion_limit: m.adhesion_min.map(|(_, l, t)| (l, t)),
         end,
         end_error,

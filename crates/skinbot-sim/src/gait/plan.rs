@@ -82,12 +82,18 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
     let mut pts: Vec<Vector2<f64>> = Vec::with_capacity(path.len());
     let mut at: Vec<f64> = Vec::with_capacity(path.len());
     for (i, p) in path.iter().enumerate() {
-        if !(p.s.is_finite() && p.phi.is_finite()) || p.phi.abs() > std::f64::consts::FRAC_PI_2 {
+        if !p.s.is_finite() {
+            return Err(GaitError::Reach {
+                waypoint: i,
+                reason: format!("s = {}: must be finite (m along the fuselage)", p.s),
+            });
+        }
+        if !p.phi.is_finite() || p.phi.abs() > std::f64::consts::FRAC_PI_2 {
             return Err(GaitError::Reach {
                 waypoint: i,
                 reason: format!(
-                    "φ = {:.1}° is off the walkable skin (|φ| ≤ 90°: beyond, the robot would hang under the belly, which the joint model does not cover)",
-                    p.phi.to_degrees()
+                    "φ = {}° is off the walkable skin (|φ| ≤ 90°: beyond, the robot would hang under the belly, which the joint model does not cover)",
+                    degrees(p.phi)
                 ),
             });
         }
@@ -171,7 +177,22 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
             });
         }
     }
+    if phases.is_empty() {
+        return Err(GaitError::Reach {
+            waypoint: path.pts.len() - 1,
+            reason: format!(
+                "the path is {total:.4} m long on the skin: a walk needs more than {near} m (the inner frame starts that far along it)"
+            ),
+        });
+    }
     Ok(phases)
+}
+
+/// An angle in degrees as written: to 9 decimals, without trailing zeros (120, 90.0000001).
+fn degrees(rad: f64) -> String {
+    let t = format!("{:.9}", rad.to_degrees());
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    t.to_string()
 }
 
 /// The phase's start and foothold are inside the mover's reach from its holder.

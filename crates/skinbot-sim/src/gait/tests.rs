@@ -140,7 +140,7 @@ fn paths_out_of_reach_are_refused_naming_the_waypoint() {
     let e = plan(&w, &[on(0.0, 45.0), on(1.0, 45.0), on(1.0, 120.0)], 0.1).unwrap_err();
     assert!(
         e.to_string()
-            .starts_with("waypoint 2: φ = 120.0° is off the walkable skin"),
+            .starts_with("waypoint 2: φ = 120° is off the walkable skin"),
         "{e}"
     );
     let e = plan(&w, &[on(0.0, 45.0), on(1.0, 45.0)], 0.5).unwrap_err();

@@ -312,6 +312,7 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
                     friction,
                     disturbance: disturbance.clone(),
                     rate_hz: simulation.control_rate_hz(),
+                    substeps: simulation.substeps(),
                     cups,
                     stop_on_adhesion_loss: a.stop_on_loss,
                 },

@@ -31,8 +31,14 @@ fn frame(
     table: &str,
     at: &At<'_>,
 ) -> Result<FrameSpec, ScenarioError> {
-    // the robot's rule book for the frame's own mass and geometry
+    // the robot's rule book for the frame's own mass and geometry (its key is m, not m1)
     RobotParams::try_new(f.m, f.r1, f.length, robot.k(), robot.g(), 0.0)
+        .map_err(|mut e| {
+            if e.param == "m1" {
+                e.param = "m";
+            }
+            e
+        })
         .map_err(at.in_table(table))?;
     Ok(FrameSpec {
         m: f.m,
@@ -60,6 +66,8 @@ pub(crate) struct Shared<'a> {
     pub disturbance: Disturbance,
     /// `[simulation] control_rate_hz`.
     pub rate_hz: u32,
+    /// `[simulation] substeps`.
+    pub substeps: u32,
     /// `[adhesion]`, both frames'.
     pub cups: SuctionCups<f64>,
     /// `[adhesion] stop_on_loss`.
@@ -81,6 +89,7 @@ pub(crate) fn mission(
         friction,
         disturbance,
         rate_hz,
+        substeps,
         cups,
         stop_on_adhesion_loss,
     } = shared;
@@ -97,6 +106,24 @@ pub(crate) fn mission(
             format!("[{lo}, {hi}]: must be [r_min, r_max] m with 0 < r_min < r_max"),
         ));
     }
+    let margins = 2.0 * crate::gait::STROKE_MARGIN;
+    if hi - lo <= margins {
+        return Err(bad(
+            "stroke",
+            format!(
+                "[{lo}, {hi}]: must be longer than {margins} m (a step keeps 1 cm inside each end)"
+            ),
+        ));
+    }
+    if raw.path.len() < 2 {
+        return Err(bad(
+            "path",
+            format!(
+                "{} point(s): at least 2 are needed, [[s, φ], ...]",
+                raw.path.len()
+            ),
+        ));
+    }
     for (i, d) in raw.step_durations.0.iter().enumerate() {
         Period::from_secs_f64(*d)
             .map_err(|e| bad(&format!("step_durations[{i}]"), format!("{d}: {e}")))?;
@@ -107,7 +134,11 @@ pub(crate) fn mission(
         ("settle_s", raw.settle_s, false),
     ] {
         if !(v.is_finite() && (v > 0.0 || (!strict && v == 0.0)) && v < 1e3) {
-            let must = if strict { "> 0" } else { ">= 0" };
+            let must = if strict {
+                "> 0 and < 1000"
+            } else {
+                ">= 0 and < 1000"
+            };
             return Err(bad(name, format!("{v}: must be finite and {must}")));
         }
     }
@@ -125,6 +156,7 @@ pub(crate) fn mission(
         friction,
         disturbance,
         rate_hz,
+        substeps,
         clearance: raw.clearance,
         durations: raw.step_durations.0,
         settle_s: raw.settle_s,
@@ -140,7 +172,21 @@ pub(crate) fn mission(
             phi: p.0[1].to_radians(),
         })
         .collect();
-    let phases = plan(&walk, &path, raw.step).map_err(|e| match e {
+    // a phase is a whole number of control periods, and the walk at most 1e9 RK4 steps
+    let timing = crate::gait::phase_timing(&walk).map_err(|e| {
+        bad(
+            "step_durations",
+            format!(
+                "{:?} and settle_s = {}: a phase ({} s) must be a whole number of control periods ({} Hz): {e}",
+                raw.step_durations.0,
+                raw.settle_s,
+                raw.step_durations.0.iter().sum::<f64>() + raw.settle_s,
+                rate_hz
+            ),
+        )
+    })?;
+    let step = raw.step.unwrap_or_else(|| crate::gait::max_step(&walk));
+    let phases = plan(&walk, &path, step).map_err(|e| match e {
         GaitError::Reach { waypoint, reason } => bad(&format!("path[{waypoint}]"), reason),
         GaitError::Step { step, max } => bad(
             "step",
@@ -148,10 +194,24 @@ pub(crate) fn mission(
         ),
         other => bad("path", other.to_string()),
     })?;
+    let rk4 = (phases.len() as u64)
+        .saturating_mul(timing.steps())
+        .saturating_mul(u64::from(substeps));
+    if rk4 > crate::timing::MAX_INTEGRATION_STEPS {
+        return Err(bad(
+            "path",
+            format!(
+                "{} phases of {} RK4 steps: {rk4} steps, at most {} per run (shorten the path or the phases)",
+                phases.len(),
+                timing.steps() * u64::from(substeps),
+                crate::timing::MAX_INTEGRATION_STEPS
+            ),
+        ));
+    }
     Ok(Mission {
         walk,
         path,
-        step: raw.step,
+        step,
         phases,
     })
 }

@@ -102,8 +102,8 @@ pub(crate) struct RawMission {
     pub radius: f64,
     /// [s (m), φ (°)] per point
     pub path: Vec<Arr<2>>,
-    /// m
-    pub step: f64,
+    /// m (default: the longest the stroke allows)
+    pub step: Option<f64>,
     /// m
     pub clearance: f64,
     /// lift, travel, lower (s)
@@ -125,7 +125,7 @@ impl Default for RawMission {
         Self {
             radius: w.fuselage.radius(),
             path: Vec::new(),
-            step: crate::gait::max_step(&w),
+            step: None,
             clearance: w.clearance,
             step_durations: Arr(w.durations),
             settle_s: w.settle_s,
