@@ -204,12 +204,36 @@ fn whole_run(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// One case of the shipped Monte Carlo sweep (sweeps/mass-friction-mc.toml: the paper's 20 s
+/// run with a drawn mass, friction and disturbance), both controllers: the case's draws, its
+/// scenario read with the overrides, and the two runs. 500 cases on 2 cores take 250 × this.
+fn sweep_case(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let sweep = skinbot_sim::sweep::Sweep::load(&root.join("sweeps/mass-friction-mc.toml"))
+        .expect("the shipped sweep");
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    let mut i = 0u64;
+    g.bench_function("mass_friction_mc_case", |b| {
+        b.iter(|| {
+            i = (i + 1) % sweep.cases();
+            let case = sweep.case(i);
+            let s = sweep.scenario(&case).expect("a valid case");
+            for kind in &sweep.controllers {
+                black_box(Simulation::new(&s, *kind).run(|_| {}));
+            }
+        })
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     controller_steps,
     model_eval,
     plant_step,
     control_period,
-    whole_run
+    whole_run,
+    sweep_case
 );
 criterion_main!(benches);

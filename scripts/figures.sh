@@ -11,3 +11,6 @@ bin=target/release/skinbot
 # the walk on a fuselage: its footholds and its phases, drawn from its log
 "$bin" run scenarios/fuselage-walk.toml -o "$tmp/fuselage-walk.mcap" --log-rate 100 >/dev/null
 "$bin" plot "$tmp/fuselage-walk.mcap" -o docs/figures/fuselage-walk
+
+# the Monte Carlo sweep: its distributions and its pass/fail scatter
+"$bin" sweep sweeps/mass-friction-mc.toml -o "$tmp/mc" --plot docs/figures/sweep-mass-friction-mc >/dev/null 2>&1

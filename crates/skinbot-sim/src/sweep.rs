@@ -303,10 +303,11 @@ impl Sweep {
             let shape = p.keys.first().and_then(|k| get(&self.base, k));
             let v = p.draw(shape, j, &mut rng);
             for k in &p.keys {
+                let base = get(&self.base, k);
                 let value = if p.scale {
-                    scaled(get(&self.base, k), &v)
+                    scaled(base, &v)
                 } else {
-                    v.clone()
+                    broadcast(base, &v)
                 };
                 overrides.push(Override {
                     key: k.clone(),
@@ -370,6 +371,17 @@ impl Parameter {
                 _ => Value::Float(draw()),
             },
         }
+    }
+}
+
+/// `value` in the shape of `base`: a number where the base has an array of numbers fills it
+/// (`controller.blf.k1 = 8` is k1 = [8, 8, 8]); anything else as it is.
+fn broadcast(base: Option<&Value>, value: &Value) -> Value {
+    match (base, number(value)) {
+        (Some(Value::Array(b)), Some(x)) if b.iter().all(|v| number(v).is_some()) => {
+            Value::Array(vec![Value::Float(x); b.len()])
+        }
+        _ => value.clone(),
     }
 }
 

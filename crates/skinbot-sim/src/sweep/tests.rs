@@ -94,6 +94,29 @@ fn draws_follow_their_distributions_and_scale_the_base() {
     assert!(factors.windows(2).any(|w| w[0] != w[1]));
 }
 
+/// A number for a vector sets every component; with `scale`, it scales every component.
+#[test]
+fn a_number_for_a_vector_fills_it() {
+    let p = sweep_file(
+        "broadcast",
+        "[[parameter]]\nkey = \"controller.blf.k1\"\nvalues = [8.0, 12.5]\n\n[[parameter]]\nkey = \"controller.blf.k2\"\nvalues = [2.0]\nscale = true\n",
+    );
+    let s = Sweep::load(&p).unwrap();
+    let c = s.case(1);
+    assert_eq!(c.values[0], Value::Float(12.5), "one value in the results");
+    assert_eq!(
+        number_at(&c, "controller.blf.k1"),
+        Value::Array(vec![Value::Float(12.5); 3])
+    );
+    // the paper's k2 = [100, 100, 100], doubled
+    assert_eq!(
+        number_at(&c, "controller.blf.k2"),
+        Value::Array(vec![Value::Float(200.0); 3])
+    );
+    let sc = s.scenario(&c).unwrap();
+    assert_eq!(sc.blf().gains().k1.x, 12.5);
+}
+
 #[test]
 fn every_case_of_the_fixture_is_a_valid_scenario() {
     let s = fixture();
