@@ -354,3 +354,179 @@ fn a_signal_keeps_the_finished_cases() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// A case whose draw is not a valid scenario is a row: its metrics NULL in Parquet (empty in
+/// CSV), its reason in `fault`, counted as `invalid` in the totals; the sweep goes on.
+#[test]
+fn an_invalid_case_is_a_row_with_its_reason() {
+    let dir = scratch("sweep_invalid");
+    let paper = paper_scenario().display().to_string();
+    // m1 = 6 kg × U(-0.5, 1.5): a quarter of the draws are not a mass; a seed whose case 0
+    // (which the sweep checks before it runs) is one
+    let body = |seed: u64| {
+        format!(
+            "scenario = {paper:?}\nsamples = 16\nseed = {seed}\nset = [\"simulation.duration_s=0.5\"]\n\
+             [[parameter]]\nkey = \"robot.m1\"\nuniform = {{ low = -0.5, high = 1.5 }}\nscale = true\n"
+        )
+    };
+    let path = dir.join("inv.toml");
+    let seed = (0..100)
+        .find(|s| {
+            std::fs::write(&path, body(*s)).unwrap();
+            skinbot_sim::sweep::Sweep::load(&path).is_ok()
+        })
+        .expect("a seed with a valid case 0");
+    std::fs::write(&path, body(seed)).unwrap();
+    let o = skinbot(&dir, &["sweep", "inv.toml", "-o", "out", "--csv"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let csv = std::fs::read_to_string(dir.join("out/results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let mut invalid = 0;
+    for l in lines {
+        let r: Vec<&str> = l.split(',').collect();
+        let scale: f64 = r[col("robot.m1_scale")].parse().unwrap();
+        let bad = r[col("fault")].starts_with("invalid scenario");
+        assert_eq!(bad, scale <= 0.0, "m1 = 6 × {scale}: {l}");
+        if bad {
+            invalid += 1;
+            assert!(r[col("fault")].contains("robot.m1"), "names the field: {l}");
+            assert_eq!(
+                r[col("error_max_abs")],
+                "",
+                "no metric for a case that did not run"
+            );
+            assert_eq!(r[col("completed")], "false");
+        }
+    }
+    assert!(invalid > 0 && invalid < 16, "{invalid}");
+    let doc = json(&dir.join("out/sweep.json"));
+    assert_eq!(doc["totals"]["blf-fuzzy"]["invalid"], invalid);
+    assert!(o
+        .stdout
+        .contains(&format!("{invalid} cases were not valid scenarios")));
+    if let Some(py) = std::env::var("SKINBOT_PYTHON")
+        .ok()
+        .filter(|p| !p.is_empty())
+    {
+        let q = format!(
+            "import duckdb; print(duckdb.sql(\"SELECT count(*) FROM '{}' WHERE error_max_abs IS NULL\").fetchall()[0][0])",
+            dir.join("out/results.parquet").display()
+        );
+        let out = std::process::Command::new(py)
+            .args(["-c", &q])
+            .output()
+            .unwrap();
+        let n = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            n.trim(),
+            invalid.to_string(),
+            "NULL in Parquet: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+/// Slurm's range arrays with a step map onto shards; a list array (an id off the range) and
+/// a parameter named like a result column are refused; `--shard 0/1` is the whole sweep.
+#[test]
+fn cluster_indexes_and_names_are_checked() {
+    let dir = scratch("sweep_indexes");
+    let sweep = fixture();
+    let slurm = |id: &str| {
+        skinbot_env(
+            &dir,
+            &["sweep", &sweep, "-o", "s"],
+            &[
+                ("SLURM_ARRAY_TASK_ID", id),
+                ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_STEP", "2"),
+            ],
+        )
+    };
+    let o = slurm("4");
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        dir.join("s/part-00002-of-00003.parquet").is_file(),
+        "--array=0-4:2, id 4"
+    );
+    let o = slurm("3");
+    assert_eq!(o.code, 2);
+    assert_one_line_error(&o);
+    assert!(o.stderr.contains("SLURM_ARRAY_TASK_ID=3"), "{}", o.stderr);
+    let o = skinbot(&dir, &["sweep", &sweep, "-o", "one", "--shard", "0/1"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(dir.join("one/results.parquet").is_file());
+    let paper = paper_scenario().display().to_string();
+    std::fs::write(
+        dir.join("named.toml"),
+        format!("scenario = {paper:?}\n[[parameter]]\nkey = \"robot.m1\"\nname = \"completed\"\nvalues = [6.0]\n"),
+    )
+    .unwrap();
+    let o = skinbot(&dir, &["sweep", "named.toml", "-o", "n"]);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr
+            .contains("parameter[0].name: \"completed\" is a column"),
+        "{}",
+        o.stderr
+    );
+}
+
+/// A part stopped by a signal is refused by `sweep-merge` unless `--allow-incomplete`, which
+/// merges what finished.
+#[cfg(unix)]
+#[test]
+fn an_incomplete_part_is_merged_only_when_asked() {
+    let dir = scratch("sweep_incomplete");
+    let paper = paper_scenario().display().to_string();
+    std::fs::write(
+        dir.join("long.toml"),
+        format!(
+            "scenario = {paper:?}\nsamples = 60\nseed = 3\nset = [\"simulation.duration_s=20\"]\n\
+             [[parameter]]\nkey = \"robot.m1\"\nuniform = {{ low = 5.0, high = 7.0 }}\n"
+        ),
+    )
+    .unwrap();
+    for shard in ["0/2", "1/2"] {
+        let child = std::process::Command::new(skinbot_bin())
+            .args([
+                "sweep",
+                "long.toml",
+                "-o",
+                "parts",
+                "--jobs",
+                "1",
+                "--shard",
+                shard,
+            ])
+            .current_dir(&dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(800));
+        let pid = child.id().to_string();
+        std::process::Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap();
+        assert_eq!(child.wait_with_output().unwrap().status.code(), Some(130));
+    }
+    let o = skinbot(&dir, &["sweep-merge", "parts"]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("was stopped before its end"),
+        "{}",
+        o.stderr
+    );
+    assert!(!dir.join("parts/results.parquet").exists());
+    let o = skinbot(&dir, &["sweep-merge", "parts", "--allow-incomplete"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let doc = json(&dir.join("parts/sweep.json"));
+    assert_eq!(doc["complete"], false);
+    let rows = doc["rows"].as_u64().unwrap();
+    assert!(rows > 0 && rows < 60, "{rows}");
+}

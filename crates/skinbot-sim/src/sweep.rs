@@ -22,7 +22,7 @@ use crate::scenario::{Override, Scenario, ScenarioError};
 /// Most cases a sweep may have (each is one run per controller).
 pub const MAX_CASES: u64 = 10_000_000;
 /// Most draws of a truncated normal before it gives up (the truncation is then too tight).
-const MAX_REJECTIONS: u32 = 10_000;
+const MAX_REJECTIONS: u32 = 100_000;
 
 /// How a parameter's values come.
 #[derive(Clone, Debug)]
@@ -138,11 +138,9 @@ impl Sweep {
         };
         let (_, text) =
             crate::scenario::read_file(path).map_err(|e| bad("(file)", e.to_string()))?;
-        let de = toml::Deserializer::parse(&text)
-            .map_err(|e| bad("(file)", format!("not valid TOML: {}", e.message().trim())))?;
-        let raw: RawSweep = serde_path_to_error::deserialize(de).map_err(|e| {
-            let p = e.path().to_string();
-            bad(&p, e.into_inner().message().trim().replace('\n', " "))
+        let raw: RawSweep = crate::scenario::parse_text(&text, &file).map_err(|e| match e {
+            ScenarioError::Parse { path, message, .. } => bad(&path, message),
+            other => bad("(file)", other.to_string()),
         })?;
         let base_dir = path.parent().unwrap_or(Path::new("."));
         let scenario_path = base_dir.join(&raw.scenario);
@@ -197,10 +195,40 @@ impl Sweep {
             .map_err(|e: toml::de::Error| bad("scenario", e.message().to_string()))?;
         crate::scenario::apply_overrides(&mut base, &fixed, &scen_file)
             .map_err(|e| bad("set", e.to_string()))?;
-        let mut parameters = Vec::new();
+        let mut parameters: Vec<Parameter> = Vec::new();
         for (i, p) in raw.parameter.iter().enumerate() {
             let at = |f: &str| format!("parameter[{i}]{f}");
-            parameters.push(parameter(p, &base, &at).map_err(|(f, m)| bad(&f, m))?);
+            let p = parameter(p, &base, &at).map_err(|(f, m)| bad(&f, m))?;
+            for (k, key) in p.keys.iter().enumerate() {
+                if key == "controller.kind" {
+                    return Err(bad(
+                        &at(&format!(".keys[{k}]")),
+                        "controller.kind: a sweep runs each case with each of its `controllers` (name them there)".into(),
+                    ));
+                }
+                let overlaps = |a: &str, b: &str| {
+                    a == b || a.starts_with(&format!("{b}.")) || b.starts_with(&format!("{a}."))
+                };
+                if let Some(j) = parameters
+                    .iter()
+                    .position(|q| q.keys.iter().any(|o| overlaps(o, key)))
+                {
+                    return Err(bad(
+                        &at(&format!(".keys[{k}]")),
+                        format!("{key} is set by parameter[{j}] too: one key, one parameter"),
+                    ));
+                }
+            }
+            if let Some(j) = parameters.iter().position(|q| q.name == p.name) {
+                return Err(bad(
+                    &at(".name"),
+                    format!(
+                        "{:?} is parameter[{j}]'s name too: each column needs its own",
+                        p.name
+                    ),
+                ));
+            }
+            parameters.push(p);
         }
         let any_random = parameters
             .iter()
@@ -229,17 +257,27 @@ impl Sweep {
             parameters,
             base,
         };
-        let n = sweep
-            .grid_points()
-            .checked_mul(samples)
-            .filter(|n| *n <= MAX_CASES);
-        if n.is_none() {
+        let grid = sweep
+            .parameters
+            .iter()
+            .try_fold(1u64, |n, p| match &p.source {
+                Source::Grid(v) => n.checked_mul(v.len() as u64).filter(|n| *n <= MAX_CASES),
+                _ => Some(n),
+            })
+            .ok_or_else(|| {
+                bad(
+                    "parameter",
+                    format!("the grid axes make more than {MAX_CASES} points, the most cases a sweep may have"),
+                )
+            })?;
+        if grid.checked_mul(samples).is_none_or(|n| n > MAX_CASES) {
             return Err(bad(
-                "parameter",
-                format!("the grid times the samples make more than {MAX_CASES} cases"),
+                "samples",
+                format!("{samples}: {grid} grid point(s) × {samples} samples make more than {MAX_CASES} cases"),
             ));
         }
-        // case 0, and every value of every grid axis, make valid scenarios
+        // case 0, and every value of every grid axis, make valid scenarios (with sample 0's
+        // draws, which every grid point shares)
         let mut probes = vec![0u64];
         let mut stride = samples;
         for p in sweep.parameters.iter().rev() {
@@ -278,10 +316,12 @@ impl Sweep {
         self.grid_points() * self.samples
     }
 
-    /// Case `index` (< [`Sweep::cases`]): a function of the seed and the index alone.
+    /// Case `index` (< [`Sweep::cases`]): a function of the seed and the index alone. Its
+    /// draws are those of sample `index mod samples`, the same at every grid point (common
+    /// random numbers: the grid's points are compared on the same plants).
     pub fn case(&self, index: u64) -> Case {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        rng.set_stream(index);
+        rng.set_stream(index % self.samples);
         // the grid point: the first grid parameter varies slowest
         let mut rest = index / self.samples;
         let sizes: Vec<u64> = self
@@ -379,9 +419,19 @@ impl Parameter {
 fn broadcast(base: Option<&Value>, value: &Value) -> Value {
     match (base, number(value)) {
         (Some(Value::Array(b)), Some(x)) if b.iter().all(|v| number(v).is_some()) => {
-            Value::Array(vec![Value::Float(x); b.len()])
+            Value::Array(b.iter().map(|b| like(b, x)).collect())
         }
+        (Some(b), Some(x)) => like(b, x),
         _ => value.clone(),
+    }
+}
+
+/// `x` as a value of `base`'s kind: an integer where the base is one and `x` is whole (a
+/// `range` over `simulation.control_rate_hz`), a float otherwise.
+fn like(base: &Value, x: f64) -> Value {
+    match base {
+        Value::Integer(_) if x.fract() == 0.0 && x.abs() < 9.0e15 => Value::Integer(x as i64),
+        _ => Value::Float(x),
     }
 }
 
@@ -395,10 +445,10 @@ fn scaled(base: Option<&Value>, factor: &Value) -> Value {
         Some(Value::Array(b)) => Value::Array(
             b.iter()
                 .enumerate()
-                .map(|(i, b)| Value::Float(number(b).unwrap_or(f64::NAN) * f(i)))
+                .map(|(i, b)| like(b, number(b).unwrap_or(f64::NAN) * f(i)))
                 .collect(),
         ),
-        Some(b) => Value::Float(number(b).unwrap_or(f64::NAN) * f(0)),
+        Some(b) => like(b, number(b).unwrap_or(f64::NAN) * f(0)),
         None => factor.clone(),
     }
 }

@@ -38,16 +38,33 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
     let count = parts.first().map(|p| p.1).ok_or_else(|| {
         CliError::Input(format!("{}: no part-*-of-*.parquet files", a.dir.display()))
     })?;
+    if let Some(other) = parts.iter().find(|p| p.1 != count) {
+        return Err(CliError::Input(format!(
+            "{}: parts of {count} shards and of {} ({}): one sweep's parts only",
+            a.dir.display(),
+            other.1,
+            other.2.display()
+        )));
+    }
+    if count > super::MAX_SHARDS {
+        return Err(CliError::Input(format!(
+            "{}: parts of {count} shards: at most {}",
+            a.dir.display(),
+            super::MAX_SHARDS
+        )));
+    }
     let missing: Vec<String> = (0..count)
-        .filter(|i| !parts.iter().any(|p| p.0 == *i && p.1 == count))
+        .filter(|i| !parts.iter().any(|p| p.0 == *i))
+        .take(5)
         .map(|i| format!("part-{i:05}-of-{count:05}.parquet"))
         .collect();
-    if !missing.is_empty() || parts.len() as u64 != count {
+    if !missing.is_empty() {
+        let n = count - parts.len() as u64;
         return Err(CliError::Input(format!(
-            "{}: {} parts of {count} (missing: {}; or parts of another shard count)",
+            "{}: {n} of {count} parts are missing: {}{}",
             a.dir.display(),
-            parts.len(),
-            missing.join(", ")
+            missing.join(", "),
+            if n > 5 { ", ..." } else { "" }
         )));
     }
     let (parquet, csv, json_path) = names(&a.dir, None);
@@ -60,6 +77,7 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
     let mut tables = Vec::new();
     let mut first_doc: Option<serde_json::Value> = None;
     let mut complete = true;
+    let mut incomplete = Vec::new();
     for (_, _, p) in &parts {
         let shown = p.display().to_string();
         let f = crate::output::open_regular(p).map_err(|e| CliError::Input(e.to_string()))?;
@@ -89,9 +107,19 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
                 }
             }
         }
-        complete &= doc["complete"] == true;
+        if doc["complete"] != true {
+            complete = false;
+            incomplete.push(shown.clone());
+        }
         first_doc.get_or_insert(doc);
         tables.push(t);
+    }
+    if !incomplete.is_empty() && !a.allow_incomplete {
+        return Err(CliError::Input(format!(
+            "{}: {} was stopped before its end (its sweep.json says complete = false): rerun that shard, or merge with --allow-incomplete",
+            a.dir.display(),
+            incomplete.join(", ")
+        )));
     }
     let merged = Table::concat_sorted(&tables).map_err(|e| CliError::Input(format!("{e:#}")))?;
     let mut doc = first_doc.unwrap_or_default();
@@ -146,12 +174,19 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
     crate::say!("  results: {}, {}", parquet.display(), json_path.display());
     if let Some(p) = &a.plot {
         let name = doc["sweep"].as_str().unwrap_or("").to_string();
-        for f in crate::plot::sweep_figures(p, &merged, &name)? {
-            crate::say!("  figure: {}", f.display());
+        if merged.rows() == 0 {
+            crate::say!("  no figures: no case finished");
+        } else {
+            for f in crate::plot::sweep_figures(p, &merged, &name)? {
+                crate::say!("  figure: {}", f.display());
+            }
         }
     }
     if !complete {
-        crate::say!("  note: a part was stopped by a signal before its end: the table lacks its unfinished cases");
+        crate::say!(
+            "  note (--allow-incomplete): {} stopped before its end: the table lacks its unfinished cases",
+            incomplete.join(", ")
+        );
     }
     Ok(())
 }

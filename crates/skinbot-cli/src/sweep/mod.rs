@@ -66,7 +66,17 @@ pub struct MergeArgs {
     /// Also draw the distributions into DIR.
     #[arg(long, value_name = "DIR")]
     plot: Option<PathBuf>,
+    /// Merge even when a part was stopped by a signal before its end (its unfinished cases
+    /// are then missing from the table).
+    #[arg(long)]
+    allow_incomplete: bool,
 }
+
+/// Most shards a sweep may be split into.
+pub const MAX_SHARDS: u64 = 100_000;
+
+/// Most parallel runs (`--jobs`).
+const MAX_JOBS: usize = 1024;
 
 /// Which cases this process runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,6 +101,11 @@ fn shard_of(text: &str, what: &str) -> Result<Shard, CliError> {
     if count == 0 || index >= count {
         return Err(bad());
     }
+    if count > MAX_SHARDS {
+        return Err(CliError::Input(format!(
+            "{what} {text:?}: at most {MAX_SHARDS} shards"
+        )));
+    }
     Ok(Shard { index, count })
 }
 
@@ -103,6 +118,11 @@ fn resolve_shard(
         return shard_of(s, "--shard").map(Some);
     }
     if let (Some(id), Some(count)) = (env("SLURM_ARRAY_TASK_ID"), env("SLURM_ARRAY_TASK_COUNT")) {
+        if let Some(n) = a.shards {
+            return Err(CliError::Input(format!(
+                "--shards {n}: Slurm's SLURM_ARRAY_TASK_ID is set, which gives the shard; --shards is for Kubernetes' JOB_COMPLETION_INDEX"
+            )));
+        }
         let num = |name: &str, v: &str| {
             v.trim()
                 .parse::<u64>()
@@ -116,14 +136,23 @@ fn resolve_shard(
             Some(m) => num("SLURM_ARRAY_TASK_MIN", &m)?,
             None => 0,
         };
-        let index = id.checked_sub(min).ok_or_else(|| {
-            CliError::Input(format!(
-                "SLURM_ARRAY_TASK_ID={id} is below SLURM_ARRAY_TASK_MIN={min}"
-            ))
-        })?;
+        let step = match env("SLURM_ARRAY_TASK_STEP") {
+            Some(m) => num("SLURM_ARRAY_TASK_STEP", &m)?.max(1),
+            None => 1,
+        };
+        let index = id
+            .checked_sub(min)
+            .filter(|d| d % step == 0)
+            .map(|d| d / step)
+            .filter(|i| *i < count)
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "SLURM_ARRAY_TASK_ID={id} is not MIN + k × STEP with k < COUNT ({min} + k × {step}, k < {count}): skinbot takes a range array (--array=A-B or A-B:S), not a list; or use --shard I/N"
+                ))
+            })?;
         return shard_of(
             &format!("{index}/{count}"),
-            "the Slurm array task (ID - MIN / COUNT)",
+            "the Slurm array task ((ID - MIN) / STEP of COUNT)",
         )
         .map(Some);
     }
@@ -195,7 +224,7 @@ impl Progress {
             Some(b) => b.inc(1),
             None => {
                 let step = (self.total / 10).max(1);
-                if n.is_multiple_of(step) || n == self.total {
+                if (self.total >= 10 && n.is_multiple_of(step)) || n == self.total {
                     let s = self.start.elapsed().as_secs_f64().max(1e-9);
                     let rate = n as f64 / s;
                     crate::console::error_line(&format!(
@@ -260,7 +289,17 @@ pub(super) fn write_outputs(
 /// Runs `skinbot sweep`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let sweep = Sweep::load(&a.sweep).map_err(|e| CliError::Input(e.to_string()))?;
-    let shard = resolve_shard(&a, &|k| std::env::var(k).ok())?;
+    // one shard of one is the whole sweep
+    let shard = resolve_shard(&a, &|k| std::env::var(k).ok())?.filter(|s| s.count > 1);
+    let reserved = rows::reserved();
+    for (i, p) in sweep.parameters.iter().enumerate() {
+        if reserved.contains(&p.name.as_str()) {
+            return Err(CliError::Input(format!(
+                "{}: parameter[{i}].name: {:?} is a column of the results already (give the parameter its own name = \"...\")",
+                sweep.file, p.name
+            )));
+        }
+    }
     let dir = a.output.clone().unwrap_or_else(|| {
         let stem = a
             .sweep
@@ -286,6 +325,12 @@ pub fn main(a: Args) -> Result<(), CliError> {
         .jobs
         .map(NonZeroUsize::get)
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    if jobs > MAX_JOBS {
+        return Err(CliError::Input(format!(
+            "--jobs {jobs}: at most {MAX_JOBS} (this machine has {} cores)",
+            std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+        )));
+    }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     crate::output::stop_gracefully();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -302,7 +347,9 @@ pub fn main(a: Args) -> Result<(), CliError> {
                     return None;
                 }
                 let r = run_case(&sweep, i);
-                progress.tick();
+                if r.is_some() {
+                    progress.tick();
+                }
                 r
             })
             .collect()
@@ -371,8 +418,12 @@ pub fn main(a: Args) -> Result<(), CliError> {
         crate::say!("  csv: {}", csv.display());
     }
     if let Some(p) = &a.plot {
-        for f in crate::plot::sweep_figures(p, &t, &sweep.file)? {
-            crate::say!("  figure: {}", f.display());
+        if t.rows() == 0 {
+            crate::say!("  no figures: no case finished");
+        } else {
+            for f in crate::plot::sweep_figures(p, &t, &sweep.file)? {
+                crate::say!("  figure: {}", f.display());
+            }
         }
     }
     if finished < cases.len() {

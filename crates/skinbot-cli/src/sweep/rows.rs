@@ -72,15 +72,59 @@ fn number(v: &Value) -> f64 {
     }
 }
 
+/// The names of the columns besides the parameters'.
+pub fn reserved() -> Vec<&'static str> {
+    let mut r = vec!["case", "seed", "controller"];
+    r.extend(F64_METRICS.iter().map(|(n, _)| *n));
+    r.extend([
+        "adhesion_limit",
+        "steps",
+        "completed",
+        "within_barrier",
+        "attached",
+        "fault",
+    ]);
+    r
+}
+
+/// The shape of a value, for its columns: a number, an array of n numbers, or anything else.
+fn shape(v: &Value) -> Option<usize> {
+    match v {
+        Value::Array(a)
+            if a.iter()
+                .all(|x| matches!(x, Value::Float(_) | Value::Integer(_))) =>
+        {
+            Some(a.len())
+        }
+        Value::Float(_) | Value::Integer(_) => Some(usize::MAX),
+        _ => None,
+    }
+}
+
 /// The parameter columns of `sweep`: name and the index of its parameter, and for an array
-/// its component. From case 0's values (every case has the same shape).
+/// its component. From case 0's values, unless a grid's values differ in shape (a number and
+/// a vector) or are not numbers, text or flags (tables, arrays of tables): then one text
+/// column of each value as TOML writes it.
 fn parameter_columns(
     sweep: &Sweep,
     first: &[Value],
 ) -> Vec<(String, usize, Option<usize>, Column)> {
+    use skinbot_sim::sweep::Source;
     let mut out = Vec::new();
     for (p, (param, v)) in sweep.parameters.iter().zip(first).enumerate() {
         let key = param.name.clone();
+        let plain = matches!(v, Value::String(_) | Value::Boolean(_)) || shape(v).is_some();
+        let same = match &param.source {
+            Source::Grid(values) => {
+                let s0 = values.first().map(shape);
+                values.iter().all(|x| Some(shape(x)) == s0)
+            }
+            _ => true,
+        };
+        if !(plain && same) {
+            out.push((key, p, None, Column::Str(Vec::new())));
+            continue;
+        }
         match v {
             Value::Array(items) => {
                 for k in 0..items.len() {
@@ -116,7 +160,11 @@ pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
             };
             match col {
                 Column::F64(c) => c.push(item.map_or(f64::NAN, number)),
-                Column::Str(c) => c.push(item.and_then(Value::as_str).unwrap_or("").to_string()),
+                Column::Str(c) => c.push(match item {
+                    Some(Value::String(t)) => t.clone(),
+                    Some(other) => other.to_string(),
+                    None => String::new(),
+                }),
                 Column::Bool(c) => c.push(item.and_then(Value::as_bool).unwrap_or(false)),
                 Column::I64(c) => c.push(0),
             }

@@ -16,7 +16,7 @@ use parquet::schema::types::Type;
 /// One column's values.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Column {
-    /// f64 (`DOUBLE`).
+    /// f64 (`DOUBLE`, optional: a value that is not finite is NULL).
     F64(Vec<f64>),
     /// i64 (`INT64`).
     I64(Vec<i64>),
@@ -173,14 +173,19 @@ impl Table {
     pub fn to_parquet(&self, metadata: &[(&str, String)]) -> anyhow::Result<Vec<u8>> {
         let mut fields = Vec::new();
         for (name, col) in self.names.iter().zip(&self.columns) {
-            let (physical, logical) = match col {
-                Column::F64(_) => (Physical::DOUBLE, None),
-                Column::I64(_) => (Physical::INT64, None),
-                Column::Bool(_) => (Physical::BOOLEAN, None),
-                Column::Str(_) => (Physical::BYTE_ARRAY, Some(LogicalType::String)),
+            let (physical, logical, repetition) = match col {
+                // a value that is not finite (a case that did not run) is NULL
+                Column::F64(_) => (Physical::DOUBLE, None, Repetition::OPTIONAL),
+                Column::I64(_) => (Physical::INT64, None, Repetition::REQUIRED),
+                Column::Bool(_) => (Physical::BOOLEAN, None, Repetition::REQUIRED),
+                Column::Str(_) => (
+                    Physical::BYTE_ARRAY,
+                    Some(LogicalType::String),
+                    Repetition::REQUIRED,
+                ),
             };
             let t = Type::primitive_type_builder(name, physical)
-                .with_repetition(Repetition::REQUIRED)
+                .with_repetition(repetition)
                 .with_logical_type(logical)
                 .build()?;
             fields.push(Arc::new(t));
@@ -207,7 +212,10 @@ impl Table {
                 .ok_or_else(|| anyhow!("the Parquet writer ran out of columns"))?;
             match col {
                 Column::F64(v) => {
-                    cw.typed::<DoubleType>().write_batch(v, None, None)?;
+                    let present: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+                    let levels: Vec<i16> = v.iter().map(|x| i16::from(x.is_finite())).collect();
+                    cw.typed::<DoubleType>()
+                        .write_batch(&present, Some(&levels), None)?;
                 }
                 Column::I64(v) => {
                     cw.typed::<Int64Type>().write_batch(v, None, None)?;
@@ -268,6 +276,7 @@ impl Table {
                     .ok_or_else(|| anyhow!("{shown}: a row longer than the schema"))?;
                 match (col, field) {
                     (Column::F64(v), Field::Double(x)) => v.push(*x),
+                    (Column::F64(v), Field::Null) => v.push(f64::NAN),
                     (Column::I64(v), Field::Long(x)) => v.push(*x),
                     (Column::Bool(v), Field::Bool(x)) => v.push(*x),
                     (Column::Str(v), Field::Str(x)) => v.push(x.clone()),

@@ -17,6 +17,7 @@ mod error;
 mod map;
 mod mission;
 mod overrides;
+pub(crate) use error::parse as parse_text;
 pub(crate) use error::read as read_file;
 pub use mission::Mission;
 pub(crate) use overrides::apply as apply_overrides;

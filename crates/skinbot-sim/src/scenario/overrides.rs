@@ -76,6 +76,24 @@ pub(crate) fn apply(
     Ok(())
 }
 
+/// Puts `value` at `slot`: a table into a table merges key by key (`adhesion={vacuum=4e4}`
+/// changes the vacuum and keeps the file's other adhesion fields); anything else replaces.
+fn assign(slot: &mut Value, value: &Value) {
+    match (slot, value) {
+        (Value::Table(old), Value::Table(new)) => {
+            for (k, v) in new {
+                match old.get_mut(k) {
+                    Some(existing) => assign(existing, v),
+                    None => {
+                        old.insert(k.clone(), v.clone());
+                    }
+                }
+            }
+        }
+        (slot, value) => *slot = value.clone(),
+    }
+}
+
 fn set(table: &mut Table, o: &Override) -> Result<(), String> {
     let segments: Vec<&str> = o.key.split('.').map(str::trim).collect();
     let Some((last, parents)) = segments.split_last() else {
@@ -85,7 +103,7 @@ fn set(table: &mut Table, o: &Override) -> Result<(), String> {
         .entry(parents.first().copied().unwrap_or(*last))
         .or_insert_with(|| Value::Table(Table::new()));
     if parents.is_empty() {
-        *node = o.value.clone();
+        assign(node, &o.value);
         return Ok(());
     }
     let mut at = parents[0].to_string();
@@ -97,7 +115,7 @@ fn set(table: &mut Table, o: &Override) -> Result<(), String> {
                     .entry(seg.to_string())
                     .or_insert_with(|| Value::Table(Table::new()));
                 if is_last {
-                    *next = o.value.clone();
+                    assign(next, &o.value);
                     return Ok(());
                 }
                 next
@@ -114,7 +132,7 @@ fn set(table: &mut Table, o: &Override) -> Result<(), String> {
                     format!("{at} has {len} elements: the index {i} is past its end")
                 })?;
                 if is_last {
-                    *item = o.value.clone();
+                    assign(item, &o.value);
                     return Ok(());
                 }
                 item
@@ -165,6 +183,10 @@ mod tests {
         assert_eq!(t["disturbance"]["terms"][0]["omega"][0], Value::Integer(2));
         set(&mut t, "name=b").unwrap();
         assert_eq!(t["name"], Value::String("b".into()));
+        // a table merges into a table
+        set(&mut t, "robot={k = 2.0}").unwrap();
+        assert_eq!(t["robot"]["m1"], Value::Float(7.5), "kept");
+        assert_eq!(t["robot"]["k"], Value::Float(2.0));
         let e = set(&mut t, "disturbance.terms.3.omega=1").unwrap_err();
         assert_eq!(
             e.to_string(),

@@ -81,6 +81,25 @@ struct RawLogNormal {
 }
 
 /// A parameter of the sweep file, validated; errors are (field, message).
+/// Φ(z), the standard normal's CDF, to 1.5e-7 (Abramowitz & Stegun 7.1.26 for erfc).
+fn normal_cdf(z: f64) -> f64 {
+    if z.is_infinite() {
+        return if z > 0.0 { 1.0 } else { 0.0 };
+    }
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly = t
+        * (0.254_829_592
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erfc = poly * (-x * x).exp();
+    if z >= 0.0 {
+        1.0 - 0.5 * erfc
+    } else {
+        0.5 * erfc
+    }
+}
+
 pub(super) fn parameter(
     p: &RawParameter,
     base: &Table,
@@ -179,6 +198,17 @@ pub(super) fn parameter(
             return Err((
                 at(".normal"),
                 format!("low = {lo}, high = {hi}: the truncation must have low < high"),
+            ));
+        }
+        // a window the redrawing finds in reasonable time: 0.1% of the probability at least
+        // (100 000 draws then miss it with probability e^-100)
+        let mass = normal_cdf((hi - mean) / std) - normal_cdf((lo - mean) / std);
+        if mass < 1e-3 {
+            return Err((
+                at(".normal"),
+                format!(
+                    "low = {lo}, high = {hi}: the window holds {mass:.1e} of N({mean}, {std}), at least 0.001 is needed (it is redrawn until inside)"
+                ),
             ));
         }
         let d = Normal::new(mean, std).map_err(|e| (at(".normal"), e.to_string()))?;

@@ -50,11 +50,14 @@ fn cases_depend_on_the_seed_and_the_index_alone() {
     let mut other = s.clone();
     other.seed += 1;
     assert_ne!(other.case(5).values, five.values);
-    // the grid varies slowest, the samples fastest
+    // the grid varies slowest, the samples fastest; every grid point has the same draws
     for i in 0..12 {
         let k1 = number_at(&s.case(i), "controller.blf.k1");
         let want = if i < 6 { 8.0 } else { 12.0 };
         assert_eq!(k1, Value::Array(vec![Value::Float(want); 3]), "case {i}");
+        if i >= 6 {
+            assert_eq!(s.case(i).values[1..], s.case(i - 6).values[1..], "case {i}");
+        }
     }
     // the fixed overrides come first
     assert_eq!(five.overrides[0].key, "simulation.duration_s");
@@ -81,6 +84,16 @@ fn draws_follow_their_distributions_and_scale_the_base() {
             assert!((0.0..=1.0).contains(&x), "{x}");
         }
     }
+    // integers stay integers: a range over the control rate
+    let p = sweep_file(
+        "integer",
+        "[[parameter]]\nkey = \"simulation.control_rate_hz\"\nrange = { start = 500.0, stop = 1000.0, steps = 2 }\n",
+    );
+    let ints = Sweep::load(&p).expect("a range over an integer");
+    assert_eq!(
+        number_at(&ints.case(0), "simulation.control_rate_hz"),
+        Value::Integer(500)
+    );
     // a larger sweep: the mean of U(0.7, 1.3) is 1 within 4 standard errors
     let mut big = s.clone();
     big.samples = 4000;
@@ -195,6 +208,31 @@ fn bad_sweep_files_are_refused_by_name() {
         "samples",
         "random parameter",
     );
+    refused(
+        "tail",
+        "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 0.0, std = 1.0, low = 4.0, high = 10.0 }\n",
+        "parameter[0].normal",
+        "the window holds 3.2e-5",
+    );
+    refused(
+        "kind",
+        "[[parameter]]\nkey = \"controller.kind\"\nvalues = [\"smc\"]\n",
+        "parameter[0].keys[0]",
+        "controllers",
+    );
+    refused(
+        "twice",
+        "[[parameter]]\nkey = \"robot.m1\"\nvalues = [6.0]\n[[parameter]]\nkey = \"robot\"\nvalues = [{ m1 = 7.0 }]\nname = \"r\"\n",
+        "parameter[1].keys[0]",
+        "set by parameter[0] too",
+    );
+    refused(
+        "wrap",
+        "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = 5.0, stop = 7.0, steps = 5000 }\n[[parameter]]\nkey = \"robot.r1\"\nrange = { start = 0.04, stop = 0.06, steps = 5000 }\n",
+        "parameter",
+        "more than 10000000 points",
+    );
+    refused("syntax", "samples = [1,\n", "(file)", "(line 2, column 14)");
     refused(
         "controller",
         "controllers = [\"pid\"]\n",
