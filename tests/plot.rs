@@ -16,6 +16,25 @@ fn check_svg(p: &Path, title: &str) {
         .map(|n| n.text().unwrap_or(""))
         .collect();
     assert!(texts.contains(title), "{}: no title {title:?}", p.display());
+    // tick labels are plain decimals: no "5.000e-3" (a number with an exponent)
+    for n in doc.descendants().filter(|n| n.is_text()) {
+        let t = n.text().unwrap_or("").trim();
+        let scientific = t
+            .split(|c: char| c.is_whitespace() || c == '(' || c == ')')
+            .any(|w| {
+                let w = w.trim_start_matches(['-', '+', '−']);
+                w.starts_with(|c: char| c.is_ascii_digit())
+                    && w.contains(['e', 'E'])
+                    && w.replace(['e', 'E', '.', '-', '+'], "")
+                        .chars()
+                        .all(|c| c.is_ascii_digit())
+            });
+        assert!(
+            !scientific,
+            "{}: a label in scientific notation: {t:?}",
+            p.display()
+        );
+    }
 }
 
 fn check_png(p: &Path) {
@@ -56,7 +75,7 @@ fn plot_renders_every_figure_from_a_log() {
     }
     let svg = std::fs::read_to_string(dir.join("figs/fig5_errors.svg")).unwrap();
     assert!(
-        svg.contains("time t (s)") && svg.contains("e1 x (m)"),
+        svg.contains("time t (s)") && svg.contains("e1 x (mm)") && svg.contains("±b = ±5 mm"),
         "axis labels with units"
     );
     // the same run logged as JSON draws the same figures, to the byte (the same f32 values)

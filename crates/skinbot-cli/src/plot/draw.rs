@@ -53,6 +53,29 @@ pub(super) fn padded(lo: f64, hi: f64, frac: f64) -> Option<std::ops::Range<f64>
     (a.is_finite() && b.is_finite() && a < b).then_some(a..b)
 }
 
+/// Decimals for the tick labels of an axis over `range` with about `ticks` ticks: enough to
+/// tell neighbouring ticks apart, in plain decimals (no scientific notation).
+pub(super) fn decimals(range: &std::ops::Range<f64>, ticks: usize) -> usize {
+    let step = (range.end - range.start).abs() / ticks.max(1) as f64;
+    if !(step.is_finite() && step > 0.0) {
+        return 3;
+    }
+    (-step.log10().floor()).clamp(0.0, 9.0) as usize
+}
+
+/// A tick label in plain decimals (`-0.0` shown as `0`).
+pub(super) fn tick(v: f64, decimals: usize) -> String {
+    let t = format!("{v:.decimals$}");
+    if t.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        t.trim_start_matches('-').to_string()
+    } else {
+        t
+    }
+}
+
 pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
@@ -90,6 +113,7 @@ where
         }
         let yr =
             padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
+        let (xd, yd) = (decimals(&(x0..x1), 10), decimals(&yr, 10));
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(38)
@@ -102,7 +126,8 @@ where
             .y_desc(ylabel.as_str())
             .label_style((FONT, 13))
             .axis_desc_style((FONT, 14))
-            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .x_label_formatter(&|v| tick(*v, xd))
+            .y_label_formatter(&|v| tick(*v, yd))
             .draw()
             .map_err(err)?;
         for tr in traces {

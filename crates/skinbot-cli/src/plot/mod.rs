@@ -36,12 +36,18 @@ pub struct Args {
     output: PathBuf,
 }
 
+/// A tracking error's points in millimetres (the unit a reader thinks of them in).
+fn mm(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points.into_iter().map(|(t, e)| (t, e * 1e3)).collect()
+}
+
+/// The barrier ±b of `axis`, in mm, as dashed lines over the run.
 fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
     let (t0, t1) = s.span.unwrap_or((0.0, 1.0));
-    let b = s.b[axis];
+    let b = s.b[axis] * 1e3;
     [
         Trace {
-            label: format!("±b = ±{b} m"),
+            label: format!("±b = ±{b} mm"),
             points: vec![(t0, b), (t1, b)],
             color: C_BOUND,
             dashed: true,
@@ -152,13 +158,13 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             .map(|i| {
                 let mut v = vec![Trace {
                     label: format!("e1 {}", AXES[i]),
-                    points: s.column(Q::E1, i),
+                    points: mm(s.column(Q::E1, i)),
                     color: C_ACTUAL,
                     dashed: false,
                     marker: false,
                 }];
                 v.extend(bound_traces(s, i));
-                (format!("e1 {} (m)", AXES[i]), v)
+                (format!("e1 {} (mm)", AXES[i]), v)
             })
             .collect(),
     };
@@ -204,21 +210,21 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                 let mut v = vec![
                     Trace {
                         label: "sliding mode (MODEL.md §6)".into(),
-                        points: smc.column(Q::E1, i),
+                        points: mm(smc.column(Q::E1, i)),
                         color: C_OTHER,
                         dashed: false,
                         marker: false,
                     },
                     Trace {
                         label: "BLF-fuzzy backstepping".into(),
-                        points: blf.column(Q::E1, i),
+                        points: mm(blf.column(Q::E1, i)),
                         color: C_ACTUAL,
                         dashed: false,
                         marker: false,
                     },
                 ];
                 v.extend(bound_traces(blf, i));
-                (format!("e1 {} (m)", AXES[i]), v)
+                (format!("e1 {} (mm)", AXES[i]), v)
             })
             .collect(),
     };

@@ -8,7 +8,7 @@ use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{err, padded, register_font, FONT, H, W};
+use super::draw::{decimals, err, padded, register_font, tick, FONT, H, W};
 use crate::output::render_to;
 use crate::sweep::table::{Column, Table};
 
@@ -68,6 +68,7 @@ where
         })
         .collect();
     let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
+    let xd = decimals(&xr, 10);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(16)
@@ -79,6 +80,8 @@ where
         .configure_mesh()
         .x_desc(x_label)
         .y_desc("runs")
+        .x_label_formatter(&|v| tick(*v, xd))
+        .y_label_formatter(&|v| tick(*v, 0))
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .draw()
@@ -135,6 +138,7 @@ where
     let (y0, y1) = fold(|p| p.1);
     let xr = padded(x0, x1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
     let yr = padded(y0, y1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
+    let (xd, yd) = (decimals(&xr, 10), decimals(&yr, 10));
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(16)
@@ -146,6 +150,8 @@ where
         .configure_mesh()
         .x_desc(xl.as_str())
         .y_desc(yl.as_str())
+        .x_label_formatter(&|v| tick(*v, xd))
+        .y_label_formatter(&|v| tick(*v, yd))
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .draw()
