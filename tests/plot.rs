@@ -37,6 +37,24 @@ fn check_svg(p: &Path, title: &str) {
     }
 }
 
+/// Pixels of `colour` in rows `rows` of the PNG at `p`.
+fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {
+    let file = std::fs::File::open(p).unwrap();
+    let mut dec = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; dec.output_buffer_size()];
+    let info = dec.next_frame(&mut buf).unwrap();
+    let px = info.line_size / info.width as usize;
+    rows.flat_map(|r| {
+        let line = &buf[r * info.line_size..(r + 1) * info.line_size];
+        line.chunks(px)
+            .filter(|c| c[..3] == colour)
+            .collect::<Vec<_>>()
+    })
+    .count()
+}
+
 fn check_png(p: &Path) {
     let file = std::fs::File::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     let mut dec = png::Decoder::new(std::io::BufReader::new(file))
@@ -139,6 +157,22 @@ fn compare_prints_table_1_and_draws_both_controllers() {
         check_svg(&dir.join(format!("figs/{name}.svg")), "Fig.");
         check_png(&dir.join(format!("figs/{name}.png")));
     }
+    // the sliding mode's chattering torques stay in their panels: none of its green in the
+    // title's band above the first panel (the rasteriser's mitred joins spiked up to it)
+    let green = pixels_of(
+        &dir.join("figs/fig6_torques_compare.png"),
+        [30, 150, 60],
+        0..30,
+    );
+    assert_eq!(green, 0, "sliding-mode pixels above the first panel");
+    assert!(
+        pixels_of(
+            &dir.join("figs/fig6_torques_compare.png"),
+            [30, 150, 60],
+            60..260
+        ) > 1000,
+        "and plenty inside it"
+    );
     check_svg(
         &dir.join("figs/fig_adhesion_compare.svg"),
         "contact normal force N",

@@ -80,9 +80,13 @@ pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
+/// Draws `fig`; `joinless` draws each line segment by segment (for the PNG rasteriser, whose
+/// mitred joins at the sharp turns of a chattering signal spike far out of the panel; an SVG
+/// viewer limits its miters, and one polyline keeps the file small).
 pub(super) fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
+    joinless: bool,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -141,6 +145,14 @@ where
                         4,
                         style,
                     ))
+                    .map_err(err)?
+            } else if joinless {
+                chart
+                    .draw_series(
+                        tr.points
+                            .windows(2)
+                            .map(|w| PathElement::new(w.to_vec(), style)),
+                    )
                     .map_err(err)?
             } else {
                 chart
@@ -259,11 +271,11 @@ pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Resu
     let svg = dir.join(format!("{name}.svg"));
     let png = dir.join(format!("{name}.png"));
     let svg = render_to(&svg, |p| {
-        draw(SVGBackend::new(p, (W, H)).into_drawing_area(), fig)
+        draw(SVGBackend::new(p, (W, H)).into_drawing_area(), fig, false)
             .with_context(|| format!("cannot draw {}", svg.display()))
     })?;
     let png = render_to(&png, |p| {
-        draw(BitMapBackend::new(p, (W, H)).into_drawing_area(), fig)
+        draw(BitMapBackend::new(p, (W, H)).into_drawing_area(), fig, true)
             .with_context(|| format!("cannot draw {}", png.display()))
     })?;
     Ok(vec![svg, png])
