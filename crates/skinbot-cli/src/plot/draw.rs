@@ -76,6 +76,36 @@ pub(super) fn tick(v: f64, decimals: usize) -> String {
     }
 }
 
+/// The corner of a panel over `x` × `y` whose legend box (a third of the width, a quarter of
+/// the height for up to 3 entries, more for more) covers the fewest of `points`: the legend
+/// goes where it hides the least data.
+pub(super) fn free_corner<'a>(
+    points: impl Iterator<Item = &'a (f64, f64)>,
+    x: &std::ops::Range<f64>,
+    y: &std::ops::Range<f64>,
+    entries: usize,
+) -> SeriesLabelPosition {
+    let (w, h) = (0.36, (0.09 * entries as f64 + 0.04).min(0.9));
+    let mut counts = [0usize; 4]; // upper right, upper left, lower right, lower left
+    for (px, py) in points {
+        let u = (px - x.start) / (x.end - x.start);
+        let v = (py - y.start) / (y.end - y.start);
+        let (right, left, top, bottom) = (u > 1.0 - w, u < w, v > 1.0 - h, v < h);
+        counts[0] += usize::from(right && top);
+        counts[1] += usize::from(left && top);
+        counts[2] += usize::from(right && bottom);
+        counts[3] += usize::from(left && bottom);
+    }
+    let best = (0..4).min_by_key(|i| counts[*i]).unwrap_or(0);
+    [
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::LowerRight,
+        SeriesLabelPosition::LowerLeft,
+    ][best]
+        .clone()
+}
+
 pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
@@ -118,6 +148,13 @@ where
         let yr =
             padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
         let (xd, yd) = (decimals(&(x0..x1), 10), decimals(&yr, 10));
+        let entries = traces.iter().filter(|t| !t.label.is_empty()).count();
+        let corner = free_corner(
+            traces.iter().flat_map(|t| t.points.iter()),
+            &(x0..x1),
+            &yr,
+            entries,
+        );
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(38)
@@ -182,7 +219,7 @@ where
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 12))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .draw()
             .map_err(err)?;
     }
@@ -308,3 +345,34 @@ pub(super) const C_ACTUAL: RGBColor = RGBColor(220, 90, 20);
 pub(super) const C_REF: RGBColor = RGBColor(30, 90, 220);
 pub(super) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
 pub(super) const C_OTHER: RGBColor = RGBColor(30, 150, 60);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legend goes to the corner with the least data under it.
+    #[test]
+    fn the_legend_takes_the_emptiest_corner() {
+        let (x, y) = (0.0..10.0, 0.0..10.0);
+        // a line rising to the upper right, and data at the upper left too: lower right free
+        let pts: Vec<(f64, f64)> = (0..100)
+            .map(|i| (i as f64 / 10.0, i as f64 / 10.0))
+            .chain((0..50).map(|i| (i as f64 / 50.0, 9.5)))
+            .collect();
+        let c = free_corner(pts.iter(), &x, &y, 2);
+        assert!(matches!(c, SeriesLabelPosition::LowerRight), "{c:?}");
+        // a flat line at the top: a lower corner
+        let top: Vec<(f64, f64)> = (0..100).map(|i| (i as f64 / 10.0, 9.0)).collect();
+        let c = free_corner(top.iter(), &x, &y, 3);
+        assert!(
+            matches!(
+                c,
+                SeriesLabelPosition::LowerRight | SeriesLabelPosition::LowerLeft
+            ),
+            "{c:?}"
+        );
+        // nothing anywhere: the usual upper right
+        let c = free_corner([].iter(), &x, &y, 1);
+        assert!(matches!(c, SeriesLabelPosition::UpperRight), "{c:?}");
+    }
+}
