@@ -91,6 +91,11 @@ fn plot_renders_every_figure_from_a_log() {
         check_svg(&dir.join(format!("figs/{name}.svg")), title);
         check_png(&dir.join(format!("figs/{name}.png")));
     }
+    let fig4 = std::fs::read_to_string(dir.join("figs/fig4_trajectory.svg")).unwrap();
+    assert!(
+        fig4.contains("x − x_d (mm)"),
+        "Fig. 4 shows the tracking error"
+    );
     let svg = std::fs::read_to_string(dir.join("figs/fig5_errors.svg")).unwrap();
     assert!(
         svg.contains("time t (s)") && svg.contains("e1 x (mm)") && svg.contains("±b = ±5 mm"),

@@ -139,10 +139,24 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             })
             .collect()
     };
+    // reference and actual are one line at this scale: a fourth panel shows the difference
+    let mut panels = per_axis(Q::X, "actual x", Q::Xd, "reference x_d", "m", AXES);
+    panels.push((
+        "x − x_d (mm)".into(),
+        (0..3)
+            .map(|i| Trace {
+                label: format!("{} − {}_d", AXES[i], AXES[i]),
+                points: mm(s.column(Q::E1, i)),
+                color: [C_ACTUAL, C_REF, C_OTHER][i],
+                dashed: false,
+                marker: false,
+            })
+            .collect(),
+    ));
     let fig4 = Figure {
         x_label: TIME.into(),
-        title: format!("Fig. 4: tracking trajectory{who}"),
-        panels: per_axis(Q::X, "actual x", Q::Xd, "reference x_d", "m", AXES),
+        title: format!("Fig. 4: tracking trajectory{who}, and the tracking error"),
+        panels,
     };
     files.extend(write_figure(dir, "fig4_trajectory", &fig4)?);
     files.extend(write_3d(
