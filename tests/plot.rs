@@ -91,6 +91,16 @@ fn plot_renders_every_figure_from_a_log() {
         check_svg(&dir.join(format!("figs/{name}.svg")), title);
         check_png(&dir.join(format!("figs/{name}.png")));
     }
+    let fig3d = std::fs::read_to_string(dir.join("figs/fig4_trajectory_3d.svg")).unwrap();
+    for label in [
+        "x (m)",
+        "y (m)",
+        "z (m)",
+        "start",
+        "the inclined plane z = 0",
+    ] {
+        assert!(fig3d.contains(label), "the 3-D figure lacks {label:?}");
+    }
     let fig4 = std::fs::read_to_string(dir.join("figs/fig4_trajectory.svg")).unwrap();
     assert!(
         fig4.contains("x − x_d (mm)"),

@@ -227,6 +227,11 @@ where
     Ok(())
 }
 
+/// The path of the first run, if any.
+fn first_path<'a>(runs: &[&'a Series]) -> Option<&'a [([f64; 3], [f64; 3])]> {
+    runs.first().map(|s| s.path())
+}
+
 /// The 3-D projection of Fig. 4 (reference and actual path).
 pub(super) fn draw_3d<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -248,6 +253,9 @@ where
             hi[i] = hi[i].max(p[i]);
         }
     }
+    // the plane z = 0 the robot walks on is in the picture
+    lo[2] = lo[2].min(0.0);
+    hi[2] = hi[2].max(0.0);
     let mut ranges = Vec::with_capacity(3);
     for i in 0..3 {
         let r = padded(lo[i], hi[i], 0.05).ok_or_else(|| anyhow!("no finite 3-D path to draw"))?;
@@ -270,6 +278,47 @@ where
         .max_light_lines(3)
         .draw()
         .map_err(err)?;
+    // the inclined plane (the skin), z = 0 of the plane frame, under the path
+    let (xr, yr, zr) = (r(0), r(1), r(2));
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            vec![
+                (xr.start, 0.0, yr.start),
+                (xr.end, 0.0, yr.start),
+                (xr.end, 0.0, yr.end),
+                (xr.start, 0.0, yr.end),
+            ],
+            RGBColor(150, 160, 175).mix(0.35).filled(),
+        )))
+        .map_err(err)?
+        .label("the inclined plane z = 0 (the skin)")
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x, y - 5), (x + 18, y + 5)],
+                RGBColor(150, 160, 175).mix(0.6).filled(),
+            )
+        });
+    // where the reference starts
+    if let Some((_, p)) = first_path(runs).and_then(|p| p.first()) {
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((p[0], p[2], p[1]))
+                    + Circle::new((0, 0), 5, BLACK.filled())
+                    + Text::new("start", (8, -8), (FONT, 14)),
+            ))
+            .map_err(err)?;
+    }
+    // the axes' names, at their far ends
+    let name = |t: &'static str| Text::new(t, (0, 0), (FONT, 15));
+    for (t, at) in [
+        ("x (m)", (xr.end, zr.start, yr.start)),
+        ("y (m)", (xr.start, zr.start, yr.end)),
+        ("z (m)", (xr.start, zr.end, yr.start)),
+    ] {
+        chart
+            .draw_series(std::iter::once(EmptyElement::at(at) + name(t)))
+            .map_err(err)?;
+    }
     let colors = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
     let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
     chart

@@ -162,7 +162,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d",
-        &format!("Fig. 4: trajectory in 3-D{who}: x, y horizontal, z up (m)"),
+        &format!("Fig. 4: trajectory in 3-D{who}, in the plane's frame: x up the slope, y across, z out (m)"),
         &[s],
     )?);
     let fig5 = Figure {
@@ -317,7 +317,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d_compare",
-        "Fig. 4: trajectories in 3-D: x, y horizontal, z up (m)",
+        "Fig. 4: trajectories in 3-D, in the plane's frame: x up the slope, y across, z out (m)",
         &[blf, smc],
     )?);
     Ok(files)
