@@ -28,6 +28,52 @@ pub(super) struct Trace {
     pub(super) dashed: bool,
     /// A dot at every point.
     pub(super) marker: bool,
+    /// The panel's range is the other traces' (this one dwarfs them), and this one is drawn
+    /// cut at the panel's edges.
+    pub(super) clipped: bool,
+}
+
+/// `points` cut to lo ≤ y ≤ hi: the runs inside, with the crossing points where a segment
+/// leaves or enters the band.
+pub(super) fn clip_y(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let inside = |y: f64| y >= lo && y <= hi;
+    let cross = |a: (f64, f64), b: (f64, f64), y: f64| {
+        let f = (y - a.1) / (b.1 - a.1);
+        (a.0 + (b.0 - a.0) * f, y)
+    };
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    for (i, &p) in points.iter().enumerate() {
+        let prev = i.checked_sub(1).and_then(|j| points.get(j)).copied();
+        match (prev, inside(p.1)) {
+            (None, true) => run.push(p),
+            (None, false) => {}
+            (Some(a), true) => {
+                if !inside(a.1) {
+                    // entering: from the edge it crossed
+                    let edge = if a.1 > hi { hi } else { lo };
+                    run.push(cross(a, p, edge));
+                }
+                run.push(p);
+            }
+            (Some(a), false) => {
+                if inside(a.1) {
+                    let edge = if p.1 > hi { hi } else { lo };
+                    run.push(cross(a, p, edge));
+                    runs.push(std::mem::take(&mut run));
+                } else if (a.1 > hi && p.1 < lo) || (a.1 < lo && p.1 > hi) {
+                    // across the whole band in one segment
+                    let (e1, e2) = if a.1 > hi { (hi, lo) } else { (lo, hi) };
+                    runs.push(vec![cross(a, p, e1), cross(a, p, e2)]);
+                }
+            }
+        }
+    }
+    if !run.is_empty() {
+        runs.push(run);
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
 }
 
 /// The x axis of a figure over time.
@@ -131,12 +177,15 @@ where
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
+        let ranging = traces.iter().any(|t| !t.clipped);
         for tr in traces {
             for (x, y) in &tr.points {
                 x0 = x0.min(*x);
                 x1 = x1.max(*x);
-                y0 = y0.min(*y);
-                y1 = y1.max(*y);
+                if !(ranging && tr.clipped) {
+                    y0 = y0.min(*y);
+                    y1 = y1.max(*y);
+                }
             }
         }
         if !(x0.is_finite() && y0.is_finite()) {
@@ -148,6 +197,7 @@ where
         let yr =
             padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
         let (xd, yd) = (decimals(&(x0..x1), 10), decimals(&yr, 10));
+        let (ylo, yhi) = (yr.start, yr.end);
         let entries = traces.iter().filter(|t| !t.label.is_empty()).count();
         let corner = free_corner(
             traces.iter().flat_map(|t| t.points.iter()),
@@ -183,18 +233,20 @@ where
                         style,
                     ))
                     .map_err(err)?
-            } else if joinless {
-                chart
-                    .draw_series(
-                        tr.points
-                            .windows(2)
-                            .map(|w| PathElement::new(w.to_vec(), style)),
-                    )
-                    .map_err(err)?
             } else {
-                chart
-                    .draw_series(LineSeries::new(tr.points.iter().copied(), style))
-                    .map_err(err)?
+                // cut at the panel's edges (a no-op for a trace that set the range)
+                let runs = clip_y(&tr.points, ylo, yhi);
+                if joinless {
+                    chart
+                        .draw_series(runs.iter().flat_map(|r| {
+                            r.windows(2).map(|w| PathElement::new(w.to_vec(), style))
+                        }))
+                        .map_err(err)?
+                } else {
+                    chart
+                        .draw_series(runs.iter().map(|r| PathElement::new(r.clone(), style)))
+                        .map_err(err)?
+                }
             };
             if !tr.label.is_empty() {
                 series.label(tr.label.as_str()).legend(move |(x, y)| {
@@ -398,6 +450,44 @@ pub(super) const C_OTHER: RGBColor = RGBColor(30, 150, 60);
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Clipping keeps the runs inside the band, adds the crossings, and drops what is out.
+    #[test]
+    fn clipping_cuts_at_the_edges() {
+        let pts = [
+            (0.0, 0.0),
+            (1.0, 2.0),
+            (2.0, 0.5),
+            (3.0, -3.0),
+            (4.0, 3.0),
+            (5.0, 0.0),
+        ];
+        let runs = clip_y(&pts, -1.0, 1.0);
+        assert_eq!(
+            runs,
+            // the crossings worked by hand: (1, 2)→(2, 0.5) meets y = 1 two thirds along,
+            // (2, 0.5)→(3, −3) meets −1 at 1.5/3.5, (3, −3)→(4, 3) crosses the whole band
+            // (−1 a third along, 1 two thirds), (4, 3)→(5, 0) enters two thirds along
+            vec![
+                vec![(0.0, 0.0), (0.5, 1.0)],
+                vec![(1.0 + 2.0 / 3.0, 1.0), (2.0, 0.5), (2.0 + 1.5 / 3.5, -1.0)],
+                vec![(3.0 + 1.0 / 3.0, -1.0), (3.0 + 2.0 / 3.0, 1.0)],
+                vec![(4.0 + 2.0 / 3.0, 1.0), (5.0, 0.0)],
+            ]
+        );
+        for r in &runs {
+            assert!(r.iter().all(|p| (-1.0..=1.0).contains(&p.1)));
+        }
+        assert_eq!(
+            clip_y(&[(0.0, 0.5), (1.0, 0.7)], 0.0, 1.0).len(),
+            1,
+            "all inside"
+        );
+        assert!(
+            clip_y(&[(0.0, 5.0), (1.0, 6.0)], 0.0, 1.0).is_empty(),
+            "all out"
+        );
+    }
 
     /// The legend goes to the corner with the least data under it.
     #[test]

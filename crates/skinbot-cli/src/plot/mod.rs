@@ -52,6 +52,7 @@ fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
             color: C_BOUND,
             dashed: true,
             marker: false,
+            clipped: false,
         },
         Trace {
             label: String::new(),
@@ -59,6 +60,7 @@ fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
             color: C_BOUND,
             dashed: true,
             marker: false,
+            clipped: false,
         },
     ]
 }
@@ -126,6 +128,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                             color: C_REF,
                             dashed: false,
                             marker: false,
+                            clipped: false,
                         },
                         Trace {
                             label: la.to_string(),
@@ -133,6 +136,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                             color: C_ACTUAL,
                             dashed: false,
                             marker: false,
+                            clipped: false,
                         },
                     ],
                 )
@@ -150,6 +154,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                 color: [C_ACTUAL, C_REF, C_OTHER][i],
                 dashed: false,
                 marker: false,
+                clipped: false,
             })
             .collect(),
     ));
@@ -176,6 +181,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                     color: C_ACTUAL,
                     dashed: false,
                     marker: false,
+                    clipped: false,
                 }];
                 v.extend(bound_traces(s, i));
                 (format!("e1 {} (mm)", AXES[i]), v)
@@ -196,6 +202,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                         color: C_ACTUAL,
                         dashed: false,
                         marker: false,
+                        clipped: false,
                     }],
                 )
             })
@@ -228,6 +235,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                         color: C_OTHER,
                         dashed: false,
                         marker: false,
+                        clipped: false,
                     },
                     Trace {
                         label: "BLF-fuzzy backstepping".into(),
@@ -235,6 +243,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                         color: C_ACTUAL,
                         dashed: false,
                         marker: false,
+                        clipped: false,
                     },
                 ];
                 v.extend(bound_traces(blf, i));
@@ -248,22 +257,44 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
         title: "Fig. 6: joint torques, sliding mode vs BLF backstepping".into(),
         panels: (0..3)
             .map(|i| {
+                // the sliding mode's chatter can dwarf the BLF torques: then the panel is the
+                // BLF's range, and the chatter is cut at its edges (and said so)
+                let (s, b) = (smc.column(Q::Tau, i), blf.column(Q::Tau, i));
+                let span = |v: &[(f64, f64)]| {
+                    let (lo, hi) = v
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
+                            (a.min(p.1), c.max(p.1))
+                        });
+                    hi - lo
+                };
+                let clipped = span(&s) > 5.0 * span(&b) && span(&b) > 0.0;
                 (
-                    format!("{} (N·m)", JOINTS[i]),
+                    format!(
+                        "{} (N·m){}",
+                        JOINTS[i],
+                        if clipped { ", SMC clipped" } else { "" }
+                    ),
                     vec![
                         Trace {
-                            label: "sliding mode (MODEL.md §6)".into(),
-                            points: smc.column(Q::Tau, i),
+                            label: if clipped {
+                                "sliding mode (MODEL.md §6), cut at the panel's edges".into()
+                            } else {
+                                "sliding mode (MODEL.md §6)".into()
+                            },
+                            points: s,
                             color: C_OTHER,
                             dashed: false,
                             marker: false,
+                            clipped,
                         },
                         Trace {
                             label: "BLF-fuzzy backstepping".into(),
-                            points: blf.column(Q::Tau, i),
+                            points: b,
                             color: C_ACTUAL,
                             dashed: false,
                             marker: false,
+                            clipped: false,
                         },
                     ],
                 )
@@ -290,6 +321,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     color: C_OTHER,
                     dashed: false,
                     marker: false,
+                    clipped: false,
                 },
                 Trace {
                     label: "BLF-fuzzy backstepping".into(),
@@ -297,6 +329,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     color: C_ACTUAL,
                     dashed: false,
                     marker: false,
+                    clipped: false,
                 },
             ];
             if axis == 1 {
@@ -307,6 +340,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     color: C_BOUND,
                     dashed: true,
                     marker: false,
+                    clipped: false,
                 });
             }
             (label.to_string(), v)

@@ -142,6 +142,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
                 color: colour,
                 dashed: false,
                 marker: true,
+                clipped: false,
             });
         }
     }
@@ -167,6 +168,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
                 color: c,
                 dashed: false,
                 marker: true,
+                clipped: false,
             })
             .collect();
         let n = runs.iter().map(|r| r.rows.len()).max().unwrap_or(1);
@@ -177,6 +179,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
                 color: C_BOUND,
                 dashed: true,
                 marker: false,
+                clipped: false,
             });
         }
         v
