@@ -12,6 +12,7 @@ use anyhow::Context;
 use crate::output::Plan;
 use crate::CliError;
 
+mod axes;
 mod draw;
 mod series;
 mod sweep;

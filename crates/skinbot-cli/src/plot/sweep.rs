@@ -8,7 +8,8 @@ use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{decimals, err, padded, register_font, tick, FONT, H, W};
+use super::axes::{decimals, tick};
+use super::draw::{err, padded, register_font, FONT, H, W};
 use crate::output::render_to;
 use crate::sweep::table::{Column, Table};
 
