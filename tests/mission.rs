@@ -11,6 +11,9 @@ use std::path::Path;
 use serde_json::Value;
 use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
 
+mod common;
+use common::figure::{check_figure, Kind};
+
 fn walk_scenario() -> String {
     workspace_root()
         .join("scenarios/fuselage-walk.toml")
@@ -236,15 +239,7 @@ fn a_mission_log_is_in_world_coordinates() {
     let o = skinbot(&dir, &["plot", "walk.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     for name in ["fig_walk_footholds", "fig_walk_phases"] {
-        let file = std::fs::File::open(dir.join(format!("figs/{name}.png"))).unwrap();
-        let mut dec = png::Decoder::new(std::io::BufReader::new(file))
-            .read_info()
-            .expect("a PNG");
-        let mut buf = vec![0; dec.output_buffer_size()];
-        let info = dec.next_frame(&mut buf).expect("the PNG decodes");
-        assert!(info.width >= 800 && info.height >= 600);
-        let svg = std::fs::read_to_string(dir.join(format!("figs/{name}.svg"))).unwrap();
-        assert!(svg.contains("<svg"));
+        check_figure(&dir.join("figs"), name, "fuselage-walk", Kind::Charts);
     }
     let svg = std::fs::read_to_string(dir.join("figs/fig_walk_footholds.svg")).unwrap();
     assert!(svg.contains("axial station s (m)") && svg.contains("R φ (m)"));

@@ -1,76 +1,25 @@
-//! `skinbot plot` on a real log, and `skinbot compare --plot`: every figure file exists,
-//! SVGs are well-formed XML with titles and axis labels, PNGs decode to a non-blank image.
+//! `skinbot plot` on a real log, and `skinbot compare --plot`: every figure passes
+//! `common::figure`'s checks (the SVG parsed: its title, nothing outside a chart, plain
+//! ticks, a unit on every axis; the PNG decoded at 2×), in each controller's colour.
 
 use std::path::Path;
 
 use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
-fn check_svg(p: &Path, title: &str) {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let doc = roxmltree::Document::parse(&text)
-        .unwrap_or_else(|e| panic!("{}: not XML: {e}", p.display()));
-    assert_eq!(doc.root_element().tag_name().name(), "svg");
-    let texts: String = doc
-        .descendants()
-        .filter(|n| n.is_text())
-        .map(|n| n.text().unwrap_or(""))
-        .collect();
-    assert!(texts.contains(title), "{}: no title {title:?}", p.display());
-    // tick labels are plain decimals: no "5.000e-3" (a number with an exponent)
-    for n in doc.descendants().filter(|n| n.is_text()) {
-        let t = n.text().unwrap_or("").trim();
-        let scientific = t
-            .split(|c: char| c.is_whitespace() || c == '(' || c == ')')
-            .any(|w| {
-                let w = w.trim_start_matches(['-', '+', '−']);
-                w.starts_with(|c: char| c.is_ascii_digit())
-                    && w.contains(['e', 'E'])
-                    && w.replace(['e', 'E', '.', '-', '+'], "")
-                        .chars()
-                        .all(|c| c.is_ascii_digit())
-            });
-        assert!(
-            !scientific,
-            "{}: a label in scientific notation: {t:?}",
-            p.display()
-        );
-    }
-}
+mod common;
+use common::figure::{check_figure, decode_png, Kind};
 
 /// Pixels of `colour` in rows `rows` of the PNG at `p`.
 fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {
-    let file = std::fs::File::open(p).unwrap();
-    let mut dec = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .unwrap();
-    let mut buf = vec![0; dec.output_buffer_size()];
-    let info = dec.next_frame(&mut buf).unwrap();
-    let px = info.line_size / info.width as usize;
+    let ((w, _, px), buf) = decode_png(p);
+    let line = w as usize * px;
     rows.flat_map(|r| {
-        let line = &buf[r * info.line_size..(r + 1) * info.line_size];
-        line.chunks(px)
+        buf[r * line..(r + 1) * line]
+            .chunks(px)
             .filter(|c| c[..3] == colour)
             .collect::<Vec<_>>()
     })
     .count()
-}
-
-fn check_png(p: &Path) {
-    let file = std::fs::File::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    let mut dec = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .expect("a PNG");
-    let mut buf = vec![0; dec.output_buffer_size()];
-    let info = dec.next_frame(&mut buf).expect("PNG decodes");
-    assert_eq!((info.width, info.height), (1000, 900));
-    let px = info.line_size / info.width as usize;
-    let distinct: std::collections::HashSet<&[u8]> = buf[..info.buffer_size()].chunks(px).collect();
-    assert!(
-        distinct.len() > 20,
-        "{}: looks blank ({} colours)",
-        p.display(),
-        distinct.len()
-    );
 }
 
 #[test]
@@ -81,15 +30,19 @@ fn plot_renders_every_figure_from_a_log() {
     assert_eq!(o.code, 0, "{}", o.stderr);
     let o = skinbot(&dir, &["plot", "p.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
-    for (name, title) in [
-        ("fig4_trajectory", "Fig. 4"),
-        ("fig4_trajectory_3d", "Fig. 4"),
-        ("fig5_errors", "Fig. 5"),
-        ("fig6_torques", "Fig. 6"),
-        ("fig7_fuzzy", "Fig. 7"),
+    for (name, title, kind) in [
+        ("fig4_trajectory", "Fig. 4", Kind::Charts),
+        ("fig4_trajectory_3d", "Fig. 4", Kind::ThreeD),
+        ("fig5_errors", "Fig. 5", Kind::Charts),
+        ("fig6_torques", "Fig. 6", Kind::Charts),
+        ("fig7_fuzzy", "Fig. 7", Kind::Charts),
     ] {
-        check_svg(&dir.join(format!("figs/{name}.svg")), title);
-        check_png(&dir.join(format!("figs/{name}.png")));
+        let svg = check_figure(&dir.join("figs"), name, title, kind);
+        // the title names the scenario the log ran
+        assert!(
+            svg.contains("scenario paper"),
+            "{name}: no scenario in the title"
+        );
     }
     let fig3d = std::fs::read_to_string(dir.join("figs/fig4_trajectory_3d.svg")).unwrap();
     for label in [
@@ -164,35 +117,29 @@ fn compare_prints_table_1_and_draws_both_controllers() {
             o.stdout
         );
     }
-    for name in [
-        "fig5_errors_compare",
-        "fig6_torques_compare",
-        "fig4_trajectory_3d_compare",
+    let figs = dir.join("figs");
+    for (name, kind) in [
+        ("fig5_errors_compare", Kind::Charts),
+        ("fig6_torques_compare", Kind::Charts),
+        ("fig4_trajectory_3d_compare", Kind::ThreeD),
+        ("fig_adhesion_compare", Kind::Charts),
     ] {
-        check_svg(&dir.join(format!("figs/{name}.svg")), "Fig.");
-        check_png(&dir.join(format!("figs/{name}.png")));
+        let svg = check_figure(&figs, name, "scenario paper", kind);
+        // one colour per controller in every figure: BLF orange, SMC green
+        assert!(
+            svg.contains("#DC5A14") && svg.contains("#1E963C"),
+            "{name}: the controllers' colours"
+        );
     }
     // the sliding mode's chattering torques stay in their panels: none of its green in the
-    // title's band above the first panel (the rasteriser's mitred joins spiked up to it)
-    let green = pixels_of(
-        &dir.join("figs/fig6_torques_compare.png"),
-        [30, 150, 60],
-        0..30,
-    );
+    // title's band above the first panel (PNG rows, at 2×)
+    let png = figs.join("fig6_torques_compare.png");
+    let green = pixels_of(&png, [30, 150, 60], 0..60);
     assert_eq!(green, 0, "sliding-mode pixels above the first panel");
     assert!(
-        pixels_of(
-            &dir.join("figs/fig6_torques_compare.png"),
-            [30, 150, 60],
-            60..260
-        ) > 1000,
+        pixels_of(&png, [30, 150, 60], 120..520) > 4000,
         "and plenty inside it"
     );
-    check_svg(
-        &dir.join("figs/fig_adhesion_compare.svg"),
-        "contact normal force N",
-    );
-    check_png(&dir.join("figs/fig_adhesion_compare.png"));
     assert!(o.stdout.contains("adhesion of the holder"), "{}", o.stdout);
     assert!(dir.join("paper-blf-fuzzy.mcap").exists() && dir.join("paper-smc.mcap").exists());
     let o = skinbot_with(&dir, "compare", &paper, &["--json", "--no-log"]);

@@ -11,6 +11,9 @@ use skinbot_workspace::{
     assert_one_line_error, paper_scenario, scratch, skinbot, skinbot_bin, workspace_root, Output,
 };
 
+mod common;
+use common::figure::{check_figure, Kind};
+
 fn fixture() -> String {
     workspace_root()
         .join("tests/fixtures/sweep-small.toml")
@@ -55,8 +58,22 @@ fn jobs_and_shards_give_identical_rows() {
         assert_eq!(o.code, 0, "{args:?} {env:?}: {}", o.stderr);
         o
     };
-    let one = run(&["--jobs", "1", "-o", "j1"], &[]);
+    let one = run(&["--jobs", "1", "-o", "j1", "--plot", "figs"], &[]);
     assert!(one.stdout.contains("12 of 12 cases"), "{}", one.stdout);
+    // the sweep's figures in the style of every other: units, frames, 2× PNG, colours
+    for name in [
+        "fig_sweep_error_hist",
+        "fig_sweep_torque_tv_hist",
+        "fig_sweep_scatter",
+    ] {
+        let svg = check_figure(&dir.join("figs"), name, "sweep", Kind::Charts);
+        if name != "fig_sweep_scatter" {
+            assert!(
+                svg.contains("#DC5A14") && svg.contains("#1E963C"),
+                "{name}: BLF orange and SMC green, as in every figure"
+            );
+        }
+    }
     run(&["--jobs", "8", "-o", "j8"], &[]);
     for i in 0..4 {
         let shard = format!("{i}/4");

@@ -112,6 +112,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let mut logs = Vec::new();
     for (kind, target) in ControllerKind::ALL.into_iter().zip(&targets) {
         let mut series = Series::default();
+        series.scenario = s.name().to_string();
         let log = (!a.no_log).then_some(crate::log::LogSpec {
             path: Some(target),
             every,

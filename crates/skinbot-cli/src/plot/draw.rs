@@ -1,13 +1,13 @@
 //! Drawing: the font, figure panels with their traces, the 3-D path, SVG and PNG files.
 
-use anyhow::{anyhow, Context};
+use anyhow::anyhow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 use super::axes::{clip_y, decimals, free_corner, tick};
+pub(super) use super::style::*;
 use super::Series;
-use crate::output::render_to;
 
 pub(super) const FONT: &str = "DejaVu Sans";
 pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
@@ -61,13 +61,11 @@ pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
-/// Draws `fig`; `joinless` draws each line segment by segment (for the PNG rasteriser, whose
-/// mitred joins at the sharp turns of a chattering signal spike far out of the panel; an SVG
-/// viewer limits its miters, and one polyline keeps the file small).
+/// Draws `fig`: its panels stacked, each in a frame (the chart area, which nothing drawn
+/// leaves), with a legend in the corner its data leaves free.
 pub(super) fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
-    joinless: bool,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -126,6 +124,7 @@ where
             .y_label_formatter(&|v| tick(*v, yd))
             .draw()
             .map_err(err)?;
+        frame(&chart)?;
         for tr in traces {
             let color = tr.color;
             let style = ShapeStyle::from(&color).stroke_width(if tr.dashed { 1 } else { 2 });
@@ -141,17 +140,9 @@ where
             } else {
                 // cut at the panel's edges (a no-op for a trace that set the range)
                 let runs = clip_y(&tr.points, ylo, yhi);
-                if joinless {
-                    chart
-                        .draw_series(runs.iter().flat_map(|r| {
-                            r.windows(2).map(|w| PathElement::new(w.to_vec(), style))
-                        }))
-                        .map_err(err)?
-                } else {
-                    chart
-                        .draw_series(runs.iter().map(|r| PathElement::new(r.clone(), style)))
-                        .map_err(err)?
-                }
+                chart
+                    .draw_series(runs.iter().map(|r| PathElement::new(r.clone(), style)))
+                    .map_err(err)?
             };
             if !tr.label.is_empty() {
                 series.label(tr.label.as_str()).legend(move |(x, y)| {
@@ -171,14 +162,7 @@ where
                     .map_err(err)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 12))
-            .position(corner)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, corner)?;
     }
     root.present().map_err(err)?;
     Ok(())
@@ -276,17 +260,17 @@ where
             .draw_series(std::iter::once(EmptyElement::at(at) + name(t)))
             .map_err(err)?;
     }
-    let colors = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
     let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
     chart
         .draw_series(LineSeries::new(
             first.path().iter().map(|(_, p)| (p[0], p[2], p[1])),
-            ShapeStyle::from(&BLUE).stroke_width(2),
+            ShapeStyle::from(&C_REF).stroke_width(2),
         ))
         .map_err(err)?
         .label("reference x_d")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLUE));
-    for (s, c) in runs.iter().zip(colors) {
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], C_REF));
+    for s in runs {
+        let c = controller_colour(&s.controller);
         chart
             .draw_series(LineSeries::new(
                 s.path().iter().map(|(p, _)| (p[0], p[2], p[1])),
@@ -296,32 +280,13 @@ where
             .label(format!("actual x ({})", s.controller))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(err)?;
     Ok(())
 }
 
-pub(super) const W: u32 = 1000;
-pub(super) const H: u32 = 900;
-
 pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Result<Vec<PathBuf>> {
-    let svg = dir.join(format!("{name}.svg"));
-    let png = dir.join(format!("{name}.png"));
-    let svg = render_to(&svg, |p| {
-        draw(SVGBackend::new(p, (W, H)).into_drawing_area(), fig, false)
-            .with_context(|| format!("cannot draw {}", svg.display()))
-    })?;
-    let png = render_to(&png, |p| {
-        draw(BitMapBackend::new(p, (W, H)).into_drawing_area(), fig, true)
-            .with_context(|| format!("cannot draw {}", png.display()))
-    })?;
-    Ok(vec![svg, png])
+    write_svg_png(dir, name, |area| draw(area, fig))
 }
 
 pub(super) fn write_3d(
@@ -330,24 +295,31 @@ pub(super) fn write_3d(
     title: &str,
     runs: &[&Series],
 ) -> anyhow::Result<Vec<PathBuf>> {
-    let svg = dir.join(format!("{name}.svg"));
-    let png = dir.join(format!("{name}.png"));
-    let svg = render_to(&svg, |p| {
-        draw_3d(SVGBackend::new(p, (W, H)).into_drawing_area(), title, runs)
-            .with_context(|| format!("cannot draw {}", svg.display()))
-    })?;
-    let png = render_to(&png, |p| {
-        draw_3d(
-            BitMapBackend::new(p, (W, H)).into_drawing_area(),
-            title,
-            runs,
-        )
-        .with_context(|| format!("cannot draw {}", png.display()))
-    })?;
-    Ok(vec![svg, png])
+    write_svg_png(dir, name, |area| draw_3d(area, title, runs))
 }
 
-pub(super) const C_ACTUAL: RGBColor = RGBColor(220, 90, 20);
-pub(super) const C_REF: RGBColor = RGBColor(30, 90, 220);
-pub(super) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
-pub(super) const C_OTHER: RGBColor = RGBColor(30, 150, 60);
+/// The frame of `chart`'s plotting area: a box around the data, as in print, and the mark
+/// by which a test finds the chart area (an unfilled black rectangle).
+pub(super) fn frame<DB: DrawingBackend>(
+    chart: &ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let area = chart.plotting_area();
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (
+        i32::try_from(w).unwrap_or(i32::MAX),
+        i32::try_from(h).unwrap_or(i32::MAX),
+    );
+    area.strip_coord_spec()
+        .draw(&Rectangle::new(
+            [(0, 0), (w - 1, h - 1)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(err)
+}

@@ -1,9 +1,12 @@
 //! `skinbot plot`: the paper's Figs. 4-7 from an MCAP log (read back, not re-simulated),
 //! and the BLF-vs-SMC figures of `skinbot compare --plot`.
 //!
-//! Every figure is written as SVG and PNG. Text uses DejaVu Sans compiled into the binary
-//! (the `dejavu` crate through plotters' `ab_glyph` backend), so figures render the same on
-//! a machine with no fonts installed.
+//! Every figure is written as SVG and as PNG, the SVG rasterised at twice its size by resvg
+//! (`style`). Text uses DejaVu Sans compiled into the binary (the `dejavu` crate, for
+//! plotters' text layout and for the rasteriser), so figures render the same on a machine
+//! with no fonts installed. One style holds in every figure: the colours of the controllers
+//! and quantities, a frame round each chart, plain-decimal ticks, units on every axis, and a
+//! title that names the scenario.
 
 use std::path::{Path, PathBuf};
 
@@ -15,10 +18,12 @@ use crate::CliError;
 mod axes;
 mod draw;
 mod series;
+mod style;
 mod sweep;
 mod walk;
 use draw::*;
 pub use series::{Series, Q};
+pub use style::{png_of_svg, PNG_SCALE};
 pub use sweep::{sweep_figures, SWEEP_FIGURES};
 pub use walk::{walk_figures, WalkRow, WalkRows, WALK_FIGURES};
 
@@ -101,15 +106,31 @@ pub fn plan_figures(
     Ok(())
 }
 
+/// ", scenario NAME" for a title, or nothing when the name is unknown.
+fn scenario_tag(name: &str) -> String {
+    if name.is_empty() {
+        String::new()
+    } else {
+        format!(", scenario {name}")
+    }
+}
+
 /// Figs. 4-7 of one run.
 pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
-    let who = if s.controller.is_empty() {
-        String::new()
-    } else {
-        format!(" ({})", s.controller)
-    };
+    // what and which: the controller, and the scenario the log ran
+    let who = format!(
+        "{}{}",
+        if s.controller.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", s.controller)
+        },
+        scenario_tag(&s.scenario)
+    );
+    // the run's line in its controller's colour, as in every figure
+    let actual = controller_colour(&s.controller);
     let mut files = Vec::new();
     let per_axis = |data_a: Q,
                     la: &str,
@@ -134,7 +155,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                         Trace {
                             label: la.to_string(),
                             points: s.column(data_a, i),
-                            color: C_ACTUAL,
+                            color: actual,
                             dashed: false,
                             marker: false,
                             clipped: false,
@@ -152,7 +173,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             .map(|i| Trace {
                 label: format!("{} − {}_d", AXES[i], AXES[i]),
                 points: mm(s.column(Q::E1, i)),
-                color: [C_ACTUAL, C_REF, C_OTHER][i],
+                color: C_AXES[i],
                 dashed: false,
                 marker: false,
                 clipped: false,
@@ -168,7 +189,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d",
-        &format!("Fig. 4: trajectory in 3-D{who}, in the plane's frame: x up the slope, y across, z out (m)"),
+        &format!("Fig. 4: trajectory in 3-D in the plane's frame (x up the slope){who}"),
         &[s],
     )?);
     let fig5 = Figure {
@@ -179,7 +200,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                 let mut v = vec![Trace {
                     label: format!("e1 {}", AXES[i]),
                     points: mm(s.column(Q::E1, i)),
-                    color: C_ACTUAL,
+                    color: actual,
                     dashed: false,
                     marker: false,
                     clipped: false,
@@ -200,7 +221,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
                     vec![Trace {
                         label: JOINTS[i].into(),
                         points: s.column(Q::Tau, i),
-                        color: C_ACTUAL,
+                        color: actual,
                         dashed: false,
                         marker: false,
                         clipped: false,
@@ -223,17 +244,18 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
 pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
+    let on = scenario_tag(&blf.scenario);
     let mut files = Vec::new();
     let fig5 = Figure {
         x_label: TIME.into(),
-        title: "Fig. 5: tracking errors, sliding mode vs BLF backstepping".into(),
+        title: format!("Fig. 5: tracking errors, sliding mode vs BLF backstepping{on}"),
         panels: (0..3)
             .map(|i| {
                 let mut v = vec![
                     Trace {
                         label: "sliding mode (MODEL.md §6)".into(),
                         points: mm(smc.column(Q::E1, i)),
-                        color: C_OTHER,
+                        color: C_SMC,
                         dashed: false,
                         marker: false,
                         clipped: false,
@@ -241,7 +263,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                     Trace {
                         label: "BLF-fuzzy backstepping".into(),
                         points: mm(blf.column(Q::E1, i)),
-                        color: C_ACTUAL,
+                        color: C_BLF,
                         dashed: false,
                         marker: false,
                         clipped: false,
@@ -255,7 +277,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_figure(dir, "fig5_errors_compare", &fig5)?);
     let fig6 = Figure {
         x_label: TIME.into(),
-        title: "Fig. 6: joint torques, sliding mode vs BLF backstepping".into(),
+        title: format!("Fig. 6: joint torques, sliding mode vs BLF backstepping{on}"),
         panels: (0..3)
             .map(|i| {
                 // the sliding mode's chatter can dwarf the BLF torques: then the panel is the
@@ -284,7 +306,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                                 "sliding mode (MODEL.md §6)".into()
                             },
                             points: s,
-                            color: C_OTHER,
+                            color: C_SMC,
                             dashed: false,
                             marker: false,
                             clipped,
@@ -292,7 +314,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                         Trace {
                             label: "BLF-fuzzy backstepping".into(),
                             points: b,
-                            color: C_ACTUAL,
+                            color: C_BLF,
                             dashed: false,
                             marker: false,
                             clipped: false,
@@ -306,12 +328,10 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     // the paper's question: does the controller shake the cups loose?
     let adhesion = Figure {
         x_label: TIME.into(),
-        title:
-            "Adhesion of the holder: contact force N and margin, sliding mode vs BLF backstepping"
-                .into(),
+        title: format!("Adhesion of the holder, sliding mode vs BLF backstepping{on}"),
         panels: [
             ("contact normal force N (N)", 0),
-            ("adhesion margin (≤ 0: the cups let go)", 1),
+            ("adhesion margin (dimensionless; ≤ 0: the cups let go)", 1),
         ]
         .into_iter()
         .map(|(label, axis)| {
@@ -319,7 +339,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                 Trace {
                     label: "sliding mode (MODEL.md §6)".into(),
                     points: smc.column(Q::Adhesion, axis),
-                    color: C_OTHER,
+                    color: C_SMC,
                     dashed: false,
                     marker: false,
                     clipped: false,
@@ -327,7 +347,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
                 Trace {
                     label: "BLF-fuzzy backstepping".into(),
                     points: blf.column(Q::Adhesion, axis),
-                    color: C_ACTUAL,
+                    color: C_BLF,
                     dashed: false,
                     marker: false,
                     clipped: false,
@@ -352,7 +372,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d_compare",
-        "Fig. 4: trajectories in 3-D, in the plane's frame: x up the slope, y across, z out (m)",
+        &format!("Fig. 4: trajectories in 3-D in the plane's frame (x up the slope){on}"),
         &[blf, smc],
     )?);
     Ok(files)

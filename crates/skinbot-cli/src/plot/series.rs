@@ -107,6 +107,8 @@ pub struct Series {
     path_stride: u64,
     /// A mission log's phases (`/gait/phase`), in order.
     pub phases: Vec<PhaseEnd>,
+    /// The scenario's name (the log's `skinbot` metadata; empty when it has none).
+    pub scenario: String,
 }
 
 fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
@@ -315,11 +317,48 @@ impl Series {
                 counts[2]
             );
         }
+        s.scenario = scenario_name(path).unwrap_or_default();
         if s.samples == 0 {
             bail!("{shown}: the log has no samples (a run that ended in a fault at t = 0 logs none; its /log channel says why)");
         }
         Ok(s)
     }
+}
+
+/// The scenario named by the `skinbot` metadata record of the log at `path` (written before
+/// the first chunk, so the scan skips chunks whole and stops there), printable and bounded;
+/// `None` when the log has no such record or cannot be read.
+fn scenario_name(path: &Path) -> Option<String> {
+    let mut file = std::io::BufReader::new(crate::output::open_regular(path).ok()?);
+    let options = mcap::sans_io::LinearReaderOptions::default()
+        .with_emit_chunks(true)
+        .with_record_length_limit(MAX_RECORD);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    while let Some(event) = reader.next_event() {
+        match event.ok()? {
+            mcap::sans_io::LinearReadEvent::ReadRequest(n) => {
+                let got = file.read(reader.insert(n.min(1 << 24))).ok()?;
+                reader.notify_read(got);
+                if got == 0 {
+                    return None;
+                }
+            }
+            mcap::sans_io::LinearReadEvent::Record { opcode, data } => {
+                if let Ok(mcap::records::Record::Metadata(m)) = mcap::parse_record(opcode, data) {
+                    if m.name == "skinbot" {
+                        let name = m.metadata.get("scenario")?;
+                        return Some(
+                            name.chars()
+                                .filter(|c| !c.is_control())
+                                .take(MAX_NAME)
+                                .collect(),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    None
 }
 
 /// Decodes one of skinbot's messages in the channel's encoding.

@@ -8,9 +8,9 @@ use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axes::{decimals, tick};
-use super::draw::{err, padded, register_font, FONT, H, W};
-use crate::output::render_to;
+use super::axes::{decimals, free_corner, tick};
+use super::draw::{err, frame, padded, register_font, FONT};
+use super::style::{controller_colour, legend, write_svg_png, C_BOUND, C_PASS};
 use crate::sweep::table::{Column, Table};
 
 /// The figures of `skinbot sweep --plot` (each as `.svg` and `.png`).
@@ -20,9 +20,6 @@ pub const SWEEP_FIGURES: [&str; 3] = [
     "fig_sweep_scatter",
 ];
 
-const COLOURS: [RGBColor; 2] = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
-const PASS: RGBColor = RGBColor(30, 150, 60);
-const FAIL: RGBColor = RGBColor(200, 30, 30);
 const BINS: usize = 30;
 
 /// Each controller's rows of `t`.
@@ -80,14 +77,30 @@ where
     chart
         .configure_mesh()
         .x_desc(x_label)
-        .y_desc("runs")
+        .y_desc("runs (count)")
         .x_label_formatter(&|v| tick(*v, xd))
         .y_label_formatter(&|v| tick(*v, 0))
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .draw()
         .map_err(err)?;
-    for (((name, v), c), colour) in groups.iter().zip(&counts).zip(COLOURS) {
+    frame(&chart)?;
+    let tops: Vec<(f64, f64)> = counts
+        .iter()
+        .flat_map(|c| {
+            c.iter()
+                .enumerate()
+                .filter(|(_, n)| **n > 0)
+                .flat_map(|(b, n)| {
+                    // a bar fills its bin from 0 to its count
+                    let x = xr.start + (b as f64 + 0.5) * width;
+                    [(x, 0.0), (x, *n as f64 / 2.0), (x, *n as f64)]
+                })
+        })
+        .collect();
+    let corner = free_corner(tops.iter(), &xr, &(0.0..top * 1.1), groups.len());
+    for ((name, v), c) in groups.iter().zip(&counts) {
+        let colour = controller_colour(name);
         chart
             .draw_series(c.iter().enumerate().map(|(b, n)| {
                 let x0 = xr.start + b as f64 * width;
@@ -102,14 +115,7 @@ where
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.mix(0.6).filled())
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, corner)?;
     root.present().map_err(err)?;
     Ok(())
 }
@@ -140,6 +146,8 @@ where
     let xr = padded(x0, x1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
     let yr = padded(y0, y1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
     let (xd, yd) = (decimals(&xr, 10), decimals(&yr, 10));
+    let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+    let corner = free_corner(xy.iter(), &xr, &yr, 2 * controllers.len());
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(16)
@@ -157,8 +165,9 @@ where
         .axis_desc_style((FONT, 14))
         .draw()
         .map_err(err)?;
+    frame(&chart)?;
     for (ci, name) in controllers.iter().enumerate() {
-        for (pass, colour, what) in [(true, PASS, "pass"), (false, FAIL, "fail")] {
+        for (pass, colour, what) in [(true, C_PASS, "pass"), (false, C_BOUND, "fail")] {
             let mine: Vec<(f64, f64)> = pts
                 .iter()
                 .filter(|p| p.3 == ci && p.2 == pass)
@@ -189,33 +198,36 @@ where
                 });
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 13))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(err)?;
+    legend(&mut chart, corner)?;
     root.present().map_err(err)?;
     Ok(())
 }
 
-/// Draws `$draw` (a closure of the drawing area, for each backend) as `$name`.svg and .png.
-macro_rules! both {
-    ($dir:expr, $name:expr, |$area:ident| $draw:expr) => {{
-        let svg = $dir.join(format!("{}.svg", $name));
-        let png = $dir.join(format!("{}.png", $name));
-        let svg = render_to(&svg, |p| {
-            let $area = SVGBackend::new(p, (W, H)).into_drawing_area();
-            $draw.with_context(|| format!("cannot draw {}", svg.display()))
-        })?;
-        let png = render_to(&png, |p| {
-            let $area = BitMapBackend::new(p, (W, H)).into_drawing_area();
-            $draw.with_context(|| format!("cannot draw {}", png.display()))
-        })?;
-        vec![svg, png]
-    }};
+/// A parameter column's axis label: its name and its unit (the scenario's, docs/scenario.md),
+/// or "factor" for a scaled parameter.
+fn with_unit(name: &str) -> String {
+    if name.ends_with(')') {
+        return name.to_string();
+    }
+    if name.ends_with("_scale") {
+        return format!("{name} (factor)");
+    }
+    // the last field of the key path, without a component's index ("k1[1]", "terms.0")
+    let field = name
+        .split('.')
+        .rfind(|s| s.parse::<usize>().is_err())
+        .unwrap_or(name);
+    let field = field.split('[').next().unwrap_or(field);
+    let unit = match field {
+        "m1" | "m2" | "mass" => "kg",
+        "coulomb" | "amplitude" => "N",
+        "viscous" => "N·s/m",
+        "k1" | "k2" => "1/s",
+        "b" | "r1" | "length" | "radius_m" => "m",
+        "case" => "index",
+        _ => "as in the scenario",
+    };
+    format!("{name} ({unit})")
 }
 
 /// The parameter columns of a sweep table: the numeric ones between `controller` and the
@@ -244,6 +256,10 @@ fn parameters(t: &Table) -> Vec<String> {
 pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
+    // the sweep by its name (the file's stem), not the path it was given by
+    let sweep = Path::new(sweep)
+        .file_stem()
+        .map_or_else(|| sweep.to_string(), |s| s.to_string_lossy().into_owned());
     let groups = by_controller(t);
     let values = |name: &str, scale: f64| -> Vec<(String, Vec<f64>)> {
         let col = t.f64s(name);
@@ -263,20 +279,14 @@ pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<P
     let mut files = Vec::new();
     let e = values("error_max_abs", 1e3);
     let title = format!("Largest tracking error |e1| of each run, sweep {sweep}");
-    files.extend(both!(dir, "fig_sweep_error_hist", |a| histogram(
-        a,
-        &title,
-        "max |e1| over the run and the axes (mm)",
-        &e
-    )));
+    files.extend(write_svg_png(dir, "fig_sweep_error_hist", |a| {
+        histogram(a, &title, "max |e1| over the run and the axes (mm)", &e)
+    })?);
     let tv = values("torque_tv", 1.0);
     let title = format!("Torque total variation Σ|Δτ| of each run, sweep {sweep}");
-    files.extend(both!(dir, "fig_sweep_torque_tv_hist", |a| histogram(
-        a,
-        &title,
-        "Σ|Δτ| over the three joints (N·m)",
-        &tv
-    )));
+    files.extend(write_svg_png(dir, "fig_sweep_torque_tv_hist", |a| {
+        histogram(a, &title, "Σ|Δτ| over the three joints (N·m)", &tv)
+    })?);
     let params = parameters(t);
     let (xn, yn, ys) = match params.as_slice() {
         [a, b, ..] => (a.clone(), b.clone(), 1.0),
@@ -312,9 +322,9 @@ pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<P
     };
     let names: Vec<String> = groups.iter().map(|(c, _)| c.clone()).collect();
     let title = format!("Pass (completed, within ±b, attached) or fail, sweep {sweep}");
-    let sc: Scatter = (xn, ylabel, pts);
-    files.extend(both!(dir, "fig_sweep_scatter", |a| scatter(
-        a, &title, &sc, &names
-    )));
+    let sc: Scatter = (with_unit(&xn), with_unit(&ylabel), pts);
+    files.extend(write_svg_png(dir, "fig_sweep_scatter", |a| {
+        scatter(a, &title, &sc, &names)
+    })?);
     Ok(files)
 }

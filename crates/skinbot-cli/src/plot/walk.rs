@@ -6,9 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use plotters::style::RGBColor;
 
-use super::draw::{register_font, write_figure, Figure, Trace, C_BOUND};
+use super::draw::{register_font, write_figure, Figure, Trace};
+use super::style::{controller_colour, C_BOUND, C_FRAMES};
 use crate::log::messages::PhaseEnd;
 use crate::mission::WalkSummary;
 
@@ -114,14 +114,6 @@ impl WalkRows {
     }
 }
 
-/// Colours of the inner and outer frame, per walk (a second walk in lighter shades).
-const FRAME_COLOURS: [[RGBColor; 2]; 2] = [
-    [RGBColor(30, 90, 220), RGBColor(220, 90, 20)],
-    [RGBColor(120, 170, 250), RGBColor(250, 170, 110)],
-];
-/// Colours of each walk in the per-phase panels.
-const RUN_COLOURS: [RGBColor; 2] = [RGBColor(220, 90, 20), RGBColor(30, 150, 60)];
-
 /// The figures of `runs` (one walk, or one per controller) into `dir`.
 pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
@@ -134,7 +126,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         }
     };
     let mut traces = Vec::new();
-    for (r, colours) in runs.iter().zip(FRAME_COLOURS) {
+    for (r, colours) in runs.iter().zip(C_FRAMES) {
         for (frame, colour) in ["inner", "outer"].into_iter().zip(colours) {
             traces.push(Trace {
                 label: format!("{frame} frame's footholds{}", who(r)),
@@ -155,8 +147,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
     let per_phase = |f: fn(&WalkRow) -> f64, zero: bool| {
         let mut v: Vec<Trace> = runs
             .iter()
-            .zip(RUN_COLOURS)
-            .map(|(r, c)| Trace {
+            .map(|r| Trace {
                 label: r.controller.clone(),
                 points: r
                     .rows
@@ -165,7 +156,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
                     .map(|(i, row)| (i as f64, f(row)))
                     .filter(|(_, y)| y.is_finite())
                     .collect(),
-                color: c,
+                color: controller_colour(&r.controller),
                 dashed: false,
                 marker: true,
                 clipped: false,
@@ -186,14 +177,14 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
     };
     let phases = Figure {
         title: format!("Every phase of the walk {scenario}: clearance, adhesion, tracking"),
-        x_label: "phase".into(),
+        x_label: "phase (index)".into(),
         panels: vec![
             (
                 "clearance min while travelling (mm)".into(),
                 per_phase(|r| r.clearance_min * 1e3, true),
             ),
             (
-                "holder's adhesion margin min".into(),
+                "holder's adhesion margin min (dimensionless)".into(),
                 per_phase(|r| r.margin_min, true),
             ),
             (

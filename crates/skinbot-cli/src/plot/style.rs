@@ -1,0 +1,129 @@
+//! One style for every figure: the colours of each controller and quantity, the canvas, and
+//! the files (the SVG, and the PNG rasterised from it at [`PNG_SCALE`]× by resvg).
+//!
+//! A colour means one thing in every figure: the BLF-fuzzy controller is always orange and
+//! the sliding mode always green (in Figs. 4-7 of one run, the actual trajectory takes its
+//! controller's colour), the reference always blue, a limit (±b, a margin of 0) always a red
+//! dashed line, and each frame of the robot keeps its colour in the walk's figures.
+
+use std::path::{Path, PathBuf};
+use std::sync::LazyLock;
+
+use anyhow::{anyhow, Context};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use resvg::{tiny_skia, usvg};
+
+use crate::output::write_file;
+
+/// The SVG canvas, px (the PNG is [`PNG_SCALE`] times as wide and high).
+pub(super) const W: u32 = 1000;
+pub(super) const H: u32 = 900;
+/// The PNG's resolution relative to the SVG's pixel size: 2× for print.
+pub const PNG_SCALE: u32 = 2;
+
+/// The BLF-fuzzy backstepping controller.
+pub(super) const C_BLF: RGBColor = RGBColor(220, 90, 20);
+/// The sliding-mode baseline.
+pub(super) const C_SMC: RGBColor = RGBColor(30, 150, 60);
+/// A reference (x_d) or a true value (f) that an estimate follows.
+pub(super) const C_REF: RGBColor = RGBColor(30, 90, 220);
+/// A limit: the barrier ±b, a margin or clearance of 0, a failed run.
+pub(super) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
+/// The x, y and z components when one panel shows all three.
+pub(super) const C_AXES: [RGBColor; 3] = [
+    RGBColor(120, 50, 170),
+    RGBColor(0, 140, 140),
+    RGBColor(140, 90, 40),
+];
+/// The inner and outer frame of the robot (a second walk: lighter shades).
+pub(super) const C_FRAMES: [[RGBColor; 2]; 2] = [
+    [RGBColor(170, 30, 120), RGBColor(60, 60, 60)],
+    [RGBColor(230, 130, 190), RGBColor(160, 160, 160)],
+];
+/// A run that passed (completed, within ±b, attached).
+pub(super) const C_PASS: RGBColor = RGBColor(60, 60, 60);
+
+/// The colour of the controller named `name` (as logs and tables name it).
+pub(super) fn controller_colour(name: &str) -> RGBColor {
+    if name.starts_with("smc") || name.starts_with("sliding") {
+        C_SMC
+    } else {
+        C_BLF
+    }
+}
+
+/// The rasteriser's options: the bundled DejaVu Sans, the only font the figures use (no
+/// system font is looked up, so a PNG is the same on every machine).
+static OPTIONS: LazyLock<usvg::Options<'static>> = LazyLock::new(|| {
+    let mut o = usvg::Options {
+        font_family: super::draw::FONT.to_string(),
+        ..Default::default()
+    };
+    o.fontdb_mut()
+        .load_font_data(dejavu::sans::regular().to_vec());
+    o
+});
+
+/// `svg` (a figure of [`W`] × [`H`]) as a PNG [`PNG_SCALE`] times as large.
+pub fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
+    let tree = usvg::Tree::from_str(svg, &OPTIONS)
+        .map_err(|e| anyhow!("the figure's SVG does not parse: {e}"))?;
+    let (w, h) = (W * PNG_SCALE, H * PNG_SCALE);
+    let mut pixmap = tiny_skia::Pixmap::new(w, h).ok_or_else(|| anyhow!("no {w}×{h} canvas"))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    let k = PNG_SCALE as f32;
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(k, k),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .encode_png()
+        .map_err(|e| anyhow!("cannot encode the PNG: {e}"))
+}
+
+/// Draws a figure with `draw` and writes it as `dir/name.svg` and `dir/name.png`, each
+/// through a temporary file (nothing half-written is left).
+pub(super) fn write_svg_png(
+    dir: &Path,
+    name: &str,
+    draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> anyhow::Result<()>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let (svg_path, png_path) = (
+        dir.join(format!("{name}.svg")),
+        dir.join(format!("{name}.png")),
+    );
+    let mut svg = String::new();
+    draw(SVGBackend::with_string(&mut svg, (W, H)).into_drawing_area())
+        .with_context(|| format!("cannot draw {}", svg_path.display()))?;
+    let png = png_of_svg(&svg).with_context(|| format!("cannot draw {}", png_path.display()))?;
+    Ok(vec![
+        write_file(&svg_path, svg.as_bytes())?,
+        write_file(&png_path, &png)?,
+    ])
+}
+
+/// The legend's border: grey, so that the one black unfilled rectangle of a chart is its
+/// frame.
+const C_LEGEND: RGBColor = RGBColor(120, 120, 120);
+
+/// Draws `chart`'s legend at `at`: on a nearly opaque white box, in the figures' font.
+pub(super) fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    at: SeriesLabelPosition,
+) -> anyhow::Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: plotters::coord::CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(C_LEGEND)
+        .label_font((super::draw::FONT, 13))
+        .position(at)
+        .draw()
+        .map_err(super::draw::err)
+}
