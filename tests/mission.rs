@@ -241,6 +241,14 @@ fn a_mission_log_is_in_world_coordinates() {
     for name in ["fig_walk_footholds", "fig_walk_phases"] {
         check_figure(&dir.join("figs"), name, "fuselage-walk", Kind::Charts);
     }
+    // the walk in 3-D: the fuselage at its radius, and a dot at every landed foothold
+    let svg = check_figure(
+        &dir.join("figs"),
+        "fig_walk_3d",
+        "fuselage-walk",
+        Kind::ThreeD,
+    );
+    assert!(svg.contains("skin, R = 1.98 m"), "the scenario's radius");
     let svg = std::fs::read_to_string(dir.join("figs/fig_walk_footholds.svg")).unwrap();
     assert!(svg.contains("axial station s (m)") && svg.contains("R φ (m)"));
     // one dot per foothold of each frame: every landing, and the first holder's foothold
@@ -356,7 +364,7 @@ fn compare_walks_a_mission_with_both_controllers() {
         smc["adhesion_margin_min"].as_f64()
     );
     assert!(last["duration_s"].as_f64().unwrap() < 5.0);
-    for name in ["fig_walk_footholds", "fig_walk_phases"] {
+    for name in ["fig_walk_footholds", "fig_walk_phases", "fig_walk_3d"] {
         assert!(dir.join(format!("figs/{name}.png")).is_file());
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no logs");

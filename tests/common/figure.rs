@@ -131,12 +131,19 @@ pub fn check_svg(p: &Path, title: &str, kind: Kind) -> String {
         );
     }
     if kind == Kind::ThreeD {
-        for name in ["x (m)", "y (m)", "z (m)", "start"] {
+        // each axis named, with its unit, and the start marked
+        for axis in ['x', 'y', 'z'] {
             assert!(
-                texts.iter().any(|(_, t)| t == name),
-                "{shown}: the 3-D view has no {name:?}"
+                texts.iter().any(|(_, t)| {
+                    t.to_lowercase().starts_with(&format!("{axis} (")) && has_unit(t)
+                }),
+                "{shown}: the 3-D view does not name its {axis} axis with a unit"
             );
         }
+        assert!(
+            texts.iter().any(|(_, t)| t == "start"),
+            "{shown}: the 3-D view does not mark the start"
+        );
         return text;
     }
     let frames: Vec<Frame> = doc

@@ -1,4 +1,4 @@
-//! Drawing: the font, figure panels with their traces, the 3-D path, SVG and PNG files.
+//! Drawing: the font, figure panels with their traces, and their SVG and PNG files.
 
 use anyhow::anyhow;
 use plotters::coord::Shift;
@@ -168,123 +168,6 @@ where
     Ok(())
 }
 
-/// The path of the first run, if any.
-fn first_path<'a>(runs: &[&'a Series]) -> Option<&'a [([f64; 3], [f64; 3])]> {
-    runs.first().map(|s| s.path())
-}
-
-/// The 3-D projection of Fig. 4 (reference and actual path).
-pub(super) fn draw_3d<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    title: &str,
-    runs: &[&Series],
-) -> anyhow::Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, (FONT, 22)).map_err(err)?;
-    let all = runs
-        .iter()
-        .flat_map(|s| s.path().iter().flat_map(|(x, xd)| [x, xd]));
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in all {
-        for i in 0..3 {
-            lo[i] = lo[i].min(p[i]);
-            hi[i] = hi[i].max(p[i]);
-        }
-    }
-    // the plane z = 0 the robot walks on is in the picture
-    lo[2] = lo[2].min(0.0);
-    hi[2] = hi[2].max(0.0);
-    let mut ranges = Vec::with_capacity(3);
-    for i in 0..3 {
-        let r = padded(lo[i], hi[i], 0.05).ok_or_else(|| anyhow!("no finite 3-D path to draw"))?;
-        ranges.push(r);
-    }
-    let r = |i: usize| ranges.get(i).cloned().unwrap_or(0.0..1.0);
-    let mut chart = ChartBuilder::on(&root)
-        .margin(20)
-        .build_cartesian_3d(r(0), r(2), r(1))
-        .map_err(err)?;
-    chart.with_projection(|mut p| {
-        p.yaw = 0.6;
-        p.pitch = 0.35;
-        p.scale = 0.85;
-        p.into_matrix()
-    });
-    chart
-        .configure_axes()
-        .label_style((FONT, 12))
-        .max_light_lines(3)
-        .draw()
-        .map_err(err)?;
-    // the inclined plane (the skin), z = 0 of the plane frame, under the path
-    let (xr, yr, zr) = (r(0), r(1), r(2));
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            vec![
-                (xr.start, 0.0, yr.start),
-                (xr.end, 0.0, yr.start),
-                (xr.end, 0.0, yr.end),
-                (xr.start, 0.0, yr.end),
-            ],
-            RGBColor(150, 160, 175).mix(0.35).filled(),
-        )))
-        .map_err(err)?
-        .label("the inclined plane z = 0 (the skin)")
-        .legend(|(x, y)| {
-            Rectangle::new(
-                [(x, y - 5), (x + 18, y + 5)],
-                RGBColor(150, 160, 175).mix(0.6).filled(),
-            )
-        });
-    // where the reference starts
-    if let Some((_, p)) = first_path(runs).and_then(|p| p.first()) {
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((p[0], p[2], p[1]))
-                    + Circle::new((0, 0), 5, BLACK.filled())
-                    + Text::new("start", (8, -8), (FONT, 14)),
-            ))
-            .map_err(err)?;
-    }
-    // the axes' names, at their far ends
-    let name = |t: &'static str| Text::new(t, (0, 0), (FONT, 15));
-    for (t, at) in [
-        ("x (m)", (xr.end, zr.start, yr.start)),
-        ("y (m)", (xr.start, zr.start, yr.end)),
-        ("z (m)", (xr.start, zr.end, yr.start)),
-    ] {
-        chart
-            .draw_series(std::iter::once(EmptyElement::at(at) + name(t)))
-            .map_err(err)?;
-    }
-    let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
-    chart
-        .draw_series(LineSeries::new(
-            first.path().iter().map(|(_, p)| (p[0], p[2], p[1])),
-            ShapeStyle::from(&C_REF).stroke_width(2),
-        ))
-        .map_err(err)?
-        .label("reference x_d")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], C_REF));
-    for s in runs {
-        let c = controller_colour(&s.controller);
-        chart
-            .draw_series(LineSeries::new(
-                s.path().iter().map(|(p, _)| (p[0], p[2], p[1])),
-                ShapeStyle::from(&c).stroke_width(1),
-            ))
-            .map_err(err)?
-            .label(format!("actual x ({})", s.controller))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
-    }
-    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present().map_err(err)?;
-    Ok(())
-}
-
 pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Result<Vec<PathBuf>> {
     write_svg_png(dir, name, |area| draw(area, fig))
 }
@@ -295,7 +178,7 @@ pub(super) fn write_3d(
     title: &str,
     runs: &[&Series],
 ) -> anyhow::Result<Vec<PathBuf>> {
-    write_svg_png(dir, name, |area| draw_3d(area, title, runs))
+    write_svg_png(dir, name, |area| super::view3d::draw_3d(area, title, runs))
 }
 
 /// The frame of `chart`'s plotting area: a box around the data, as in print, and the mark

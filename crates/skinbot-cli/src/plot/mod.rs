@@ -20,6 +20,7 @@ mod draw;
 mod series;
 mod style;
 mod sweep;
+mod view3d;
 mod walk;
 use draw::*;
 pub use series::{Series, Q};

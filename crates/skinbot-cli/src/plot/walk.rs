@@ -8,12 +8,12 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::draw::{register_font, write_figure, Figure, Trace};
-use super::style::{controller_colour, C_BOUND, C_FRAMES};
+use super::style::{controller_colour, write_svg_png, C_BOUND, C_FRAMES};
 use crate::log::messages::PhaseEnd;
 use crate::mission::WalkSummary;
 
 /// The figures of a walk (each as `.svg` and `.png`).
-pub const WALK_FIGURES: [&str; 2] = ["fig_walk_footholds", "fig_walk_phases"];
+pub const WALK_FIGURES: [&str; 3] = ["fig_walk_footholds", "fig_walk_phases", "fig_walk_3d"];
 
 /// One phase, as the figures need it.
 #[derive(Clone, Debug)]
@@ -22,6 +22,8 @@ pub struct WalkRow {
     pub mover: String,
     /// The holder's foothold (s m, φ °).
     pub holder: (f64, f64),
+    /// The mover's planned foothold (s m, φ °).
+    pub target: (f64, f64),
     /// Where the mover's foot ended (s m, φ °); none when the phase failed.
     pub end: Option<(f64, f64)>,
     /// Smallest clearance over the travel, m.
@@ -55,6 +57,7 @@ impl WalkRows {
                 .map(|p| WalkRow {
                     mover: p.mover.to_string(),
                     holder: (p.holder_s_m, p.holder_phi_deg),
+                    target: (p.foothold_s_m, p.foothold_phi_deg),
                     // a phase the walk stopped in did not land
                     end: p.completed.then_some((p.end_s_m, p.end_phi_deg)),
                     clearance_min: p.clearance_min,
@@ -76,6 +79,7 @@ impl WalkRows {
                 .map(|e| WalkRow {
                     mover: e.mover.clone(),
                     holder: (e.holder_s, e.holder_phi_deg),
+                    target: (e.target_s, e.target_phi_deg),
                     end: e.completed.then_some((e.end_s, e.end_phi_deg)),
                     clearance_min: e.clearance_min,
                     margin_min: e.adhesion_margin_min,
@@ -93,13 +97,20 @@ impl WalkRows {
     /// The footholds of `frame` in order, on the skin unrolled (s, R φ): where it held, and
     /// where it landed.
     fn footholds(&self, frame: &str) -> Vec<(f64, f64)> {
+        self.footholds_deg(frame)
+            .into_iter()
+            .map(|(s, phi)| (s, self.radius * phi.to_radians()))
+            .collect()
+    }
+
+    /// The footholds of `frame` in order as skin points (s m, φ °).
+    pub(super) fn footholds_deg(&self, frame: &str) -> Vec<(f64, f64)> {
         let mut pts: Vec<(f64, f64)> = Vec::new();
-        let at = |(s, phi): (f64, f64)| (s, self.radius * phi.to_radians());
         for r in &self.rows {
             let p = if r.mover == frame {
-                r.end.map(at)
+                r.end
             } else {
-                Some(at(r.holder))
+                Some(r.holder)
             };
             if let Some(p) = p {
                 let same = pts
@@ -194,5 +205,9 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         ],
     };
     files.extend(write_figure(dir, "fig_walk_phases", &phases)?);
+    let title = format!("The walk {scenario} on the fuselage (world X along its axis, Z up)");
+    files.extend(write_svg_png(dir, "fig_walk_3d", |a| {
+        super::view3d::draw_walk_3d(a, &title, runs)
+    })?);
     Ok(files)
 }
