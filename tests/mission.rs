@@ -12,7 +12,7 @@ use serde_json::Value;
 use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
 
 mod common;
-use common::figure::{check_figure, Kind};
+use common::figure::{assert_legends_clear, check_figure, Kind};
 
 fn walk_scenario() -> String {
     workspace_root()
@@ -239,7 +239,8 @@ fn a_mission_log_is_in_world_coordinates() {
     let o = skinbot(&dir, &["plot", "walk.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     for name in ["fig_walk_footholds", "fig_walk_phases"] {
-        check_figure(&dir.join("figs"), name, "fuselage-walk", Kind::Charts);
+        let svg = check_figure(&dir.join("figs"), name, "fuselage-walk", Kind::Charts);
+        assert_legends_clear(&svg, name);
     }
     // the walk in 3-D: the fuselage at its radius, and a dot at every landed foothold
     let svg = check_figure(

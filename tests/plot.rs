@@ -7,7 +7,7 @@ use std::path::Path;
 use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
 mod common;
-use common::figure::{check_figure, decode_png, Kind};
+use common::figure::{assert_legends_clear, check_figure, decode_png, Kind};
 
 /// Pixels of `colour` in rows `rows` of the PNG at `p`.
 fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {
@@ -125,6 +125,10 @@ fn compare_prints_table_1_and_draws_both_controllers() {
         ("fig_adhesion_compare", Kind::Charts),
     ] {
         let svg = check_figure(&figs, name, "scenario paper", kind);
+        // every legend off the data, but where the sliding mode's chatter fills a panel
+        if kind == Kind::Charts && name != "fig6_torques_compare" {
+            assert_legends_clear(&svg, name);
+        }
         // one colour per controller in every figure: BLF orange, SMC green
         assert!(
             svg.contains("#DC5A14") && svg.contains("#1E963C"),
@@ -181,7 +185,7 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
     use std::collections::BTreeMap;
     let dir = scratch("plot_crafted");
     // (topic, schema name, message bytes) for the three plot channels
-    let write = |name: &str, schemas: [&str; 3], tau_p: f32| {
+    let write = |name: &str, schemas: [&str; 3], tau_p: f32, radius: Option<f64>| {
         let mut w = mcap::Writer::new(std::io::BufWriter::new(
             std::fs::File::create(dir.join(name)).unwrap(),
         ))
@@ -204,6 +208,21 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
             };
             w.write_to_known_channel(&header, &body).unwrap();
         }
+        // a mission's phase with only its fuselage_radius (field 23, a double) set
+        if let Some(r) = radius {
+            let sid = w.add_schema("skinbot.PhaseEnd", "protobuf", b"").unwrap();
+            let ch = w
+                .add_channel(sid, "/gait/phase", "protobuf", &BTreeMap::new())
+                .unwrap();
+            let header = mcap::records::MessageHeader {
+                channel_id: ch,
+                sequence: 0,
+                log_time: 1_000,
+                publish_time: 1_000,
+            };
+            let body = [vec![0xb9, 0x01], r.to_le_bytes().to_vec()].concat();
+            w.write_to_known_channel(&header, &body).unwrap();
+        }
         w.finish().unwrap();
     };
     let good = [
@@ -219,9 +238,11 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
             "skinbot.Cartesian",
         ],
         1.0,
+        None,
     );
-    write("nan.mcap", good, f32::NAN);
-    write("ok.mcap", good, 1.0);
+    write("nan.mcap", good, f32::NAN, None);
+    write("ok.mcap", good, 1.0, None);
+    write("radius.mcap", good, 1.0, Some(-1.0));
     let o = skinbot(&dir, &["plot", "schema.mcap", "-o", "f1"]);
     assert_eq!(o.code, 2, "{}", o.stderr);
     skinbot_workspace::assert_one_line_error(&o);
@@ -241,4 +262,14 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
     );
     let o = skinbot(&dir, &["plot", "ok.mcap", "-o", "f3"]);
     assert_eq!(o.code, 0, "one well-formed sample draws: {}", o.stderr);
+    // a mission log's fuselage must be one the core accepts before it is drawn
+    let o = skinbot(&dir, &["plot", "radius.mcap", "-o", "f4"]);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    skinbot_workspace::assert_one_line_error(&o);
+    assert!(
+        o.stderr
+            .contains("radius.mcap: /gait/phase fuselage_radius = -1"),
+        "{}",
+        o.stderr
+    );
 }

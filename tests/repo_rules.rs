@@ -1,6 +1,6 @@
 //! Rules of the source tree that review alone does not keep: no source file in `crates/`
 //! longer than 500 lines, and the modules of skinbot-sim form a DAG (no module imports one
-//! that imports it back, directly or through others).
+//! that imports it back, directly or through others); the README's gallery is there.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -173,5 +173,59 @@ fn skinbot_sim_modules_form_a_dag() {
             && !graph["run"].contains("scenario")
             && graph["metrics"].contains("sample"),
         "{graph:?}"
+    );
+}
+
+/// The README's gallery: every file it links or shows exists, and every committed figure is
+/// a PNG at the size the figures are drawn at (2000 × 1800, 2× for print), so a figure drawn
+/// before a change of style cannot stay in the gallery unnoticed.
+#[test]
+fn the_readme_gallery_exists_at_the_promised_size() {
+    let root = workspace_root();
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let mut linked = 0;
+    for part in readme.split("](").skip(1) {
+        let target = part.split(')').next().unwrap_or("");
+        if target.starts_with("docs/figures/") {
+            assert!(
+                root.join(target).is_file(),
+                "README links {target}, which is missing"
+            );
+            linked += 1;
+        }
+    }
+    assert!(linked >= 10, "the README shows {linked} figures");
+    let mut figures = Vec::new();
+    for dir in std::fs::read_dir(root.join("docs/figures")).unwrap() {
+        let dir = dir.unwrap().path();
+        if dir.is_dir() {
+            for f in std::fs::read_dir(&dir).unwrap() {
+                figures.push(f.unwrap().path());
+            }
+        }
+    }
+    for f in &figures {
+        assert_eq!(
+            f.extension().and_then(|e| e.to_str()),
+            Some("png"),
+            "{}: the gallery keeps PNGs (scripts/figures.sh)",
+            f.display()
+        );
+        let file = std::fs::File::open(f).unwrap();
+        let dec = png::Decoder::new(std::io::BufReader::new(file))
+            .read_info()
+            .unwrap_or_else(|e| panic!("{}: not a PNG: {e}", f.display()));
+        let info = dec.info();
+        assert_eq!(
+            (info.width, info.height),
+            (2000, 1800),
+            "{}: not drawn at 2× (run scripts/figures.sh)",
+            f.display()
+        );
+    }
+    assert!(
+        figures.len() >= 15,
+        "{} figures in docs/figures",
+        figures.len()
     );
 }

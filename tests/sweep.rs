@@ -12,7 +12,7 @@ use skinbot_workspace::{
 };
 
 mod common;
-use common::figure::{check_figure, Kind};
+use common::figure::{assert_legends_clear, check_figure, Kind};
 
 fn fixture() -> String {
     workspace_root()
@@ -67,6 +67,7 @@ fn jobs_and_shards_give_identical_rows() {
         "fig_sweep_scatter",
     ] {
         let svg = check_figure(&dir.join("figs"), name, "sweep", Kind::Charts);
+        assert_legends_clear(&svg, name);
         if name != "fig_sweep_scatter" {
             assert!(
                 svg.contains("#DC5A14") && svg.contains("#1E963C"),

@@ -222,6 +222,44 @@ pub fn check_svg(p: &Path, title: &str, kind: Kind) -> String {
     text
 }
 
+/// Asserts that no legend of the SVG `text` (`shown` in messages) lies on the data: no vertex
+/// of a series' line (three points or more: a limit line has two, as has each dash) is inside
+/// a legend's box, but the legend's own sample lines.
+pub fn assert_legends_clear(text: &str, shown: &str) {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let legends: Vec<Frame> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("stroke") == Some("#787878"))
+        .map(|n| {
+            let (x, y) = (num(n, "x"), num(n, "y"));
+            Frame {
+                x0: x,
+                y0: y,
+                x1: x + num(n, "width"),
+                y1: y + num(n, "height"),
+            }
+        })
+        .collect();
+    assert!(!legends.is_empty(), "{shown}: no legend");
+    for n in doc.descendants().filter(|n| n.has_tag_name("polyline")) {
+        if series_colour(n).is_none() {
+            continue;
+        }
+        let pts = points(n.attribute("points").unwrap_or(""));
+        if pts.len() < 3 {
+            continue;
+        }
+        for l in &legends {
+            if pts.iter().all(|p| l.holds(*p, 0.0)) {
+                continue; // the legend's own sample
+            }
+            if let Some(p) = pts.iter().find(|p| l.holds(**p, -1.0)) {
+                panic!("{shown}: the legend {l:?} covers the data at {p:?}");
+            }
+        }
+    }
+}
+
 /// Checks the PNG at `p`: it decodes at [`PNG_SIZE`] and is not blank.
 pub fn check_png(p: &Path) {
     let (info, buf) = decode_png(p);

@@ -26,17 +26,59 @@ pub(super) fn tick(v: f64, decimals: usize) -> String {
     }
 }
 
-/// The corner of a panel over `x` × `y` whose legend box (a third of the width, a quarter of
-/// the height for up to 3 entries, more for more) covers the fewest of `points`: the legend
-/// goes where it hides the least data.
-pub(super) fn free_corner<'a>(
+/// A legend's size: its entries, the longest label's characters, and the chart's plotting
+/// area in px.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LegendSize {
+    pub(super) entries: usize,
+    pub(super) chars: usize,
+    pub(super) plot_px: (u32, u32),
+}
+
+impl LegendSize {
+    /// The legend of `labels` (the empty ones have no entry) over a plotting area of
+    /// `plot_px`.
+    pub(super) fn of<'a>(labels: impl Iterator<Item = &'a str>, plot_px: (u32, u32)) -> Self {
+        let (mut entries, mut chars) = (0, 0);
+        for l in labels.filter(|l| !l.is_empty()) {
+            entries += 1;
+            chars = chars.max(l.chars().count());
+        }
+        Self {
+            entries,
+            chars,
+            plot_px,
+        }
+    }
+}
+
+/// The legend box's share of the plotting area, with the gap to its edge: in the figures'
+/// 13 px font (as plotters draws it), 17 px an entry and 12 px more, and 7 px a character
+/// and 45 px for the sample line and the padding (a little over what it measures).
+fn legend_box(l: LegendSize) -> (f64, f64) {
+    let (w, h) = (f64::from(l.plot_px.0.max(1)), f64::from(l.plot_px.1.max(1)));
+    let bw = 7.0 * l.chars as f64 + 45.0 + 6.0;
+    let bh = 17.0 * l.entries as f64 + 12.0 + 6.0;
+    ((bw / w).min(0.9), (bh / h).min(0.9))
+}
+
+const CORNERS: [SeriesLabelPosition; 4] = [
+    SeriesLabelPosition::UpperRight,
+    SeriesLabelPosition::UpperLeft,
+    SeriesLabelPosition::LowerRight,
+    SeriesLabelPosition::LowerLeft,
+];
+
+/// How many of `points` each corner's legend box covers (upper right, upper left, lower
+/// right, lower left).
+fn corner_counts<'a>(
     points: impl Iterator<Item = &'a (f64, f64)>,
     x: &std::ops::Range<f64>,
     y: &std::ops::Range<f64>,
-    entries: usize,
-) -> SeriesLabelPosition {
-    let (w, h) = (0.36, (0.09 * entries as f64 + 0.04).min(0.9));
-    let mut counts = [0usize; 4]; // upper right, upper left, lower right, lower left
+    legend: LegendSize,
+) -> [usize; 4] {
+    let (w, h) = legend_box(legend);
+    let mut counts = [0usize; 4];
     for (px, py) in points {
         let u = (px - x.start) / (x.end - x.start);
         let v = (py - y.start) / (y.end - y.start);
@@ -46,14 +88,25 @@ pub(super) fn free_corner<'a>(
         counts[2] += usize::from(right && bottom);
         counts[3] += usize::from(left && bottom);
     }
-    let best = (0..4).min_by_key(|i| counts[*i]).unwrap_or(0);
-    [
-        SeriesLabelPosition::UpperRight,
-        SeriesLabelPosition::UpperLeft,
-        SeriesLabelPosition::LowerRight,
-        SeriesLabelPosition::LowerLeft,
-    ][best]
-        .clone()
+    counts
+}
+
+/// Where the legend goes and the y range that makes room for it: the free corner when one
+/// covers none of `points`; when every corner covers some, the range grows upward until the
+/// band under the upper corners is empty, so the legend sits above the data, never on it.
+pub(super) fn legend_room(
+    points: &[(f64, f64)],
+    x: &std::ops::Range<f64>,
+    y: &std::ops::Range<f64>,
+    legend: LegendSize,
+) -> (SeriesLabelPosition, std::ops::Range<f64>) {
+    let counts = corner_counts(points.iter(), x, y, legend);
+    if let Some(i) = (0..4).find(|i| counts[*i] == 0) {
+        return (CORNERS[i].clone(), y.clone());
+    }
+    let (_, h) = legend_box(legend);
+    let grown = y.start..y.start + (y.end - y.start) / (1.0 - h);
+    (SeriesLabelPosition::UpperRight, grown)
 }
 
 /// `points` cut to lo ≤ y ≤ hi: the runs inside, with the crossing points where a segment
@@ -141,6 +194,29 @@ mod tests {
         );
     }
 
+    /// A legend of `n` entries of 20 characters over a 900 × 300 px plotting area: 0.2 of
+    /// its width, and (17 n + 18) / 300 of its height.
+    fn size(n: usize) -> LegendSize {
+        LegendSize {
+            entries: n,
+            chars: 20,
+            plot_px: (900, 300),
+        }
+    }
+
+    /// The box is measured in px: a short panel gives it more of its height.
+    #[test]
+    fn the_legend_box_is_its_size_in_pixels() {
+        let (w, h) = legend_box(size(3));
+        assert!((w - (7.0 * 20.0 + 51.0) / 900.0).abs() < 1e-12);
+        assert!((h - 69.0 / 300.0).abs() < 1e-12);
+        let short = LegendSize {
+            plot_px: (900, 150),
+            ..size(3)
+        };
+        assert!((legend_box(short).1 - 2.0 * h).abs() < 1e-12);
+    }
+
     /// The legend goes to the corner with the least data under it.
     #[test]
     fn the_legend_takes_the_emptiest_corner() {
@@ -150,11 +226,11 @@ mod tests {
             .map(|i| (i as f64 / 10.0, i as f64 / 10.0))
             .chain((0..50).map(|i| (i as f64 / 50.0, 9.5)))
             .collect();
-        let c = free_corner(pts.iter(), &x, &y, 2);
+        let (c, _) = legend_room(&pts, &x, &y, size(2));
         assert!(matches!(c, SeriesLabelPosition::LowerRight), "{c:?}");
         // a flat line at the top: a lower corner
         let top: Vec<(f64, f64)> = (0..100).map(|i| (i as f64 / 10.0, 9.0)).collect();
-        let c = free_corner(top.iter(), &x, &y, 3);
+        let (c, _) = legend_room(&top, &x, &y, size(3));
         assert!(
             matches!(
                 c,
@@ -163,7 +239,29 @@ mod tests {
             "{c:?}"
         );
         // nothing anywhere: the usual upper right
-        let c = free_corner([].iter(), &x, &y, 1);
+        let (c, _) = legend_room(&[], &x, &y, size(1));
         assert!(matches!(c, SeriesLabelPosition::UpperRight), "{c:?}");
+    }
+
+    /// Data in every corner: the range grows so that the upper band is empty, and the
+    /// legend goes there; with a corner free, the range is left alone.
+    #[test]
+    fn a_full_panel_grows_room_for_its_legend() {
+        let (x, y) = (0.0..10.0, 0.0..10.0);
+        let grid: Vec<(f64, f64)> = (0..100)
+            .map(|i| ((i % 10) as f64 + 0.5, (i / 10) as f64 + 0.5))
+            .collect();
+        let (c, grown) = legend_room(&grid, &x, &y, size(3));
+        assert!(matches!(c, SeriesLabelPosition::UpperRight), "{c:?}");
+        assert!(grown.start == 0.0 && grown.end > 10.0);
+        assert_eq!(
+            corner_counts(grid.iter(), &x, &grown, size(3))[0],
+            0,
+            "{grown:?}"
+        );
+        let some: Vec<(f64, f64)> = grid.iter().filter(|p| p.0 < 5.0).copied().collect();
+        let (c, same) = legend_room(&some, &x, &y, size(3));
+        assert!(matches!(c, SeriesLabelPosition::UpperRight), "{c:?}");
+        assert_eq!(same, y);
     }
 }

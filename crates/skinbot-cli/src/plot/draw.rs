@@ -5,7 +5,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::axes::{clip_y, decimals, free_corner, tick};
+use super::axes::{clip_y, decimals, legend_room, tick, LegendSize};
 pub(super) use super::style::*;
 use super::Series;
 
@@ -99,15 +99,20 @@ where
         }
         let yr =
             padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
+        // the legend over none of the data: the dashed limits (lines across the whole panel)
+        // and a trace cut at the edges do not count, the rest does
+        let (aw, ah) = area.dim_in_pixel();
+        // the plotting area: the panel less its margins (8 px each side) and label areas
+        let plot_px = (aw.saturating_sub(16 + 78), ah.saturating_sub(16 + 38));
+        let legend_size = LegendSize::of(traces.iter().map(|t| t.label.as_str()), plot_px);
+        let data: Vec<(f64, f64)> = traces
+            .iter()
+            .filter(|t| !t.dashed && !t.clipped)
+            .flat_map(|t| t.points.iter().copied())
+            .collect();
+        let (corner, yr) = legend_room(&data, &(x0..x1), &yr, legend_size);
         let (xd, yd) = (decimals(&(x0..x1), 10), decimals(&yr, 10));
         let (ylo, yhi) = (yr.start, yr.end);
-        let entries = traces.iter().filter(|t| !t.label.is_empty()).count();
-        let corner = free_corner(
-            traces.iter().flat_map(|t| t.points.iter()),
-            &(x0..x1),
-            &yr,
-            entries,
-        );
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(38)

@@ -395,6 +395,15 @@ pub fn main(a: Args) -> Result<(), CliError> {
         figures(&a.output, &s)?
     } else {
         let rows = WalkRows::from_phase_ends(&s.controller, &s.phases);
+        // the fuselage the figures draw is one skinbot-core accepts (a crafted log's is not)
+        skinbot_core::Fuselage::try_new(rows.radius).map_err(|e| {
+            CliError::Input(format!(
+                "{}: {} fuselage_radius = {}: {e}",
+                a.log.display(),
+                crate::topics::GAIT_PHASE,
+                rows.radius
+            ))
+        })?;
         // the scenario's name as the log has it (printable characters, bounded)
         let name: String = s.phases[0]
             .scenario

@@ -8,7 +8,7 @@ use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axes::{decimals, free_corner, tick};
+use super::axes::{decimals, legend_room, tick, LegendSize};
 use super::draw::{err, frame, padded, register_font, FONT};
 use super::style::{controller_colour, legend, write_svg_png, C_BOUND, C_PASS};
 use crate::sweep::table::{Column, Table};
@@ -21,6 +21,9 @@ pub const SWEEP_FIGURES: [&str; 3] = [
 ];
 
 const BINS: usize = 30;
+/// The plotting area of a sweep's figure, px: the canvas less the caption, the margins and
+/// the label areas.
+const PLOT_PX: (u32, u32) = (900, 790);
 
 /// Each controller's rows of `t`.
 fn by_controller(t: &Table) -> Vec<(String, Vec<usize>)> {
@@ -67,24 +70,6 @@ where
         .collect();
     let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
     let xd = decimals(&xr, 10);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 22))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(xr.clone(), 0.0..top * 1.1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc("runs (count)")
-        .x_label_formatter(&|v| tick(*v, xd))
-        .y_label_formatter(&|v| tick(*v, 0))
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .draw()
-        .map_err(err)?;
-    frame(&chart)?;
     let tops: Vec<(f64, f64)> = counts
         .iter()
         .flat_map(|c| {
@@ -98,7 +83,30 @@ where
                 })
         })
         .collect();
-    let corner = free_corner(tops.iter(), &xr, &(0.0..top * 1.1), groups.len());
+    let labels: Vec<String> = groups
+        .iter()
+        .map(|(name, v)| format!("{name} ({} runs)", v.len()))
+        .collect();
+    let size = LegendSize::of(labels.iter().map(String::as_str), PLOT_PX);
+    let (corner, yr) = legend_room(&tops, &xr, &(0.0..top * 1.1), size);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(xr.clone(), yr)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("runs (count)")
+        .x_label_formatter(&|v| tick(*v, xd))
+        .y_label_formatter(&|v| tick(*v, 0))
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(err)?;
+    frame(&chart)?;
     for ((name, v), c) in groups.iter().zip(&counts) {
         let colour = controller_colour(name);
         chart
@@ -145,9 +153,21 @@ where
     let (y0, y1) = fold(|p| p.1);
     let xr = padded(x0, x1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
     let yr = padded(y0, y1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
-    let (xd, yd) = (decimals(&xr, 10), decimals(&yr, 10));
+    let xd = decimals(&xr, 10);
     let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-    let corner = free_corner(xy.iter(), &xr, &yr, 2 * controllers.len());
+    // "NAME: pass (N)" and "NAME: fail (N)" for each controller
+    let size = LegendSize {
+        entries: 2 * controllers.len(),
+        chars: controllers
+            .iter()
+            .map(|c| c.chars().count())
+            .max()
+            .unwrap_or(0)
+            + 16,
+        plot_px: PLOT_PX,
+    };
+    let (corner, yr) = legend_room(&xy, &xr, &yr, size);
+    let yd = decimals(&yr, 10);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 22))
         .margin(16)
