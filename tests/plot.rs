@@ -177,9 +177,9 @@ fn compare_prints_table_1_and_draws_both_controllers() {
     }
 }
 
-/// A crafted protobuf log: a channel whose schema is not the one its topic has, and a value
-/// beyond f32 in a joint field, are each refused on one line naming the file, the topic and
-/// the field (exit 2).
+/// A crafted protobuf log: a channel whose schema is not the one its topic has, a value
+/// beyond f32 in a joint field, and a mission's fuselage of negative radius, are each refused
+/// on one line naming the file, the topic and the field (exit 2).
 #[test]
 fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
     use std::collections::BTreeMap;
@@ -195,7 +195,18 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
         let mut tau = vec![0x22, 5, 0x1d];
         tau.extend_from_slice(&tau_p.to_le_bytes());
         let bodies: [Vec<u8>; 3] = [vec![], [vec![0x0a, 0], tau].concat(), vec![]];
-        for ((topic, schema), body) in topics.iter().zip(schemas).zip(bodies) {
+        let mut records: Vec<(&str, &str, Vec<u8>)> = topics
+            .into_iter()
+            .zip(schemas)
+            .zip(bodies)
+            .map(|((t, s), b)| (t, s, b))
+            .collect();
+        // a mission's phase with only its fuselage_radius (field 23, a double) set
+        if let Some(r) = radius {
+            let body = [vec![0xb9, 0x01], r.to_le_bytes().to_vec()].concat();
+            records.push(("/gait/phase", "skinbot.PhaseEnd", body));
+        }
+        for (topic, schema, body) in records {
             let sid = w.add_schema(schema, "protobuf", b"").unwrap();
             let ch = w
                 .add_channel(sid, topic, "protobuf", &BTreeMap::new())
@@ -206,21 +217,6 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
                 log_time: 1_000,
                 publish_time: 1_000,
             };
-            w.write_to_known_channel(&header, &body).unwrap();
-        }
-        // a mission's phase with only its fuselage_radius (field 23, a double) set
-        if let Some(r) = radius {
-            let sid = w.add_schema("skinbot.PhaseEnd", "protobuf", b"").unwrap();
-            let ch = w
-                .add_channel(sid, "/gait/phase", "protobuf", &BTreeMap::new())
-                .unwrap();
-            let header = mcap::records::MessageHeader {
-                channel_id: ch,
-                sequence: 0,
-                log_time: 1_000,
-                publish_time: 1_000,
-            };
-            let body = [vec![0xb9, 0x01], r.to_le_bytes().to_vec()].concat();
             w.write_to_known_channel(&header, &body).unwrap();
         }
         w.finish().unwrap();
@@ -243,33 +239,29 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
     write("nan.mcap", good, f32::NAN, None);
     write("ok.mcap", good, 1.0, None);
     write("radius.mcap", good, 1.0, Some(-1.0));
-    let o = skinbot(&dir, &["plot", "schema.mcap", "-o", "f1"]);
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    skinbot_workspace::assert_one_line_error(&o);
-    assert!(
-        o.stderr.contains("schema.mcap: channel /controller has schema \"skinbot.Cartesian\", not skinbot.Controller"),
-        "{}",
-        o.stderr
+    // each refused on one line naming the file, the channel and the field (exit 2)
+    let refused = |log: &str, out: &str, what: &str| {
+        let o = skinbot(&dir, &["plot", log, "-o", out]);
+        assert_eq!(o.code, 2, "{}", o.stderr);
+        skinbot_workspace::assert_one_line_error(&o);
+        assert!(o.stderr.contains(what), "{}", o.stderr);
+    };
+    refused(
+        "schema.mcap",
+        "f1",
+        "schema.mcap: channel /controller has schema \"skinbot.Cartesian\", not skinbot.Controller",
     );
-    let o = skinbot(&dir, &["plot", "nan.mcap", "-o", "f2"]);
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    skinbot_workspace::assert_one_line_error(&o);
-    assert!(
-        o.stderr
-            .contains("/robot/joint_state field tau.p = NaN is not a finite f32"),
-        "{}",
-        o.stderr
+    refused(
+        "nan.mcap",
+        "f2",
+        "/robot/joint_state field tau.p = NaN is not a finite f32",
     );
     let o = skinbot(&dir, &["plot", "ok.mcap", "-o", "f3"]);
     assert_eq!(o.code, 0, "one well-formed sample draws: {}", o.stderr);
     // a mission log's fuselage must be one the core accepts before it is drawn
-    let o = skinbot(&dir, &["plot", "radius.mcap", "-o", "f4"]);
-    assert_eq!(o.code, 2, "{}", o.stderr);
-    skinbot_workspace::assert_one_line_error(&o);
-    assert!(
-        o.stderr
-            .contains("radius.mcap: /gait/phase fuselage_radius = -1"),
-        "{}",
-        o.stderr
+    refused(
+        "radius.mcap",
+        "f4",
+        "radius.mcap: /gait/phase fuselage_radius = -1",
     );
 }

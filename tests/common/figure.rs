@@ -44,6 +44,17 @@ struct Frame {
 }
 
 impl Frame {
+    /// The box of a `<rect>`.
+    fn of_rect(n: roxmltree::Node<'_, '_>) -> Self {
+        let (x, y) = (num(n, "x"), num(n, "y"));
+        Frame {
+            x0: x,
+            y0: y,
+            x1: x + num(n, "width"),
+            y1: y + num(n, "height"),
+        }
+    }
+
     /// Whether (x, y) is inside, with `tol` px for the stroke.
     fn holds(&self, (x, y): (f64, f64), tol: f64) -> bool {
         x >= self.x0 - tol && x <= self.x1 + tol && y >= self.y0 - tol && y <= self.y1 + tol
@@ -153,15 +164,7 @@ pub fn check_svg(p: &Path, title: &str, kind: Kind) -> String {
                 && n.attribute("fill") == Some("none")
                 && n.attribute("stroke") == Some("#000000")
         })
-        .map(|n| {
-            let (x, y) = (num(n, "x"), num(n, "y"));
-            Frame {
-                x0: x,
-                y0: y,
-                x1: x + num(n, "width"),
-                y1: y + num(n, "height"),
-            }
-        })
+        .map(Frame::of_rect)
         .collect();
     assert!(!frames.is_empty(), "{shown}: no chart frame");
     // every drawn point of a series is inside the frame its first point is in
@@ -230,15 +233,7 @@ pub fn assert_legends_clear(text: &str, shown: &str) {
     let legends: Vec<Frame> = doc
         .descendants()
         .filter(|n| n.has_tag_name("rect") && n.attribute("stroke") == Some("#787878"))
-        .map(|n| {
-            let (x, y) = (num(n, "x"), num(n, "y"));
-            Frame {
-                x0: x,
-                y0: y,
-                x1: x + num(n, "width"),
-                y1: y + num(n, "height"),
-            }
-        })
+        .map(Frame::of_rect)
         .collect();
     assert!(!legends.is_empty(), "{shown}: no legend");
     for n in doc.descendants().filter(|n| n.has_tag_name("polyline")) {
