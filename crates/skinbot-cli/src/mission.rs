@@ -44,12 +44,10 @@ impl WalkObserver for Observer<'_> {
     }
 }
 
-/// A phase's duration, ns.
+/// A phase's duration, ns: the gait's own timing (its steps × its period; a mission whose
+/// timing the gait refuses is refused when it is read, so 0 is never reached).
 pub(super) fn phase_ns(m: &Mission) -> u64 {
-    let w = &m.walk;
-    let period = 1_000_000_000 / u64::from(w.rate_hz.max(1));
-    let s = w.durations.iter().sum::<f64>() + w.settle_s;
-    (s * f64::from(w.rate_hz)).round() as u64 * period
+    skinbot_sim::gait::phase_timing(&m.walk).map_or(0, |c| c.steps() * c.period_ns())
 }
 
 /// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (72.3 MB
