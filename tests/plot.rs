@@ -7,7 +7,7 @@ use std::path::Path;
 use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
 mod common;
-use common::figure::{assert_legends_clear, check_figure, decode_png, Kind};
+use common::figure::{assert_legends_clear, check_figure, decode_png, tick_nearest, Kind};
 
 /// Pixels of `colour` in rows `rows` of the PNG at `p`.
 fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {
@@ -53,6 +53,34 @@ fn plot_renders_every_figure_from_a_log() {
         "the inclined plane z = 0",
     ] {
         assert!(fig3d.contains(label), "the 3-D figure lacks {label:?}");
+    }
+    // each 3-D axis name beside its own ticks: a path about x = 1, y = 5, z = 3 m
+    let o = skinbot_with(
+        &dir,
+        "run",
+        &paper,
+        &[
+            "-o",
+            "off.mcap",
+            "--set",
+            "reference.offset=[1.0,5.0,3.0]",
+            "--set",
+            "simulation.duration_s=6",
+            "--log-rate",
+            "100",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = skinbot(&dir, &["plot", "off.mcap", "-o", "off"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let off = std::fs::read_to_string(dir.join("off/fig4_trajectory_3d.svg")).unwrap();
+    for (name, lo, hi) in [
+        ("x (m)", 0.4, 1.6),
+        ("y (m)", 4.4, 5.6),
+        ("z (m)", 0.0, 3.6),
+    ] {
+        let v = tick_nearest(&off, name);
+        assert!(lo <= v && v <= hi, "the tick nearest {name:?} reads {v}");
     }
     let fig4 = std::fs::read_to_string(dir.join("figs/fig4_trajectory.svg")).unwrap();
     assert!(
@@ -264,4 +292,56 @@ fn plot_refuses_crafted_protobuf_logs_naming_what_is_wrong() {
         "f4",
         "radius.mcap: /gait/phase fuselage_radius = -1",
     );
+}
+
+/// A scenario name that TOML accepts but XML does not (a non-character, a bidi override, a
+/// zero width) is drawn without them, the SVG parses and the PNG renders; a one-sample run
+/// draws its lone points as dots.
+#[test]
+fn odd_names_and_lone_samples_still_draw() {
+    let dir = scratch("plot_odd");
+    let paper = std::fs::read_to_string(paper_scenario()).unwrap();
+    let odd: String = paper
+        .lines()
+        .map(|l| {
+            if l.starts_with("name = ") {
+                "name = \"odd\\ufffe<&>\\u202ename\\u200b\"".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("odd.toml"), odd).unwrap();
+    let o = skinbot(
+        &dir,
+        &[
+            "compare",
+            "odd.toml",
+            "--no-log",
+            "--plot",
+            "figs",
+            "--set",
+            "simulation.duration_s=0.2",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let svg = check_figure(
+        &dir.join("figs"),
+        "fig5_errors_compare",
+        "scenario odd<&>name",
+        Kind::Charts,
+    );
+    assert!(!svg.contains('\u{fffe}') && !svg.contains('\u{202e}'));
+    let o = skinbot_with(
+        &dir,
+        "run",
+        &paper_scenario(),
+        &["-o", "one.mcap", "--set", "simulation.duration_s=0.001"],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let o = skinbot(&dir, &["plot", "one.mcap", "-o", "one"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let svg = check_figure(&dir.join("one"), "fig5_errors", "Fig. 5", Kind::Charts);
+    assert_eq!(svg.matches("<circle").count(), 3, "a dot in each panel");
 }

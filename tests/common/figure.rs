@@ -3,6 +3,9 @@
 //! tick label is in scientific notation, every axis is labelled with a unit) and the PNG
 //! decoded at the promised size (2× the SVG's, for print) and not blank.
 
+// each test binary that draws figures uses the checks it needs of these
+#![allow(dead_code)]
+
 use std::path::Path;
 
 /// The SVG canvas, px, and the PNG's (twice as wide and high).
@@ -13,6 +16,9 @@ pub const PNG_SIZE: (u32, u32) = (2000, 1800);
 /// quantities without one).
 const UNITS: &[&str] = &[
     "s",
+    "Hz",
+    "rad/s",
+    "m/s²",
     "m",
     "mm",
     "N",
@@ -77,11 +83,11 @@ fn points(s: &str) -> Vec<(f64, f64)> {
 }
 
 /// The colour an element is drawn in, when it is a series' (not black, white or none: the
-/// axes, ticks, frame, grid and backgrounds are black or white).
+/// axes, ticks, frame, grid and backgrounds are black or white; nor the legend's grey border).
 fn series_colour(n: roxmltree::Node<'_, '_>) -> Option<String> {
     ["stroke", "fill"].into_iter().find_map(|a| {
         let c = n.attribute(a)?.to_ascii_uppercase();
-        (c != "NONE" && c != "#000000" && c != "#FFFFFF").then_some(c)
+        (c != "NONE" && c != "#000000" && c != "#FFFFFF" && c != "#787878").then_some(c)
     })
 }
 
@@ -101,10 +107,25 @@ fn scientific(t: &str) -> bool {
             let w = w.trim_start_matches(['-', '+', '−']);
             w.starts_with(|c: char| c.is_ascii_digit())
                 && w.contains(['e', 'E'])
-                && w.replace(['e', 'E', '.', '-', '+'], "")
+                && w.replace(['e', 'E', '.', '-', '+', '−'], "")
                     .chars()
                     .all(|c| c.is_ascii_digit())
         })
+}
+
+/// Every `<text>` of `doc` with its words, trimmed.
+fn texts_of<'a, 'i>(doc: &'a roxmltree::Document<'i>) -> Vec<(roxmltree::Node<'a, 'i>, String)> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| {
+            let t: String = n
+                .descendants()
+                .filter(|c| c.is_text())
+                .filter_map(|c| c.text())
+                .collect();
+            (n, t.trim().to_string())
+        })
+        .collect()
 }
 
 /// Checks the SVG at `p` and returns its text.
@@ -119,21 +140,21 @@ pub fn check_svg(p: &Path, title: &str, kind: Kind) -> String {
         SVG_SIZE,
         "{shown}: the canvas"
     );
-    let texts: Vec<(roxmltree::Node<'_, '_>, String)> = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("text"))
-        .map(|n| {
-            let t: String = n
-                .descendants()
-                .filter(|c| c.is_text())
-                .filter_map(|c| c.text())
-                .collect();
-            (n, t.trim().to_string())
-        })
-        .collect();
+    let texts = texts_of(&doc);
+    // the title is the largest text, and says `title`
+    let size = |n: &roxmltree::Node<'_, '_>| {
+        n.attribute("font-size")
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    let heading = texts
+        .iter()
+        .max_by(|a, b| size(&a.0).total_cmp(&size(&b.0)))
+        .map(|(_, t)| t.as_str())
+        .unwrap_or("");
     assert!(
-        texts.iter().any(|(_, t)| t.contains(title)),
-        "{shown}: no title {title:?}"
+        heading.contains(title),
+        "{shown}: the title {heading:?} does not say {title:?}"
     );
     for (_, t) in &texts {
         assert!(
@@ -255,6 +276,31 @@ pub fn assert_legends_clear(text: &str, shown: &str) {
     }
 }
 
+/// The numeric text (a tick label) nearest to the text `label` in the SVG `svg`: what a
+/// reader takes for that axis's values.
+pub fn tick_nearest(svg: &str, label: &str) -> f64 {
+    let doc = roxmltree::Document::parse(svg).unwrap();
+    let texts: Vec<(f64, f64, String)> = texts_of(&doc)
+        .into_iter()
+        .map(|(n, t)| (num(n, "x"), num(n, "y"), t))
+        .collect();
+    let (lx, ly, _) = texts
+        .iter()
+        .find(|(_, _, t)| t == label)
+        .unwrap_or_else(|| panic!("no text {label:?}"));
+    texts
+        .iter()
+        .filter_map(|(x, y, t)| {
+            Some((
+                t.replace('−', "-").parse::<f64>().ok()?,
+                (x - lx).hypot(y - ly),
+            ))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(v, _)| v)
+        .unwrap_or_else(|| panic!("no tick near {label:?}"))
+}
+
 /// Checks the PNG at `p`: it decodes at [`PNG_SIZE`] and is not blank.
 pub fn check_png(p: &Path) {
     let (info, buf) = decode_png(p);
@@ -304,6 +350,6 @@ fn units_and_exponents_are_recognised() {
     ));
     assert!(!has_unit("runs"));
     assert!(!has_unit("τr (rotation)"));
-    assert!(scientific("5.000e-3") && scientific("-3e1"));
+    assert!(scientific("5.000e-3") && scientific("-3e1") && scientific("5e−3"));
     assert!(!scientific("e1 x (mm)") && !scientific("0.005"));
 }

@@ -11,7 +11,7 @@ use super::Series;
 
 pub(super) const FONT: &str = "DejaVu Sans";
 pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
-pub(super) const JOINTS: [&str; 3] = ["τr (rotation)", "τs (slide)", "τp (pitch)"];
+pub(super) const JOINTS: [&str; 3] = ["τr, rotation", "τs, slide", "τp, pitch"];
 
 pub(super) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
@@ -50,9 +50,16 @@ pub(super) fn padded(lo: f64, hi: f64, frac: f64) -> Option<std::ops::Range<f64>
     if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
         return None;
     }
-    let pad = ((hi - lo) * frac)
-        .max(lo.abs().max(hi.abs()) * 1e-6)
-        .max(1e-9);
+    // flat data (a constant) gets 5 % of its value either side, so that it reads as flat
+    // rather than as variation in the sixth digit
+    let flat = hi - lo <= lo.abs().max(hi.abs()) * 1e-9;
+    let pad = if flat {
+        (lo.abs().max(hi.abs()) * 0.05).max(1e-3)
+    } else {
+        ((hi - lo) * frac)
+            .max(lo.abs().max(hi.abs()) * 1e-6)
+            .max(1e-9)
+    };
     let (a, b) = (lo - pad, hi + pad);
     (a.is_finite() && b.is_finite() && a < b).then_some(a..b)
 }
@@ -71,7 +78,9 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(&fig.title, (FONT, 22)).map_err(err)?;
+    let root = root
+        .titled(&fig.title, (FONT, title_font(&fig.title)))
+        .map_err(err)?;
     let areas = root.split_evenly((fig.panels.len(), 1));
     for (area, (ylabel, traces)) in areas.iter().zip(&fig.panels) {
         let (mut x0, mut x1, mut y0, mut y1) = (
@@ -96,6 +105,11 @@ where
         }
         if x1 <= x0 {
             x1 = x0 + 1.0;
+        }
+        // dots at the panel's edges are drawn whole: a panel of markers gets a margin
+        if traces.iter().any(|t| t.marker) {
+            let pad = 0.03 * (x1 - x0);
+            (x0, x1) = (x0 - pad, x1 + pad);
         }
         let yr =
             padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
@@ -157,7 +171,8 @@ where
                     )
                 });
             }
-            if tr.marker {
+            // a lone point draws no line: it gets its dot
+            if tr.marker || tr.points.len() == 1 {
                 chart
                     .draw_series(
                         tr.points

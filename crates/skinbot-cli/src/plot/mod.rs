@@ -109,6 +109,7 @@ pub fn plan_figures(
 
 /// ", scenario NAME" for a title, or nothing when the name is unknown.
 fn scenario_tag(name: &str) -> String {
+    let name = printable(name);
     if name.is_empty() {
         String::new()
     } else {
@@ -126,53 +127,50 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
         if s.controller.is_empty() {
             String::new()
         } else {
-            format!(" ({})", s.controller)
+            format!(" ({})", printable(&s.controller))
         },
         scenario_tag(&s.scenario)
     );
     // the run's line in its controller's colour, as in every figure
     let actual = controller_colour(&s.controller);
     let mut files = Vec::new();
-    let per_axis = |data_a: Q,
-                    la: &str,
-                    data_b: Q,
-                    lb: &str,
-                    unit: &str,
-                    names: [&str; 3]|
-     -> Vec<(String, Vec<Trace>)> {
-        (0..3)
-            .map(|i| {
-                (
-                    format!("{} ({unit})", names[i]),
-                    vec![
-                        Trace {
-                            label: lb.to_string(),
-                            points: s.column(data_b, i),
-                            color: C_REF,
-                            dashed: false,
-                            marker: false,
-                            clipped: false,
-                        },
-                        Trace {
-                            label: la.to_string(),
-                            points: s.column(data_a, i),
-                            color: actual,
-                            dashed: false,
-                            marker: false,
-                            clipped: false,
-                        },
-                    ],
-                )
-            })
-            .collect()
-    };
+    // a panel per axis: `ylabel`, `la` and `lb` name the axis where they say "{}"
+    let per_axis =
+        |data_a: Q, la: &str, data_b: Q, lb: &str, ylabel: &str| -> Vec<(String, Vec<Trace>)> {
+            (0..3)
+                .map(|i| {
+                    let named = |t: &str| t.replace("{}", AXES[i]);
+                    (
+                        named(ylabel),
+                        vec![
+                            Trace {
+                                label: named(lb),
+                                points: s.column(data_b, i),
+                                color: C_REF,
+                                dashed: false,
+                                marker: false,
+                                clipped: false,
+                            },
+                            Trace {
+                                label: named(la),
+                                points: s.column(data_a, i),
+                                color: actual,
+                                dashed: false,
+                                marker: false,
+                                clipped: false,
+                            },
+                        ],
+                    )
+                })
+                .collect()
+        };
     // reference and actual are one line at this scale: a fourth panel shows the difference
-    let mut panels = per_axis(Q::X, "actual x", Q::Xd, "reference x_d", "m", AXES);
+    let mut panels = per_axis(Q::X, "actual {}", Q::Xd, "reference {}_d", "{} (m)");
     panels.push((
-        "x − x_d (mm)".into(),
+        "error e1 = x − x_d (mm)".into(),
         (0..3)
             .map(|i| Trace {
-                label: format!("{} − {}_d", AXES[i], AXES[i]),
+                label: format!("e1 {}", AXES[i]),
                 points: mm(s.column(Q::E1, i)),
                 color: C_AXES[i],
                 dashed: false,
@@ -190,7 +188,7 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d",
-        &format!("Fig. 4: trajectory in 3-D in the plane's frame (x up the slope){who}"),
+        &format!("Fig. 4: trajectory in 3-D{who}; plane frame, x up the slope"),
         &[s],
     )?);
     let fig5 = Figure {
@@ -235,7 +233,13 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
     let fig7 = Figure {
         x_label: TIME.into(),
         title: format!("Fig. 7: fuzzy approximation Φ of the unknown dynamics f{who}"),
-        panels: per_axis(Q::Phi, "Φ (fuzzy estimate)", Q::F, "f (true)", "N", AXES),
+        panels: per_axis(
+            Q::Phi,
+            "Φ {} (fuzzy estimate)",
+            Q::F,
+            "f {} (true)",
+            "f and Φ along {} (N)",
+        ),
     };
     files.extend(write_figure(dir, "fig7_fuzzy", &fig7)?);
     Ok(files)
@@ -373,7 +377,7 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d_compare",
-        &format!("Fig. 4: trajectories in 3-D in the plane's frame (x up the slope){on}"),
+        &format!("Fig. 4: trajectories in 3-D, both controllers{on}; plane frame, x up the slope"),
         &[blf, smc],
     )?);
     Ok(files)
@@ -404,14 +408,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
                 rows.radius
             ))
         })?;
-        // the scenario's name as the log has it (printable characters, bounded)
-        let name: String = s.phases[0]
-            .scenario
-            .chars()
-            .filter(|c| !c.is_control())
-            .take(64)
-            .collect();
-        walk_figures(&a.output, &[rows], &name)?
+        walk_figures(&a.output, &[rows], &s.phases[0].scenario)?
     };
     for f in files {
         crate::say!("{}", f.display());

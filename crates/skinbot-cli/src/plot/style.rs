@@ -127,3 +127,59 @@ where
         .draw()
         .map_err(super::draw::err)
 }
+
+/// Most characters of a name (a scenario's, a controller's) in a title.
+const MAX_NAME: usize = 64;
+
+/// `name` as a title may show it: no control, format (bidi overrides, zero widths) or
+/// non-XML characters, at most [`MAX_NAME`] characters ("…" where cut).
+pub(super) fn printable(name: &str) -> String {
+    let shown = |c: &char| {
+        let u = u32::from(*c);
+        !(c.is_control()
+            || (0x200b..=0x200f).contains(&u)
+            || (0x202a..=0x202e).contains(&u)
+            || (0x2060..=0x206f).contains(&u)
+            || u == 0xfeff
+            || (0xfdd0..=0xfdef).contains(&u)
+            || (u & 0xfffe) == 0xfffe)
+    };
+    let kept: Vec<char> = name.chars().filter(shown).collect();
+    if kept.len() > MAX_NAME {
+        kept[..MAX_NAME - 1].iter().chain(['…'].iter()).collect()
+    } else {
+        kept.into_iter().collect()
+    }
+}
+
+/// The title's font size: 22 (plotters' units), smaller for a long title so that it fits
+/// the canvas (DejaVu Sans averages 0.55 em a character; plotters draws at 0.8 of the size).
+pub(super) fn title_font(title: &str) -> u32 {
+    let chars = title.chars().count().max(1) as f64;
+    let fits = f64::from(W) * 0.94 / (0.55 * 0.8 * chars);
+    fits.floor().clamp(10.0, 22.0) as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_printable_and_bounded() {
+        assert_eq!(printable("paper"), "paper");
+        assert_eq!(printable("a\u{202e}b\u{200b}c\u{fffe}d\ne"), "abcde");
+        let long = "x".repeat(100);
+        let p = printable(&long);
+        assert_eq!(p.chars().count(), MAX_NAME);
+        assert!(p.ends_with('…'));
+    }
+
+    #[test]
+    fn a_long_title_gets_a_smaller_font() {
+        assert_eq!(title_font("Fig. 5"), 22);
+        let long = "y".repeat(200);
+        assert!(title_font(&long) < 22);
+        // what it gives fits: 200 characters at 0.55 em of 0.8 × size
+        assert!(200.0 * 0.55 * 0.8 * f64::from(title_font(&long)) <= f64::from(W));
+    }
+}

@@ -10,7 +10,9 @@ use plotters::prelude::*;
 
 use super::axes::{decimals, legend_room, tick, LegendSize};
 use super::draw::{err, frame, padded, register_font, FONT};
-use super::style::{controller_colour, legend, write_svg_png, C_BOUND, C_PASS};
+use super::style::{
+    controller_colour, legend, printable, title_font, write_svg_png, C_BOUND, C_PASS,
+};
 use crate::sweep::table::{Column, Table};
 
 /// The figures of `skinbot sweep --plot` (each as `.svg` and `.png`).
@@ -85,12 +87,12 @@ where
         .collect();
     let labels: Vec<String> = groups
         .iter()
-        .map(|(name, v)| format!("{name} ({} runs)", v.len()))
+        .map(|(name, v)| runs_label(name, v.len()))
         .collect();
     let size = LegendSize::of(labels.iter().map(String::as_str), PLOT_PX);
     let (corner, yr) = legend_room(&tops, &xr, &(0.0..top * 1.1), size);
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 22))
+        .caption(title, (FONT, title_font(title)))
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(60)
@@ -101,7 +103,14 @@ where
         .x_desc(x_label)
         .y_desc("runs (count)")
         .x_label_formatter(&|v| tick(*v, xd))
-        .y_label_formatter(&|v| tick(*v, 0))
+        // counts are whole: a tick between two is left unlabelled
+        .y_label_formatter(&|v| {
+            if (v - v.round()).abs() < 1e-9 {
+                tick(v.round(), 0)
+            } else {
+                String::new()
+            }
+        })
         .label_style((FONT, 13))
         .axis_desc_style((FONT, 14))
         .draw()
@@ -118,7 +127,7 @@ where
                 )
             }))
             .map_err(err)?
-            .label(format!("{name} ({} runs)", v.len()))
+            .label(runs_label(name, v.len()))
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], colour.mix(0.6).filled())
             });
@@ -169,7 +178,7 @@ where
     let (corner, yr) = legend_room(&xy, &xr, &yr, size);
     let yd = decimals(&yr, 10);
     let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, 22))
+        .caption(title, (FONT, title_font(title)))
         .margin(16)
         .x_label_area_size(44)
         .y_label_area_size(70)
@@ -223,6 +232,16 @@ where
     Ok(())
 }
 
+/// "NAME (N runs)", or "(1 run)".
+fn runs_label(name: &str, n: usize) -> String {
+    let name = printable(name);
+    if n == 1 {
+        format!("{name} (1 run)")
+    } else {
+        format!("{name} ({n} runs)")
+    }
+}
+
 /// A parameter column's axis label: its name and its unit (the scenario's, docs/scenario.md),
 /// or "factor" for a scaled parameter.
 fn with_unit(name: &str) -> String {
@@ -238,13 +257,26 @@ fn with_unit(name: &str) -> String {
         .rfind(|s| s.parse::<usize>().is_err())
         .unwrap_or(name);
     let field = field.split('[').next().unwrap_or(field);
-    let unit = match field {
-        "m1" | "m2" | "mass" => "kg",
-        "coulomb" | "amplitude" => "N",
-        "viscous" => "N·s/m",
-        "k1" | "k2" => "1/s",
-        "b" | "r1" | "length" | "radius_m" => "m",
-        "case" => "index",
+    let unit = match (name.split('.').next().unwrap_or(""), field) {
+        (_, f) if f.ends_with("_deg") => "°",
+        (_, f) if f.ends_with("_s") => "s",
+        (_, f) if f.ends_with("_hz") => "Hz",
+        ("reference", "offset" | "amplitude") => "m",
+        ("disturbance", "amplitude") => "N",
+        ("disturbance", "omega") => "rad/s",
+        ("friction", "coulomb") => "N",
+        ("friction", "viscous") => "N·s/m",
+        ("robot", "m1" | "m2") => "kg",
+        ("robot", "r1" | "length" | "L") => "m",
+        ("robot", "g") => "m/s²",
+        ("controller", "k1" | "k2") => "1/s",
+        ("controller", "b") => "m",
+        ("controller", "gamma") if name.starts_with("controller.blf") => "dimensionless",
+        ("controller", "gamma") => "N",
+        ("controller", "a") => "1/s",
+        ("controller", "l") => "N·s/m",
+        (_, "radius") => "m",
+        (_, "case") => "index",
         _ => "as in the scenario",
     };
     format!("{name} ({unit})")
@@ -268,6 +300,9 @@ fn parameters(t: &Table) -> Vec<String> {
         .unwrap_or_default()
         .iter()
         .filter(|n| matches!(t.column(n), Some(Column::F64(_))))
+        // one column per parameter: a vector's first component stands for it (its others are
+        // drawn with it, or are the same draw)
+        .filter(|n| !n.contains('[') || n.ends_with("[0]"))
         .cloned()
         .collect()
 }
@@ -277,9 +312,11 @@ pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<P
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
     // the sweep by its name (the file's stem), not the path it was given by
-    let sweep = Path::new(sweep)
-        .file_stem()
-        .map_or_else(|| sweep.to_string(), |s| s.to_string_lossy().into_owned());
+    let sweep = printable(
+        &Path::new(sweep)
+            .file_stem()
+            .map_or_else(|| sweep.to_string(), |s| s.to_string_lossy().into_owned()),
+    );
     let groups = by_controller(t);
     let values = |name: &str, scale: f64| -> Vec<(String, Vec<f64>)> {
         let col = t.f64s(name);

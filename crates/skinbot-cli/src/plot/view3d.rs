@@ -1,6 +1,7 @@
-//! The 3-D views: Fig. 4's path over the inclined plane (in the plane's frame), and a walk
-//! over the fuselage (in world coordinates). Both are drawn to one scale on every axis, name
-//! their axes with units and mark where the motion starts.
+//! The 3-D views: Fig. 4's path over the inclined plane (in the plane's frame, each axis to
+//! the path's own range), and a walk over the fuselage (in world coordinates, to one scale on
+//! every axis, so that the fuselage is round). Both name their axes with units beside the
+//! edges that carry their ticks and mark where the motion starts.
 
 use std::ops::Range;
 
@@ -11,7 +12,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{err, padded, FONT};
-use super::style::{controller_colour, legend, C_FRAMES, C_REF};
+use super::style::{controller_colour, legend, printable, title_font, C_FRAMES, C_REF};
 use super::walk::WalkRows;
 use super::Series;
 use skinbot_core::fuselage::{Fuselage, SkinPoint};
@@ -70,15 +71,19 @@ where
         .max_light_lines(3)
         .draw()
         .map_err(err)?;
-    let ends = [
-        (r[0].end, r[1].start, r[2].start),
-        (r[0].start, r[1].end, r[2].start),
-        (r[0].start, r[1].start, r[2].end),
+    // each name beside the edge that carries its axis's ticks (seen from this side: x along
+    // the front-left bottom edge, the depth along the front-right one, the vertical up the
+    // left edge), beyond the tick labels
+    let mid = |r: &Range<f64>| 0.5 * (r.start + r.end);
+    let at = [
+        ((mid(&r[0]), r[1].start, r[2].end), (-70, 40)),
+        ((r[0].start, r[1].end, r[2].end), (-30, -30)),
+        ((r[0].end, r[1].start, mid(&r[2])), (40, 40)),
     ];
-    for (t, at) in names.into_iter().zip(ends) {
+    for (t, (p, off)) in names.into_iter().zip(at) {
         chart
             .draw_series(std::iter::once(
-                EmptyElement::at(at) + Text::new(t.to_string(), (0, 0), (FONT, 15)),
+                EmptyElement::at(p) + Text::new(t.to_string(), off, (FONT, 15)),
             ))
             .map_err(err)?;
     }
@@ -113,7 +118,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, (FONT, 22)).map_err(err)?;
+    let root = root.titled(title, (FONT, title_font(title))).map_err(err)?;
     // plotters' vertical axis is the plane's z; the plane z = 0 is in the picture
     let view = |p: &[f64; 3]| [p[0], p[2], p[1]];
     let all = runs
@@ -161,7 +166,7 @@ where
                 ShapeStyle::from(&c).stroke_width(1),
             ))
             .map_err(err)?
-            .label(format!("actual x ({})", s.controller))
+            .label(format!("actual x ({})", printable(&s.controller)))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
     }
     legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -190,7 +195,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, (FONT, 22)).map_err(err)?;
+    let root = root.titled(title, (FONT, title_font(title))).map_err(err)?;
     let first = runs.first().ok_or_else(|| anyhow!("no walk to draw"))?;
     let radius = first.radius;
     let fuselage = Fuselage::try_new(radius).map_err(|e| anyhow!("the walk's fuselage: {e}"))?;
@@ -261,7 +266,7 @@ where
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], C_REF));
     for (w, colours) in runs.iter().zip(C_FRAMES) {
         let who = if runs.len() > 1 {
-            format!(" ({})", w.controller)
+            format!(" ({})", printable(&w.controller))
         } else {
             String::new()
         };

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use super::draw::{register_font, write_figure, Figure, Trace};
-use super::style::{controller_colour, write_svg_png, C_BOUND, C_FRAMES};
+use super::style::{controller_colour, printable, write_svg_png, C_BOUND, C_FRAMES};
 use crate::log::messages::PhaseEnd;
 use crate::mission::WalkSummary;
 
@@ -129,9 +129,22 @@ impl WalkRows {
 pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
+    // what and which: the walk by its scenario's name, and the controllers compared
+    let name = printable(scenario);
+    let walk = if name.is_empty() {
+        "the walk".to_string()
+    } else {
+        format!("the walk {name}")
+    };
+    let vs = if runs.len() > 1 {
+        let names: Vec<String> = runs.iter().map(|r| printable(&r.controller)).collect();
+        format!(", {}", names.join(" vs "))
+    } else {
+        String::new()
+    };
     let who = |r: &WalkRows| {
         if runs.len() > 1 {
-            format!(" ({})", r.controller)
+            format!(" ({})", printable(&r.controller))
         } else {
             String::new()
         }
@@ -150,7 +163,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         }
     }
     let footholds = Figure {
-        title: format!("Footholds of the walk {scenario} on the skin unrolled"),
+        title: format!("Footholds of {walk} on the skin unrolled{vs}"),
         x_label: "axial station s (m)".into(),
         panels: vec![("arc from the crown R φ (m)".into(), traces)],
     };
@@ -159,7 +172,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         let mut v: Vec<Trace> = runs
             .iter()
             .map(|r| Trace {
-                label: r.controller.clone(),
+                label: printable(&r.controller),
                 points: r
                     .rows
                     .iter()
@@ -187,7 +200,7 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         v
     };
     let phases = Figure {
-        title: format!("Every phase of the walk {scenario}: clearance, adhesion, tracking"),
+        title: format!("Every phase of {walk}: clearance, adhesion, tracking{vs}"),
         x_label: "phase (index)".into(),
         panels: vec![
             (
@@ -205,7 +218,8 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> anyhow::Re
         ],
     };
     files.extend(write_figure(dir, "fig_walk_phases", &phases)?);
-    let title = format!("The walk {scenario} on the fuselage (world X along its axis, Z up)");
+    let title = format!("{walk} on the fuselage (world X along its axis, Z up){vs}");
+    let title = title[..1].to_uppercase() + &title[1..];
     files.extend(write_svg_png(dir, "fig_walk_3d", |a| {
         super::view3d::draw_walk_3d(a, &title, runs)
     })?);
