@@ -60,7 +60,7 @@ where
         .build_cartesian_3d(r[0].clone(), r[1].clone(), r[2].clone())
         .map_err(err)?;
     chart.with_projection(|mut p| {
-        p.yaw = 0.6;
+        p.yaw = -0.6;
         p.pitch = 0.35;
         p.scale = 0.85;
         p.into_matrix()
@@ -71,14 +71,14 @@ where
         .max_light_lines(3)
         .draw()
         .map_err(err)?;
-    // each name beside the edge that carries its axis's ticks (seen from this side: x along
-    // the front-left bottom edge, the depth along the front-right one, the vertical up the
-    // left edge), beyond the tick labels
+    // each name beside the edge that carries its axis's ticks, beyond the tick labels (seen
+    // from this side, yaw −0.6: x along the front-right bottom edge, the depth along the
+    // front-left one, the vertical up the right edge)
     let mid = |r: &Range<f64>| 0.5 * (r.start + r.end);
     let at = [
-        ((mid(&r[0]), r[1].start, r[2].end), (-70, 40)),
-        ((r[0].start, r[1].end, r[2].end), (-30, -30)),
-        ((r[0].end, r[1].start, mid(&r[2])), (40, 40)),
+        ((mid(&r[0]), r[1].start, r[2].end), (30, 40)),
+        ((r[0].end, r[1].end, r[2].end), (10, -30)),
+        ((r[0].start, r[1].start, mid(&r[2])), (-90, 40)),
     ];
     for (t, (p, off)) in names.into_iter().zip(at) {
         chart
