@@ -184,18 +184,24 @@ pub(crate) fn parse<T: serde::de::DeserializeOwned>(
         message: format!("not valid TOML: {}{}", one_line(e.message()), at(&e)),
     })?;
     serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
+        let path = field_path(e.path());
         let inner = e.into_inner();
         ScenarioError::Parse {
             file: file.to_string(),
-            path: if path == "." {
-                "(top level)".to_string()
-            } else {
-                path
-            },
+            path,
             message: format!("{}{}", one_line(inner.message()), at(&inner)),
         }
     })
+}
+
+/// The field's path as messages name it: "(top level)" for the document itself.
+fn field_path(p: &serde_path_to_error::Path) -> String {
+    let path = p.to_string();
+    if path == "." {
+        "(top level)".to_string()
+    } else {
+        path
+    }
 }
 
 /// Reads `T` from a TOML tree (a file with `--set` overrides applied), naming `file` and the
@@ -205,14 +211,10 @@ pub(crate) fn parse_tree<T: serde::de::DeserializeOwned>(
     file: &str,
 ) -> Result<T, ScenarioError> {
     serde_path_to_error::deserialize(toml::Value::Table(tree)).map_err(|e| {
-        let path = e.path().to_string();
+        let path = field_path(e.path());
         ScenarioError::Parse {
             file: file.to_string(),
-            path: if path == "." {
-                "(top level)".to_string()
-            } else {
-                path
-            },
+            path,
             message: one_line(&e.into_inner().to_string()),
         }
     })

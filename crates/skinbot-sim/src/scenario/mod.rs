@@ -268,5 +268,20 @@ mod tests {
         assert!(e.starts_with("u.toml: simulation"), "{e}");
         assert!(e.contains("bogus"), "{e}");
         assert!(!e.contains('\n'));
+        // a field missing from the document itself: from the text and from the tree that
+        // `--set` overrides go into, both name it "(top level)"
+        let e = Scenario::from_toml("", "e.toml").unwrap_err().to_string();
+        assert!(
+            e.starts_with("e.toml: (top level): missing field `name`"),
+            "{e}"
+        );
+        let set = super::Override::parse("robot.m1=6").unwrap();
+        let e = Scenario::from_toml_with("", "e.toml", &[set])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("e.toml with --set robot.m1=6: (top level): missing field `name`"),
+            "{e}"
+        );
     }
 }
