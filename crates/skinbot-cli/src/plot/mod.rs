@@ -24,7 +24,6 @@ mod view3d;
 mod walk;
 use draw::*;
 pub use series::{Series, Q};
-pub use style::{png_of_svg, PNG_SCALE};
 pub use sweep::{sweep_figures, SWEEP_FIGURES};
 pub use walk::{walk_figures, WalkRow, WalkRows, WALK_FIGURES};
 

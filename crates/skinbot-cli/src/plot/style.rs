@@ -20,7 +20,7 @@ use crate::output::write_file;
 pub(super) const W: u32 = 1000;
 pub(super) const H: u32 = 900;
 /// The PNG's resolution relative to the SVG's pixel size: 2× for print.
-pub const PNG_SCALE: u32 = 2;
+pub(super) const PNG_SCALE: u32 = 2;
 
 /// The BLF-fuzzy backstepping controller.
 pub(super) const C_BLF: RGBColor = RGBColor(220, 90, 20);
@@ -66,7 +66,7 @@ static OPTIONS: LazyLock<usvg::Options<'static>> = LazyLock::new(|| {
 });
 
 /// `svg` (a figure of [`W`] × [`H`]) as a PNG [`PNG_SCALE`] times as large.
-pub fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
+pub(super) fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
     let tree = usvg::Tree::from_str(svg, &OPTIONS)
         .map_err(|e| anyhow!("the figure's SVG does not parse: {e}"))?;
     let (w, h) = (W * PNG_SCALE, H * PNG_SCALE);
