@@ -1,5 +1,6 @@
 //! Criterion benchmarks: controller steps (f32, f64), model evaluation, one RK4 plant step,
-//! and the whole paper scenario without a log and with the full MCAP log at 1 kHz.
+//! the whole paper scenario without a log and with the full MCAP log at 1 kHz, and the
+//! compression of that log's chunks at the zstd levels that bound its size and cost.
 //!
 //! Run with `cargo bench --bench core`; targets and measured figures are in the README's
 //! performance section.
@@ -204,6 +205,77 @@ fn whole_run(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// What the full-rate log's size and cost are made of: the paper log's own chunk payloads (the
+/// MCAP records, as the writer hands them to zstd) compressed afresh at each zstd level, one
+/// 512 KiB chunk at a time as the writer does. Prints, for each level, the compressed bytes and
+/// the file size they would make (the rest of the file, the message indexes and the summary,
+/// unchanged), then times the levels a writer could afford against the unlogged run
+/// (`paper_scenario_20s_1kHz/no_log`). Level 19 is timed once, outside criterion (seconds).
+fn log_compression(c: &mut Criterion) {
+    let s = paper();
+    let dir = std::env::temp_dir().join(format!("skinbot-bench-z-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let target = dir.join("paper.mcap");
+    let spec = LogSpec {
+        path: Some(&target),
+        every: 1,
+        encoding: Encoding::Protobuf,
+    };
+    skinbot_cli::run::run_logged(&s, ControllerKind::BlfFuzzy, Some(spec), None, |_| {})
+        .expect("run");
+    let file = std::fs::read(&target).expect("the log");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut chunks = Vec::new();
+    let mut stored = 0;
+    for record in mcap::read::LinearReader::new(&file).expect("an MCAP file") {
+        if let mcap::records::Record::Chunk { header, data } = record.expect("a record") {
+            assert_eq!(header.compression, "zstd");
+            stored += data.len();
+            let raw = zstd::bulk::decompress(&data, header.uncompressed_size as usize)
+                .expect("a zstd chunk");
+            chunks.push(raw);
+        }
+    }
+    let raw: usize = chunks.iter().map(Vec::len).sum();
+    let compress = |z: &mut zstd::bulk::Compressor<'_>| -> usize {
+        chunks
+            .iter()
+            .map(|chunk| z.compress(chunk).expect("compress").len())
+            .sum()
+    };
+    let mb = |b: usize| b as f64 / 1e6;
+    eprintln!(
+        "paper log: {:.3} MB, of which chunks {:.3} MB (records {:.3} MB raw, {} chunks); \
+         the rest (message indexes, summary) {:.3} MB",
+        mb(file.len()),
+        mb(stored),
+        mb(raw),
+        chunks.len(),
+        mb(file.len() - stored)
+    );
+    for level in [-5, -2, -1, 1, 2, 3, 5, 9, 19] {
+        let mut z = zstd::bulk::Compressor::new(level).expect("a zstd level");
+        let t0 = std::time::Instant::now();
+        let bytes = compress(&mut z);
+        let once = t0.elapsed();
+        eprintln!(
+            "zstd level {level:>3}: chunks {:.3} MB, file {:.3} MB (one pass {:.1} ms)",
+            mb(bytes),
+            mb(file.len() - stored + bytes),
+            once.as_secs_f64() * 1e3
+        );
+    }
+    let mut g = c.benchmark_group("log_compression");
+    g.sample_size(20);
+    for level in [-2, -1, 1, 3] {
+        let mut z = zstd::bulk::Compressor::new(level).expect("a zstd level");
+        g.bench_function(format!("zstd_level_{level}"), |b| {
+            b.iter(|| black_box(compress(&mut z)))
+        });
+    }
+    g.finish();
+}
+
 /// One case of the shipped Monte Carlo sweep (sweeps/mass-friction-mc.toml: the paper's 20 s
 /// run with a drawn mass, friction and disturbance), both controllers: the case's draws, its
 /// scenario read with the overrides, and the two runs. 500 cases on 2 cores take 250 × this.
@@ -234,6 +306,7 @@ criterion_group!(
     plant_step,
     control_period,
     whole_run,
+    log_compression,
     sweep_case
 );
 criterion_main!(benches);
