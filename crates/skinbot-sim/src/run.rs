@@ -103,7 +103,14 @@ impl Simulation {
 
     /// Runs to the end, the first fault, or the first sample after which `observe` returns
     /// false (the run is then `interrupted`, and not `completed`).
-    pub fn run_while(mut self, mut observe: impl FnMut(&Sample<'_>) -> bool) -> RunResult {
+    pub fn run_while(self, mut observe: impl FnMut(&Sample<'_>) -> bool) -> RunResult {
+        self.run_observed(&mut observe)
+    }
+
+    /// The loop of [`Self::run_while`], compiled once here rather than in every caller's
+    /// crate: the step's calls into this crate inline, and the observer costs one indirect
+    /// call a period.
+    fn run_observed(mut self, observe: &mut dyn FnMut(&Sample<'_>) -> bool) -> RunResult {
         let mut metrics = Metrics::new(self.bounds);
         let mut faults = Vec::new();
         let mut interrupted = false;
@@ -139,7 +146,7 @@ impl Simulation {
     fn step_once(
         &mut self,
         metrics: &mut Metrics,
-        observe: &mut impl FnMut(&Sample<'_>),
+        observe: &mut dyn FnMut(&Sample<'_>),
     ) -> Result<(), Fault> {
         let now = Time::at_tick(self.tick, self.timing.period());
         let time_ns = now.nanos();
@@ -201,44 +208,54 @@ impl Simulation {
 fn loggable(s: &Sample<'_>) -> Result<(), Fault> {
     let o = s.out;
     let vectors = [
-        s.q,
-        s.qd,
-        s.reference.pos,
-        s.reference.vel,
-        s.reference.acc,
-        s.f_true,
-        s.bounds,
-        o.tau,
-        o.fx,
-        o.x,
-        o.xdot,
-        o.e1,
-        o.e2,
-        o.alpha,
-        o.alpha_dot,
-        o.barrier,
-        o.phi,
-        o.damping,
-        o.switching,
+        &s.q,
+        &s.qd,
+        &s.reference.pos,
+        &s.reference.vel,
+        &s.reference.acc,
+        &s.f_true,
+        &s.bounds,
+        &o.tau,
+        &o.fx,
+        &o.x,
+        &o.xdot,
+        &o.e1,
+        &o.e2,
+        &o.alpha,
+        &o.alpha_dot,
+        &o.barrier,
+        &o.phi,
+        &o.damping,
+        &o.switching,
+        &s.adhesion.force,
+        &s.adhesion.moment,
+    ];
+    let a = &s.adhesion;
+    let scalars = [
+        s.theta_norm,
+        s.slope,
+        a.normal_force,
+        a.detach,
+        a.slip,
+        a.twist,
+        a.shear,
+        a.tip,
+        a.margin,
     ];
     let limit = f64::from(f32::MAX);
-    let fits = |v: f64| v.abs() <= limit;
-    let ok =
-        vectors.iter().all(|v| v.iter().all(|x| fits(*x))) && fits(s.theta_norm) && fits(s.slope);
-    let a = &s.adhesion;
-    let ok = ok
-        && a.force.iter().chain(a.moment.iter()).all(|x| fits(*x))
-        && [
-            a.normal_force,
-            a.detach,
-            a.slip,
-            a.twist,
-            a.shear,
-            a.tip,
-            a.margin,
-        ]
-        .into_iter()
-        .all(fits);
+    // The sum of the magnitudes bounds each of them (a sum of values ≥ 0, rounded, is never
+    // below its largest term) and is NaN when one is: one addition a value when every value
+    // fits, the common case; the test value by value only when the sum does not.
+    let sum = scalars.iter().map(|x| x.abs()).sum::<f64>()
+        + vectors
+            .iter()
+            .map(|v| v.x.abs() + v.y.abs() + v.z.abs())
+            .sum::<f64>();
+    if sum <= limit {
+        return Ok(());
+    }
+    let fits = |v: f64| v.abs() <= limit; // false for NaN
+    let ok = scalars.iter().all(|x| fits(*x)) && vectors.iter().all(|v| v.iter().all(|x| fits(*x)));
     if ok {
         Ok(())
     } else {
