@@ -3,7 +3,7 @@
 # skinbot with the full-rate log, and the straightforward C loop of benches/c/paper_loop.c
 # (same model, RK4, controller and adaptive law; it prints the same e1 ranges). CPU time is
 # user + system of the measured process alone (bash's `time` of the command). Criterion
-# benches of the parts: cargo bench -p skinbot-workspace --bench core.
+# benches of the parts: cargo bench -p skinbot-bench --bench core.
 #   scripts/bench.sh [RUNS]   (default 21)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -21,7 +21,9 @@ fi
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-cargo test --workspace --locked --no-fail-fast "$@" 2>&1 | tee "$log" || status=$?
+# --release: the build of the README's first command (`cargo run --release`), which the
+# end-to-end tests run as their `skinbot`; skinbot-bench holds only criterion benchmarks.
+cargo test --release --workspace --exclude skinbot-bench --locked --no-fail-fast "$@" 2>&1 | tee "$log" || status=$?
 # One closing line over every test binary (cargo's own last line is a doc-test crate's).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed;?$/) p += $i; if ($(i+1) ~ /^failed;?$/) f += $i } }
      END { printf "cargo test: %d passed, %d failed\n", p, f }' "$log"

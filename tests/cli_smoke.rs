@@ -1,15 +1,13 @@
 //! The binary starts, documents its units and exit codes, and rejects unknown commands with
-//! a usage error. (Its presence also makes `cargo test` build the real `skinbot` binary that
-//! the workspace-level tests in the root `tests/` run.)
+//! a usage error.
 
 use std::process::Command;
 
+use skinbot_workspace::skinbot_bin;
+
 #[test]
 fn help_documents_units_and_exit_codes() {
-    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
-        .arg("--help")
-        .output()
-        .unwrap();
+    let out = Command::new(skinbot_bin()).arg("--help").output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     for word in [
@@ -23,7 +21,7 @@ fn help_documents_units_and_exit_codes() {
     ] {
         assert!(text.contains(word), "--help lacks {word:?}:\n{text}");
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
+    let out = Command::new(skinbot_bin())
         .args(["inspect", "--help"])
         .output()
         .unwrap();
@@ -36,10 +34,7 @@ fn help_documents_units_and_exit_codes() {
 
 #[test]
 fn unknown_subcommand_is_a_usage_error() {
-    let out = Command::new(env!("CARGO_BIN_EXE_skinbot"))
-        .arg("fly")
-        .output()
-        .unwrap();
+    let out = Command::new(skinbot_bin()).arg("fly").output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("Usage"));
 }
@@ -47,7 +42,7 @@ fn unknown_subcommand_is_a_usage_error() {
 #[test]
 fn a_closed_stdout_is_not_an_error() {
     use std::process::Stdio;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_skinbot"))
+    let mut child = Command::new(skinbot_bin())
         .args(["inspect", "--q", "0.3,1.2,0.2"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

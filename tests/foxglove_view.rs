@@ -147,36 +147,94 @@ fn a_seek_anywhere_finds_the_static_scene_and_the_whole_path() {
     }
 }
 
+/// One joint of a URDF, as the URDF specification defines it: its parent and child links,
+/// its origin (xyz, then roll-pitch-yaw about fixed x, y, z) and its axis in the joint frame.
+struct UrdfJoint {
+    name: String,
+    kind: String,
+    parent: String,
+    child: String,
+    origin: Isometry3<f64>,
+    axis: Vector3<f64>,
+}
+
+/// Three numbers of a URDF attribute (`xyz="0 0 0.1"`), or `default` when it is absent.
+fn triple(node: Option<roxmltree::Node<'_, '_>>, attr: &str, default: [f64; 3]) -> [f64; 3] {
+    let Some(v) = node.and_then(|n| n.attribute(attr)) else {
+        return default;
+    };
+    let n: Vec<f64> = v.split_whitespace().map(|x| x.parse().unwrap()).collect();
+    n.try_into()
+        .unwrap_or_else(|n| panic!("{attr}={v:?}: {n:?} is not three numbers"))
+}
+
+/// The links and joints of the URDF text `xml`.
+fn read_urdf(xml: &str) -> (Vec<String>, Vec<UrdfJoint>) {
+    let doc = roxmltree::Document::parse(xml).expect("the URDF is XML");
+    let robot = doc.root_element();
+    assert_eq!(robot.tag_name().name(), "robot");
+    fn child<'a, 'i>(n: roxmltree::Node<'a, 'i>, tag: &str) -> Option<roxmltree::Node<'a, 'i>> {
+        n.children().find(|c| c.has_tag_name(tag))
+    }
+    let link_of = |n: roxmltree::Node<'_, '_>, tag: &str| {
+        child(n, tag)
+            .and_then(|c| c.attribute("link"))
+            .unwrap_or_else(|| panic!("no {tag}"))
+            .to_string()
+    };
+    let links = robot
+        .children()
+        .filter(|n| n.has_tag_name("link"))
+        .map(|n| n.attribute("name").expect("a named link").to_string())
+        .collect();
+    let joints = robot
+        .children()
+        .filter(|n| n.has_tag_name("joint"))
+        .map(|j| {
+            let o = child(j, "origin");
+            let (xyz, rpy) = (triple(o, "xyz", [0.0; 3]), triple(o, "rpy", [0.0; 3]));
+            let axis = triple(child(j, "axis"), "xyz", [1.0, 0.0, 0.0]);
+            UrdfJoint {
+                name: j.attribute("name").expect("a named joint").to_string(),
+                kind: j.attribute("type").expect("a joint type").to_string(),
+                parent: link_of(j, "parent"),
+                child: link_of(j, "child"),
+                origin: Isometry3::from_parts(
+                    Translation3::new(xyz[0], xyz[1], xyz[2]),
+                    UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+                ),
+                axis: Vector3::from(axis),
+            }
+        })
+        .collect();
+    (links, joints)
+}
+
 /// Forward kinematics through the URDF: each joint's origin, then its motion.
-fn urdf_point_a(robot: &urdf_rs::Robot, positions: &BTreeMap<String, f64>) -> Vector3<f64> {
-    let mut link = robot
-        .links
+fn urdf_point_a(
+    (links, joints): &(Vec<String>, Vec<UrdfJoint>),
+    positions: &BTreeMap<String, f64>,
+) -> Vector3<f64> {
+    let mut link = links
         .iter()
-        .find(|l| robot.joints.iter().all(|j| j.child.link != l.name))
+        .find(|l| joints.iter().all(|j| j.child != **l))
         .expect("a root link")
-        .name
         .clone();
     let mut pose = Isometry3::identity();
-    while let Some(j) = robot.joints.iter().find(|j| j.parent.link == link) {
-        let o = &j.origin;
-        let origin = Isometry3::from_parts(
-            Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
-            UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
-        );
-        let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+    while let Some(j) = joints.iter().find(|j| j.parent == link) {
         let q = positions[&j.name];
-        let motion = match j.joint_type {
-            urdf_rs::JointType::Revolute => Isometry3::from_parts(
+        let motion = match j.kind.as_str() {
+            "revolute" | "continuous" => Isometry3::from_parts(
                 Translation3::identity(),
-                UnitQuaternion::from_scaled_axis(axis * q),
+                UnitQuaternion::from_scaled_axis(j.axis * q),
             ),
-            urdf_rs::JointType::Prismatic => {
-                Isometry3::from_parts(Translation3::from(axis * q), UnitQuaternion::identity())
+            "prismatic" => {
+                Isometry3::from_parts(Translation3::from(j.axis * q), UnitQuaternion::identity())
             }
-            ref other => panic!("joint {}: {other:?}", j.name),
+            other => panic!("joint {}: {other}", j.name),
         };
-        pose = pose * origin * motion;
-        link = j.child.link.clone();
+        pose = pose * j.origin * motion;
+        link = j.child.clone();
     }
     assert_eq!(link, "inner_frame", "the chain ends at the moving frame");
     pose.translation.vector
@@ -185,11 +243,11 @@ fn urdf_point_a(robot: &urdf_rs::Robot, positions: &BTreeMap<String, f64>) -> Ve
 #[test]
 fn the_urdf_parses_and_moves_as_the_model_with_the_logged_joint_states() {
     let path = workspace_root().join("crates/skinbot-cli/assets/skinbot.urdf");
-    let robot = urdf_rs::read_file(&path).expect("the URDF parses");
+    let robot = read_urdf(&std::fs::read_to_string(&path).unwrap());
     let movable: Vec<&str> = robot
-        .joints
+        .1
         .iter()
-        .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .filter(|j| j.kind != "fixed")
         .map(|j| j.name.as_str())
         .collect();
     let dir = scratch("fox_urdf");

@@ -1,8 +1,9 @@
 //! `skinbot run --live`: a WebSocket client speaking Foxglove's protocol (tungstenite; it offers
-//! the subprotocols `foxglove.websocket.v1` and `foxglove.sdk.v1`, and the `foxglove` crate's
-//! server, which is what the Foxglove app talks to today, picks `foxglove.sdk.v1`) connects, subscribes to `/robot/cartesian`, decodes
-//! what it receives with the schema the server advertised, and sees the simulation time
-//! advance; the process then exits 0 with the same MCAP log as an offline run.
+//! the subprotocols `foxglove.sdk.v1` and `foxglove.websocket.v1`, and skinbot's server picks
+//! the one it speaks, the published `foxglove.websocket.v1`) connects, subscribes to
+//! `/robot/cartesian`, decodes what it receives with the schema the server advertised, and
+//! sees the simulation time advance; the process then exits 0 with the same MCAP log as an
+//! offline run.
 
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
@@ -42,13 +43,28 @@ fn a_foxglove_client_receives_the_run_live_and_the_log_is_the_offline_one() {
         "foxglove.websocket.v1, foxglove.sdk.v1".parse().unwrap(),
     );
     let (mut ws, resp) = tungstenite::connect(req).expect("the live view accepts a client");
-    assert_eq!(resp.headers()["Sec-WebSocket-Protocol"], "foxglove.sdk.v1");
+    assert_eq!(
+        resp.headers()["Sec-WebSocket-Protocol"],
+        "foxglove.websocket.v1"
+    );
+    // a client that offers no protocol the server speaks is refused at the handshake
+    let mut other = url.as_str().into_client_request().unwrap();
+    other
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    match tungstenite::connect(other) {
+        Err(tungstenite::Error::Http(r)) => assert_eq!(r.status(), 400),
+        Err(e) => panic!("refused, but not by HTTP: {e}"),
+        Ok(_) => panic!("accepted a client without foxglove.websocket.v1"),
+    }
     let deadline = Instant::now() + Duration::from_secs(60);
     let mut cartesian: Option<(u64, DynamicMessage)> = None;
     let mut subscribed = false;
     let mut stamps = Vec::new();
     let mut times = Vec::new();
     let mut capabilities = Value::Null;
+    let mut unadvertised = 0;
+    let mut advertised = 0;
     while Instant::now() < deadline {
         let msg = match ws.read() {
             Ok(m) => m,
@@ -60,7 +76,14 @@ fn a_foxglove_client_receives_the_run_live_and_the_log_is_the_offline_one() {
                 if v["op"] == "serverInfo" {
                     capabilities = v["capabilities"].clone();
                 }
-                if v["op"] != "advertise" || subscribed {
+                if v["op"] == "unadvertise" {
+                    unadvertised = v["channelIds"].as_array().unwrap().len();
+                }
+                if v["op"] != "advertise" {
+                    continue;
+                }
+                advertised += v["channels"].as_array().unwrap().len();
+                if subscribed {
                     continue;
                 }
                 for ch in v["channels"].as_array().unwrap() {
@@ -110,6 +133,11 @@ fn a_foxglove_client_receives_the_run_live_and_the_log_is_the_offline_one() {
         "{capabilities}"
     );
     assert!(stamps.len() > 100, "{} messages", stamps.len());
+    // at the end, the server takes back every channel it gave
+    assert!(
+        advertised >= 8 && unadvertised == advertised,
+        "{advertised} advertised, {unadvertised} taken back"
+    );
     assert!(stamps.windows(2).all(|w| w[1] > w[0]), "timestamps advance");
     assert!(
         times.len() > 10 && times.windows(2).all(|w| w[1] > w[0]),

@@ -11,8 +11,7 @@ use std::path::Path;
 use serde_json::Value;
 use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
 
-mod common;
-use common::figure::{assert_legends_clear, check_figure, Kind};
+use crate::common::figure::{assert_legends_clear, check_figure, Kind};
 
 fn walk_scenario() -> String {
     workspace_root()

@@ -6,8 +6,7 @@ use std::path::Path;
 
 use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
-mod common;
-use common::figure::{assert_legends_clear, check_figure, decode_png, tick_nearest, Kind};
+use crate::common::figure::{assert_legends_clear, check_figure, decode_png, tick_nearest, Kind};
 
 /// Pixels of `colour` in rows `rows` of the PNG at `p`.
 fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {

@@ -11,8 +11,7 @@ use skinbot_workspace::{
     assert_one_line_error, paper_scenario, scratch, skinbot, skinbot_bin, workspace_root, Output,
 };
 
-mod common;
-use common::figure::{assert_legends_clear, check_figure, Kind};
+use crate::common::figure::{assert_legends_clear, check_figure, Kind};
 
 fn fixture() -> String {
     workspace_root()

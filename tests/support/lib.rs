@@ -8,28 +8,39 @@ pub struct ReadmeDoctests;
 
 use std::path::PathBuf;
 
-/// Path of the built `skinbot` binary, building it first if needed.
+/// Path of the built `skinbot` binary of the profile these tests were built in, building it
+/// first if needed.
 ///
-/// Integration tests of the root package cannot use `CARGO_BIN_EXE_*` for a binary that lives in
-/// another package, so this asks cargo to build it once and returns `target/<profile>/skinbot`.
+/// Integration tests of the root package cannot use `CARGO_BIN_EXE_*` for a binary that lives
+/// in another package, so this asks cargo to build it once (`cargo build --profile P -p
+/// skinbot-cli`, the very build of `cargo run --release` when P is release: nothing is
+/// compiled twice) and returns `target/<P's directory>/skinbot`. The profile is read from
+/// where the test binary itself lives (`target/<dir>/deps/`).
 pub fn skinbot_bin() -> PathBuf {
     static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     BUILT
         .get_or_init(|| {
-            let root = workspace_root();
+            let exe = std::env::current_exe().expect("the test binary's path");
+            let profile_dir = exe
+                .parent()
+                .and_then(|deps| deps.parent())
+                .expect("the test binary lives in target/<profile>/deps")
+                .to_path_buf();
+            let name = profile_dir
+                .file_name()
+                .and_then(|n| n.to_str())
+                .expect("a UTF-8 profile directory");
+            // the dev and test profiles build into target/debug
+            let profile = if name == "debug" { "dev" } else { name };
             let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
             let status = std::process::Command::new(cargo)
-                .args(["build", "--quiet", "-p", "skinbot-cli", "--bin", "skinbot"])
-                .current_dir(&root)
+                .args(["build", "--quiet", "--locked", "--profile", profile])
+                .args(["-p", "skinbot-cli", "--bin", "skinbot"])
+                .current_dir(workspace_root())
                 .status()
                 .expect("cargo build could not start");
             assert!(status.success(), "building the skinbot binary failed");
-            let target = std::env::var_os("CARGO_TARGET_DIR")
-                .map(PathBuf::from)
-                .unwrap_or_else(|| root.join("target"));
-            target
-                .join("debug")
-                .join(format!("skinbot{}", std::env::consts::EXE_SUFFIX))
+            profile_dir.join(format!("skinbot{}", std::env::consts::EXE_SUFFIX))
         })
         .clone()
 }

@@ -163,7 +163,11 @@ impl Logger {
                 }
             };
             if let Some(l) = live.as_mut() {
-                let schema = foxglove::Schema::new(name, encoding.schema_encoding(), data);
+                let schema = crate::live::Schema {
+                    name,
+                    encoding: encoding.schema_encoding(),
+                    data: &data,
+                };
                 l.add_channel(id, topic, schema, encoding.message_encoding())?;
             }
             anyhow::Ok(id)

@@ -17,6 +17,7 @@ use crate::CliError;
 
 mod axes;
 mod draw;
+mod glyphs;
 mod series;
 mod style;
 mod sweep;

@@ -53,21 +53,15 @@ pub(super) fn controller_colour(name: &str) -> RGBColor {
     }
 }
 
-/// The rasteriser's options: the bundled DejaVu Sans, the only font the figures use (no
-/// system font is looked up, so a PNG is the same on every machine).
-static OPTIONS: LazyLock<usvg::Options<'static>> = LazyLock::new(|| {
-    let mut o = usvg::Options {
-        font_family: super::draw::FONT.to_string(),
-        ..Default::default()
-    };
-    o.fontdb_mut()
-        .load_font_data(dejavu::sans::regular().to_vec());
-    o
-});
+/// The rasteriser's options: its defaults, since the figures reach it as paths only (their
+/// text is outlined in the bundled DejaVu Sans first, so no font is looked up and a PNG is
+/// the same on every machine).
+static OPTIONS: LazyLock<usvg::Options<'static>> = LazyLock::new(usvg::Options::default);
 
 /// `svg` (a figure of [`W`] × [`H`]) as a PNG [`PNG_SCALE`] times as large.
 pub(super) fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
-    let tree = usvg::Tree::from_str(svg, &OPTIONS)
+    let paths = super::glyphs::outline_text(svg)?;
+    let tree = usvg::Tree::from_str(&paths, &OPTIONS)
         .map_err(|e| anyhow!("the figure's SVG does not parse: {e}"))?;
     let (w, h) = (W * PNG_SCALE, H * PNG_SCALE);
     let mut pixmap = tiny_skia::Pixmap::new(w, h).ok_or_else(|| anyhow!("no {w}×{h} canvas"))?;

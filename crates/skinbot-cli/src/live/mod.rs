@@ -1,25 +1,15 @@
 //! `skinbot run --live`: the log's channels streamed to the Foxglove app over its WebSocket
-//! protocol (the `foxglove` crate's server, subprotocol `foxglove.sdk.v1`), paced to
-//! wall-clock time × the real-time factor, with the simulation time broadcast so that
-//! frame-locked entities and plots follow it. The same encoded bytes go to the MCAP file and
-//! to the server.
+//! protocol (`server`: subprotocol `foxglove.websocket.v1`), paced to wall-clock time × the
+//! real-time factor, with the simulation time broadcast so that frame-locked entities and
+//! plots follow it. The same encoded bytes go to the MCAP file and to the server.
 
-#[cfg(feature = "live")]
-use std::collections::BTreeMap;
 use std::net::SocketAddr;
-#[cfg(feature = "live")]
-use std::sync::Arc;
 use std::time::Duration;
 #[cfg(feature = "live")]
 use std::time::Instant;
 
 #[cfg(feature = "live")]
-use anyhow::Context as _;
-#[cfg(feature = "live")]
-use foxglove::websocket::Capability;
-use foxglove::Schema;
-#[cfg(feature = "live")]
-use foxglove::{ChannelBuilder, Context, PartialMetadata, RawChannel, WebSocketServer};
+mod server;
 
 /// How to stream a run live.
 #[derive(Clone, Copy, Debug)]
@@ -33,13 +23,23 @@ pub struct LiveSpec {
 /// A running live view.
 #[cfg(feature = "live")]
 pub struct Live {
-    server: Option<foxglove::WebSocketServerHandle>,
-    ctx: Arc<Context>,
-    channels: BTreeMap<u16, Arc<RawChannel>>,
+    server: Option<server::Server>,
     factor: f64,
     /// Wall-clock time of simulation time 0 (set when the run starts).
     start: Option<Instant>,
     last_time_ns: Option<u64>,
+}
+
+/// A channel's schema, as the log writes it: its name, its encoding (`protobuf`,
+/// `jsonschema`) and its data (a FileDescriptorSet, or a JSON schema's text).
+#[derive(Clone, Copy, Debug)]
+pub struct Schema<'a> {
+    /// The schema's name (`skinbot.Cartesian`, `foxglove.SceneUpdate`).
+    pub name: &'a str,
+    /// Its encoding.
+    pub encoding: &'a str,
+    /// Its data.
+    pub data: &'a [u8],
 }
 
 /// The simulation time is broadcast at most this often, ns (50 Hz).
@@ -50,18 +50,11 @@ const TIME_PERIOD_NS: u64 = 20_000_000;
 impl Live {
     /// Starts the server on `spec.addr`.
     pub fn start(spec: LiveSpec) -> anyhow::Result<Self> {
-        let ctx = Context::new();
-        let server = WebSocketServer::new()
-            .name(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
-            .bind(spec.addr.ip().to_string(), spec.addr.port())
-            .capabilities([Capability::Time])
-            .context(&ctx)
-            .start_blocking()
+        let name = format!("skinbot {}", env!("CARGO_PKG_VERSION"));
+        let server = server::Server::start(spec.addr, &name)
             .map_err(|e| anyhow::anyhow!("--live-addr {}: cannot listen: {e}", spec.addr))?;
         Ok(Live {
             server: Some(server),
-            ctx,
-            channels: BTreeMap::new(),
             factor: spec.realtime_factor,
             start: None,
             last_time_ns: None,
@@ -70,7 +63,7 @@ impl Live {
 
     /// The port the server listens on (the one asked for, or the one the system chose for 0).
     pub fn port(&self) -> u16 {
-        self.server.as_ref().map_or(0, |s| s.port())
+        self.server.as_ref().map_or(0, server::Server::port)
     }
 
     /// Advertises a channel: the MCAP channel `id`'s topic, schema and encoding.
@@ -78,23 +71,26 @@ impl Live {
         &mut self,
         id: u16,
         topic: &str,
-        schema: Schema,
+        schema: Schema<'_>,
         message_encoding: &str,
     ) -> anyhow::Result<()> {
-        let ch = ChannelBuilder::new(topic)
-            .context(&self.ctx)
-            .message_encoding(message_encoding)
-            .schema(schema)
-            .build_raw()
-            .with_context(|| format!("cannot advertise {topic}"))?;
-        self.channels.insert(id, ch);
+        if let Some(s) = &self.server {
+            s.advertise(
+                id,
+                topic,
+                message_encoding,
+                schema.name,
+                schema.encoding,
+                schema.data,
+            );
+        }
         Ok(())
     }
 
     /// Sends one encoded message of channel `id` at simulation time `ns`.
     pub fn publish(&self, id: u16, ns: u64, data: &[u8]) {
-        if let Some(ch) = self.channels.get(&id) {
-            ch.log_with_meta(data, PartialMetadata { log_time: Some(ns) });
+        if let Some(s) = &self.server {
+            s.publish(id, ns, data);
         }
     }
 
@@ -132,11 +128,10 @@ impl Live {
         true
     }
 
-    /// Closes the channels, then the server, once the clients have been told.
+    /// Unadvertises the channels and closes every connection, then the server.
     pub fn stop(mut self) {
-        self.channels.clear();
         if let Some(s) = self.server.take() {
-            s.stop().wait_blocking();
+            s.stop();
         }
     }
 }
@@ -154,7 +149,7 @@ impl Live {
     pub fn port(&self) -> u16 {
         0
     }
-    pub fn add_channel(&mut self, _: u16, _: &str, _: Schema, _: &str) -> anyhow::Result<()> {
+    pub fn add_channel(&mut self, _: u16, _: &str, _: Schema<'_>, _: &str) -> anyhow::Result<()> {
         Ok(())
     }
     pub fn publish(&self, _: u16, _: u64, _: &[u8]) {}
