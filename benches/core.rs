@@ -12,7 +12,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use skinbot_cli::log::{Encoding, LogSpec, Logger};
 use skinbot_core::{BlfConfig, ControlInput, Model, Real, Sinusoid, SmcConfig, Time, Trajectory};
-use skinbot_sim::{ControllerKind, Rk4, Scenario, Simulation};
+use skinbot_scenario::Scenario;
+use skinbot_sim::{ControllerKind, Rk4};
 
 fn input<T: Real>(model: &Model<T>) -> ControlInput<T> {
     let reference = Sinusoid::<T>::paper().sample(Time::from_nanos(1_300_000_000));
@@ -109,7 +110,7 @@ fn control_period(c: &mut Criterion) {
             b.iter_custom(|iters| {
                 let mut total = std::time::Duration::ZERO;
                 for _ in 0..iters {
-                    let sim = Simulation::new(&s, kind);
+                    let sim = s.to_simulation(kind);
                     let steps = sim.steps();
                     let t0 = std::time::Instant::now();
                     black_box(sim.run(|_| {}));
@@ -127,7 +128,7 @@ fn whole_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper_scenario_20s_1kHz");
     g.sample_size(20);
     g.bench_function("no_log", |b| {
-        b.iter(|| Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {}))
+        b.iter(|| s.to_simulation(ControllerKind::BlfFuzzy).run(|_| {}))
     });
     let dir = std::env::temp_dir().join(format!("skinbot-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -281,7 +282,7 @@ fn log_compression(c: &mut Criterion) {
 /// scenario read with the overrides, and the two runs. 500 cases on 2 cores take 250 × this.
 fn sweep_case(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let sweep = skinbot_sim::sweep::Sweep::load(&root.join("sweeps/mass-friction-mc.toml"))
+    let sweep = skinbot_scenario::sweep::Sweep::load(&root.join("sweeps/mass-friction-mc.toml"))
         .expect("the shipped sweep");
     let mut g = c.benchmark_group("sweep");
     g.sample_size(10);
@@ -292,7 +293,7 @@ fn sweep_case(c: &mut Criterion) {
             let case = sweep.case(i);
             let s = sweep.scenario(&case).expect("a valid case");
             for kind in &sweep.controllers {
-                black_box(Simulation::new(&s, *kind).run(|_| {}));
+                black_box(s.to_simulation(*kind).run(|_| {}));
             }
         })
     });

@@ -1,7 +1,8 @@
 //! The paper's closed loop (MODEL.md section 7) and the other shipped scenarios, against
 //! the paper's Table 1 and the barrier invariant.
 
-use skinbot_sim::{ControllerKind, Scenario, Simulation};
+use skinbot_scenario::Scenario;
+use skinbot_sim::ControllerKind;
 use skinbot_workspace::workspace_root;
 
 fn load(name: &str) -> Scenario {
@@ -16,7 +17,7 @@ fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
     let s = load("scenarios/paper.toml");
     let b = s.blf().bounds();
     let mut samples = 0u64;
-    let r = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|smp| {
+    let r = s.to_simulation(ControllerKind::BlfFuzzy).run(|smp| {
         samples += 1;
         for i in 0..3 {
             assert!(
@@ -48,8 +49,8 @@ fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
 #[test]
 fn smc_chatters_far_more_than_blf() {
     let s = load("scenarios/paper.toml");
-    let blf = Simulation::new(&s, ControllerKind::BlfFuzzy).run(|_| {});
-    let smc = Simulation::new(&s, ControllerKind::Smc).run(|_| {});
+    let blf = s.to_simulation(ControllerKind::BlfFuzzy).run(|_| {});
+    let smc = s.to_simulation(ControllerKind::Smc).run(|_| {});
     assert!(blf.completed && smc.completed);
     for i in 0..3 {
         let (a, c) = (
@@ -64,7 +65,7 @@ fn smc_chatters_far_more_than_blf() {
     // the SMC scenario file selects the same law
     let smc_file = load("scenarios/paper-smc.toml");
     assert_eq!(smc_file.kind(), ControllerKind::Smc);
-    let again = Simulation::new(&smc_file, smc_file.kind()).run(|_| {});
+    let again = smc_file.to_simulation(smc_file.kind()).run(|_| {});
     assert_eq!(
         again.metrics, smc.metrics,
         "paper-smc.toml is the paper scenario under SMC"
@@ -75,7 +76,7 @@ fn smc_chatters_far_more_than_blf() {
 fn changing_slope_is_followed_inside_the_barrier() {
     let s = load("scenarios/changing-slope.toml");
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let r = Simulation::new(&s, s.kind()).run(|smp| {
+    let r = s.to_simulation(s.kind()).run(|smp| {
         lo = lo.min(smp.slope);
         hi = hi.max(smp.slope);
     });
@@ -91,7 +92,7 @@ fn changing_slope_is_followed_inside_the_barrier() {
 fn inspection_path_ends_at_its_last_waypoint() {
     let s = load("scenarios/inspection-path.toml");
     let mut last = None;
-    let r = Simulation::new(&s, s.kind()).run(|smp| last = Some(smp.out.x));
+    let r = s.to_simulation(s.kind()).run(|smp| last = Some(smp.out.x));
     assert!(r.completed && r.metrics.barrier_violations == 0);
     let x = last.unwrap();
     assert!(
@@ -103,7 +104,9 @@ fn inspection_path_ends_at_its_last_waypoint() {
 #[test]
 fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     let s = load("tests/fixtures/faulting.toml");
-    let r = Simulation::new(&s, s.kind()).run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
+    let r = s
+        .to_simulation(s.kind())
+        .run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
     assert!(!r.completed);
     assert_eq!(r.faults.len(), 1);
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");

@@ -390,7 +390,7 @@ fn an_invalid_case_is_a_row_with_its_reason() {
     let seed = (0..100)
         .find(|s| {
             std::fs::write(&path, body(*s)).unwrap();
-            skinbot_sim::sweep::Sweep::load(&path).is_ok()
+            skinbot_scenario::sweep::Sweep::load(&path).is_ok()
         })
         .expect("a seed with a valid case 0");
     std::fs::write(&path, body(seed)).unwrap();

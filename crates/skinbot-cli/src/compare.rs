@@ -4,13 +4,14 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use serde_json::json;
-use skinbot_sim::{ControllerKind, Scenario};
+use skinbot_scenario::Scenario;
+use skinbot_sim::ControllerKind;
 
-use crate::output::Plan;
 use crate::plot::Series;
 use crate::run::run_logged;
-use crate::summary::Summary;
 use crate::CliError;
+use skinbot_files::Plan;
+use skinbot_scenario::Summary;
 
 /// Arguments of `skinbot compare`.
 #[derive(clap::Args, Debug)]
@@ -21,7 +22,7 @@ pub struct Args {
     /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5);
     /// repeatable, applied in order.
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::run::parse_override)]
-    set: Vec<skinbot_sim::scenario::Override>,
+    set: Vec<skinbot_scenario::Override>,
     /// Print the comparison as JSON.
     #[arg(long)]
     json: bool,
@@ -67,11 +68,9 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
         match s.mission() {
-            Some(m) => crate::run::check_samples(
-                &a.scenario,
-                crate::mission::log_samples(m, every),
-                || format!("a walk of {} phases", m.phases.len()),
-            )?,
+            Some(m) => crate::run::check_samples(&a.scenario, m.log_samples(every), || {
+                format!("a walk of {} phases", m.phases.len())
+            })?,
             None => crate::run::check_log_size(&a.scenario, &s, every)?,
         }
         plan.directory("--log-dir", &a.log_dir)?;

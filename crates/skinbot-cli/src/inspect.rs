@@ -82,7 +82,7 @@ fn arr(v: &Vector3<f64>) -> serde_json::Value {
 /// Runs `skinbot inspect`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let (mut params, cups) = match &a.robot {
-        Some(p) => skinbot_sim::scenario::load_robot(p)?,
+        Some(p) => skinbot_scenario::load_robot(p)?,
         None => (RobotParams::paper(), SuctionCups::paper()),
     };
     match a.gravity {

@@ -7,7 +7,6 @@ pub mod inspect;
 pub mod live;
 pub mod log;
 pub mod mission;
-pub mod output;
 pub mod plot;
 pub mod run;
 pub mod summary;
@@ -38,14 +37,23 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Faulted(_) => 3,
-            CliError::Interrupted(_) => crate::output::stop_exit_code(),
+            CliError::Interrupted(_) => skinbot_files::signals::stop_exit_code(),
             CliError::Other(_) => 1,
         }
     }
 }
 
-impl From<skinbot_sim::ScenarioError> for CliError {
-    fn from(e: skinbot_sim::ScenarioError) -> Self {
+impl From<skinbot_files::Error> for CliError {
+    fn from(e: skinbot_files::Error) -> Self {
+        match e {
+            skinbot_files::Error::Refused(m) => CliError::Input(m),
+            skinbot_files::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
+        }
+    }
+}
+
+impl From<skinbot_scenario::ScenarioError> for CliError {
+    fn from(e: skinbot_scenario::ScenarioError) -> Self {
         CliError::Input(e.to_string())
     }
 }

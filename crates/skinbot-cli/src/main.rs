@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use skinbot_cli::{compare, console, inspect, output, plot, run, sweep};
+use skinbot_cli::{compare, console, inspect, plot, run, sweep};
 
 /// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
 ///
@@ -64,7 +64,7 @@ fn main() -> ExitCode {
     }));
     // first of all: SIGINT, SIGTERM, SIGHUP, ... remove the temporary files of unfinished
     // outputs and exit 128 + n
-    if let Err(e) = output::install_signal_cleanup() {
+    if let Err(e) = skinbot_files::signals::install_cleanup() {
         console::error_line(&format!(
             "skinbot: error: cannot install the signal handler: {e}"
         ));

@@ -5,17 +5,16 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use skinbot_scenario::Mission;
+use skinbot_scenario::Scenario;
 use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample};
-use skinbot_sim::scenario::Mission;
-use skinbot_sim::{ControllerKind, Scenario};
+use skinbot_sim::ControllerKind;
 
 use crate::live::Live;
 use crate::log::{Level, LogSpec, Logger};
 use crate::CliError;
 
-mod summary;
-use summary::summarise;
-pub use summary::{PhaseRow, SkinContact, WalkSummary};
+use skinbot_scenario::WalkSummary;
 
 /// The outcome of one walk.
 struct Walked {
@@ -34,7 +33,7 @@ impl WalkObserver for Observer<'_> {
         if let Some(lg) = self.logger.as_deref_mut() {
             lg.walk_sample(s);
         }
-        !crate::output::stop_requested()
+        !skinbot_files::signals::stop_requested()
     }
 
     fn phase_end(&mut self, index: usize, start_ns: u64, r: Result<&PhaseReport, &GaitError>) {
@@ -44,21 +43,9 @@ impl WalkObserver for Observer<'_> {
     }
 }
 
-/// A phase's duration, ns: the gait's own timing (its steps × its period; a mission whose
-/// timing the gait refuses is refused when it is read, so 0 is never reached).
-pub(super) fn phase_ns(m: &Mission) -> u64 {
-    skinbot_sim::gait::phase_timing(&m.walk).map_or(0, |c| c.steps() * c.period_ns())
-}
-
 /// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (72.3 MB
 /// for 170 000 samples: the plane's channels, `/gait` and the world scene).
 pub const LOG_BYTES_PER_SAMPLE: u64 = 425;
-
-/// Log samples a mission would hold at decimation `every`.
-pub fn log_samples(m: &Mission, every: u64) -> u64 {
-    let period = 1_000_000_000 / u64::from(m.walk.rate_hz.max(1));
-    (phase_ns(m) / period * m.phases.len() as u64).div_ceil(every.max(1))
-}
 
 /// Walks `m` with `kind`, logging to `log` (and `live`) when given.
 fn walk(
@@ -93,7 +80,7 @@ fn walk(
         Ok(r) => (r, None),
         Err((r, e)) => (r, Some(e)),
     };
-    let summary = summarise(s, m, kind, &report, failure.as_ref());
+    let summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
     let log = match logger {
         Some(mut lg) => {
             let end_ns = (summary.duration_s * 1e9).round() as u64;
@@ -251,7 +238,7 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
     }
     if let Some(path) = spec.summary {
         let text = serde_json::to_string_pretty(sum).context("cannot encode the summary")?;
-        crate::output::write_file(path, text.as_bytes())?;
+        skinbot_files::write_file(path, text.as_bytes())?;
         crate::say!("  summary: {}", path.display());
     }
     outcome(walked.failure, "")

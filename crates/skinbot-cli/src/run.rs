@@ -3,14 +3,15 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use skinbot_sim::scenario::Override;
-use skinbot_sim::{ControllerKind, RunResult, Sample, Scenario, Simulation};
+use skinbot_scenario::Override;
+use skinbot_scenario::Scenario;
+use skinbot_sim::{ControllerKind, RunResult, Sample};
 
 use crate::live::{Live, LiveSpec};
 use crate::log::{Encoding, Level, LogSpec, Logger};
-use crate::output::Plan;
-use crate::summary::Summary;
 use crate::CliError;
+use skinbot_files::Plan;
+use skinbot_scenario::Summary;
 
 /// Arguments of `skinbot check`.
 #[derive(clap::Args, Debug)]
@@ -82,7 +83,7 @@ pub struct RunArgs {
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
     if let Some(m) = s.mission() {
-        let samples = crate::mission::log_samples(m, 1);
+        let samples = m.log_samples(1);
         crate::say!(
             "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach; \
              {} control steps at {} Hz; a full-rate log holds {samples} samples, about {:.1} MB)",
@@ -183,12 +184,12 @@ pub fn run_logged(
             ),
         )?;
     }
-    let result = Simulation::new(s, kind).run_while(|sample| {
+    let result = s.to_simulation(kind).run_while(|sample| {
         if let Some(lg) = logger.as_mut() {
             lg.sample(sample);
         }
         also(sample);
-        !crate::output::stop_requested()
+        !skinbot_files::signals::stop_requested()
     });
     let summary = Summary::new(s, &result);
     let written = match logger {
@@ -244,7 +245,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
         match s.mission() {
-            Some(m) => check_samples(&a.scenario, crate::mission::log_samples(m, every), || {
+            Some(m) => check_samples(&a.scenario, m.log_samples(every), || {
                 format!("a walk of {} phases", m.phases.len())
             })?,
             None => check_log_size(&a.scenario, &s, every)?,
@@ -297,7 +298,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         return crate::mission::run(&s, m, spec);
     }
     let (result, summary, written) = run_logged(&s, s.kind(), log, live, |_| {})?;
-    summary.print();
+    crate::summary::print(&summary);
     if let Some(p) = written {
         crate::say!(
             "  log: {} (open it in Foxglove with foxglove/skinbot-layout.json)",
@@ -306,7 +307,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     }
     if let Some(path) = &a.summary {
         let text = serde_json::to_string_pretty(&summary).context("cannot encode the summary")?;
-        crate::output::write_file(path, text.as_bytes())?;
+        skinbot_files::write_file(path, text.as_bytes())?;
         crate::say!("  summary: {}", path.display());
     }
     if result.interrupted {
@@ -334,7 +335,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
 /// Starts the live view, prints where it listens, and waits for the app (Ctrl-C stops the
 /// waiting, and then the run, cleanly).
 fn start_live(a: &RunArgs) -> Result<Live, CliError> {
-    crate::output::stop_gracefully();
+    skinbot_files::signals::stop_gracefully();
     let live = Live::start(LiveSpec {
         addr: a.live_addr,
         realtime_factor: a.realtime_factor,
@@ -347,13 +348,13 @@ fn start_live(a: &RunArgs) -> Result<Live, CliError> {
     );
     let connected = live.wait_for_client(
         std::time::Duration::from_secs_f64(a.live_wait),
-        crate::output::stop_requested,
+        skinbot_files::signals::stop_requested,
     );
     crate::say!(
         "live: {}",
         if connected {
             "a client connected; running"
-        } else if crate::output::stop_requested() {
+        } else if skinbot_files::signals::stop_requested() {
             "stopped while waiting for a client"
         } else {
             "no client yet; running anyway"

@@ -103,7 +103,7 @@ impl Live {
             Duration::try_from_secs_f64(ns as f64 * 1e-9 / self.factor).unwrap_or(Duration::MAX);
         // in slices, so that a stop asked for by a signal is seen within 50 ms
         while let Some(wait) = due.checked_sub(start.elapsed()) {
-            if crate::output::stop_requested() || wait.is_zero() {
+            if skinbot_files::signals::stop_requested() || wait.is_zero() {
                 break;
             }
             std::thread::sleep(wait.min(Duration::from_millis(50)));

@@ -8,7 +8,7 @@ use std::io::BufWriter;
 use anyhow::Context;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Writer};
-use skinbot_sim::Scenario;
+use skinbot_scenario::Scenario;
 
 use super::writer::{LogSpec, Subject};
 use super::URDF;

@@ -12,7 +12,8 @@ use foxglove::messages::{
     Vector3 as FVector3,
 };
 use nalgebra::{UnitQuaternion, Vector3};
-use skinbot_sim::{Sample, Scenario};
+use skinbot_scenario::Scenario;
+use skinbot_sim::Sample;
 
 use super::messages::time;
 use super::writer::Logger;

@@ -16,9 +16,9 @@
 use foxglove::messages::{KeyValuePair, Pose, SceneEntity, SpherePrimitive};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use skinbot_core::{Fuselage, PlaneFrame, SkinPoint};
+use skinbot_scenario::Mission;
+use skinbot_scenario::Scenario;
 use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample, Which};
-use skinbot_sim::scenario::Mission;
-use skinbot_sim::Scenario;
 
 use super::messages::{time, PhaseEnd};
 use super::scene::{color, entity, quaternion, vector, Scene3d};

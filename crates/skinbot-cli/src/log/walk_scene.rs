@@ -7,8 +7,8 @@ use foxglove::messages::{
 };
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 use skinbot_core::SkinPoint;
+use skinbot_scenario::Mission;
 use skinbot_sim::gait::Which;
-use skinbot_sim::scenario::Mission;
 use skinbot_sim::Sample;
 
 use super::messages::{time, Gait};

@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use foxglove::messages::{Event, FrameTransforms, JointStates, KeyValuePair, Log, SceneUpdate};
 use mcap::WriteOptions;
-use skinbot_sim::scenario::Mission;
-use skinbot_sim::{Sample, Scenario};
+use skinbot_scenario::Mission;
+use skinbot_scenario::Scenario;
+use skinbot_sim::Sample;
 
 use super::encoding::{Encoding, LogMessage};
 use super::file::{write_batches, write_records, Batch, BATCHES, BATCH_BYTES};
@@ -20,8 +21,8 @@ use super::scene::Scene3d;
 use super::walk::WalkScene;
 use super::*;
 use crate::live::Live;
-use crate::output::Output;
 use crate::topics;
+use skinbot_files::Output;
 
 /// Where and how a run is logged.
 #[derive(Clone, Copy, Debug)]
@@ -460,7 +461,7 @@ impl Logger {
         // the writer's own error explains a failed send better than the send does
         let out = self.out.take();
         match (written.and(sent), out) {
-            (Ok(()), Some(out)) => out.commit().map(Some),
+            (Ok(()), Some(out)) => Ok(Some(out.commit()?)),
             (Ok(()), None) => Err(anyhow::anyhow!("the log was already finished")),
             // dropping the Output removes the temporary file
             (Err(e), _) => Err(e),

@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::output::Plan;
 use crate::CliError;
+use skinbot_files::Plan;
 
 mod axes;
 mod draw;

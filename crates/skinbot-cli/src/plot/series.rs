@@ -218,7 +218,8 @@ impl Series {
     /// Reads the series from a skinbot MCAP log, streaming it once. The errors name the file.
     pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
         let shown = path.display().to_string();
-        let file = crate::output::open_regular(path).map_err(|e| anyhow!("{e}"))?;
+        let file = skinbot_files::open_regular(path)
+            .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
         let mut file = std::io::BufReader::with_capacity(1 << 16, file);
         // no record, and no chunk buffer, larger than MAX_RECORD: a corrupt or crafted size
         // field is an error, not an allocation of exabytes
@@ -329,7 +330,7 @@ impl Series {
 /// the first chunk, so the scan skips chunks whole and stops there), printable and bounded;
 /// `None` when the log has no such record or cannot be read.
 fn scenario_name(path: &Path) -> Option<String> {
-    let mut file = std::io::BufReader::new(crate::output::open_regular(path).ok()?);
+    let mut file = std::io::BufReader::new(skinbot_files::open_regular(path).ok()?);
     let options = mcap::sans_io::LinearReaderOptions::default()
         .with_emit_chunks(true)
         .with_record_length_limit(MAX_RECORD);

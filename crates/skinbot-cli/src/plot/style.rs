@@ -14,7 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use resvg::{tiny_skia, usvg};
 
-use crate::output::write_file;
+use skinbot_files::write_file;
 
 /// The SVG canvas, px (the PNG is [`PNG_SCALE`] times as wide and high).
 pub(super) const W: u32 = 1000;

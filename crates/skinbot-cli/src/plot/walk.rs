@@ -10,7 +10,7 @@ use anyhow::Context;
 use super::draw::{register_font, write_figure, Figure, Trace};
 use super::style::{controller_colour, printable, write_svg_png, C_BOUND, C_FRAMES};
 use crate::log::messages::PhaseEnd;
-use crate::mission::WalkSummary;
+use skinbot_scenario::WalkSummary;
 
 /// The figures of a walk (each as `.svg` and `.png`).
 pub const WALK_FIGURES: [&str; 3] = ["fig_walk_footholds", "fig_walk_phases", "fig_walk_3d"];

@@ -8,8 +8,8 @@ use serde_json::json;
 
 use super::table::Table;
 use super::{names, rows, write_outputs, MergeArgs};
-use crate::output::Plan;
 use crate::CliError;
+use skinbot_files::Plan;
 
 /// Runs `skinbot sweep-merge`: every part of one sweep, merged in case order, with the
 /// totals recomputed.
@@ -80,7 +80,8 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
     let mut incomplete = Vec::new();
     for (_, _, p) in &parts {
         let shown = p.display().to_string();
-        let f = crate::output::open_regular(p).map_err(|e| CliError::Input(e.to_string()))?;
+        let f = skinbot_files::open_regular(p)
+            .map_err(|e| CliError::Input(format!("cannot read {}: {e}", p.display())))?;
         let (t, kv) =
             Table::from_parquet(f, &shown).map_err(|e| CliError::Input(format!("{e:#}")))?;
         let get = |k: &str| kv.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());

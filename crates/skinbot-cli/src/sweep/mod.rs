@@ -14,12 +14,11 @@ use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::json;
 use sha2::Digest;
-use skinbot_sim::sweep::Sweep;
-use skinbot_sim::Simulation;
+use skinbot_scenario::sweep::Sweep;
 
-use crate::output::Plan;
-use crate::summary::Summary;
 use crate::CliError;
+use skinbot_files::Plan;
+use skinbot_scenario::Summary;
 
 mod merge;
 mod rows;
@@ -252,7 +251,9 @@ fn run_case(sweep: &Sweep, index: u64) -> Option<Vec<Row>> {
     for &kind in &sweep.controllers {
         let outcome = match &scenario {
             Ok(s) => {
-                let r = Simulation::new(s, kind).run_while(|_| !crate::output::stop_requested());
+                let r = s
+                    .to_simulation(kind)
+                    .run_while(|_| !skinbot_files::signals::stop_requested());
                 if r.interrupted {
                     return None;
                 }
@@ -277,12 +278,12 @@ pub(super) fn write_outputs(
     (parquet, csv, json_path): (&Path, Option<&Path>, &Path),
     doc: &serde_json::Value,
 ) -> Result<(), CliError> {
-    crate::output::write_file(parquet, &t.to_parquet(meta)?)?;
+    skinbot_files::write_file(parquet, &t.to_parquet(meta)?)?;
     if let Some(c) = csv {
-        crate::output::write_file(c, t.to_csv().as_bytes())?;
+        skinbot_files::write_file(c, t.to_csv().as_bytes())?;
     }
     let text = serde_json::to_string_pretty(doc).context("cannot encode sweep.json")?;
-    crate::output::write_file(json_path, text.as_bytes())?;
+    skinbot_files::write_file(json_path, text.as_bytes())?;
     Ok(())
 }
 
@@ -332,7 +333,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         )));
     }
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    crate::output::stop_gracefully();
+    skinbot_files::signals::stop_gracefully();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -343,7 +344,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         cases
             .par_iter()
             .map(|&i| {
-                if crate::output::stop_requested() {
+                if skinbot_files::signals::stop_requested() {
                     return None;
                 }
                 let r = run_case(&sweep, i);

@@ -3,11 +3,11 @@
 //! same whether computed from the runs or from merged Parquet parts.
 
 use serde_json::{json, Value as Json};
-use skinbot_sim::sweep::Sweep;
+use skinbot_scenario::sweep::Sweep;
 use toml::Value;
 
 use super::table::{Column, Table};
-use crate::summary::Summary;
+use skinbot_scenario::Summary;
 
 /// One run of a case.
 pub struct Row {
@@ -109,7 +109,7 @@ fn parameter_columns(
     sweep: &Sweep,
     first: &[Value],
 ) -> Vec<(String, usize, Option<usize>, Column)> {
-    use skinbot_sim::sweep::Source;
+    use skinbot_scenario::sweep::Source;
     let mut out = Vec::new();
     for (p, (param, v)) in sweep.parameters.iter().zip(first).enumerate() {
         let key = param.name.clone();

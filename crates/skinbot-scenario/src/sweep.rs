@@ -16,8 +16,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, LogNormal, Normal, Uniform};
 use toml::{Table, Value};
 
-use crate::controller::ControllerKind;
-use crate::scenario::{Override, Scenario, ScenarioError};
+use crate::{Override, Scenario, ScenarioError};
+use skinbot_sim::controller::ControllerKind;
 
 /// Most cases a sweep may have (each is one run per controller).
 pub const MAX_CASES: u64 = 10_000_000;
@@ -136,16 +136,15 @@ impl Sweep {
             field: field.to_string(),
             message,
         };
-        let (_, text) =
-            crate::scenario::read_file(path).map_err(|e| bad("(file)", e.to_string()))?;
-        let raw: RawSweep = crate::scenario::parse_text(&text, &file).map_err(|e| match e {
+        let (_, text) = crate::read_file(path).map_err(|e| bad("(file)", e.to_string()))?;
+        let raw: RawSweep = crate::parse_text(&text, &file).map_err(|e| match e {
             ScenarioError::Parse { path, message, .. } => bad(&path, message),
             other => bad("(file)", other.to_string()),
         })?;
         let base_dir = path.parent().unwrap_or(Path::new("."));
         let scenario_path = base_dir.join(&raw.scenario);
-        let (_, scenario_text) = crate::scenario::read_file(&scenario_path)
-            .map_err(|e| bad("scenario", e.to_string()))?;
+        let (_, scenario_text) =
+            crate::read_file(&scenario_path).map_err(|e| bad("scenario", e.to_string()))?;
         let mut fixed = Vec::new();
         for (i, s) in raw.set.iter().enumerate() {
             fixed.push(Override::parse(s).map_err(|m| bad(&format!("set[{i}]"), m))?);
@@ -193,7 +192,7 @@ impl Sweep {
         let mut base: Table = scenario_text
             .parse()
             .map_err(|e: toml::de::Error| bad("scenario", e.message().to_string()))?;
-        crate::scenario::apply_overrides(&mut base, &fixed, &scen_file)
+        crate::apply_overrides(&mut base, &fixed, &scen_file)
             .map_err(|e| bad("set", e.to_string()))?;
         let mut parameters: Vec<Parameter> = Vec::new();
         for (i, p) in raw.parameter.iter().enumerate() {

@@ -5,9 +5,9 @@
 use serde::Deserialize;
 use skinbot_core::{BlfGains, FuzzyBasis, Guards, RobotParams, Sinusoid, SmcGains};
 
-use crate::initial::Initial;
-use crate::plant::{Disturbance, Friction};
-use crate::timing::SimConfig;
+use skinbot_sim::initial::Initial;
+use skinbot_sim::plant::{Disturbance, Friction};
+use skinbot_sim::timing::SimConfig;
 
 /// A TOML array of exactly `N` numbers. (serde's `[f64; N]` stops reading after `N`
 /// elements, so `[0.3, 0.3, 0.3, "junk"]` would pass as three numbers.)
@@ -121,7 +121,7 @@ pub(crate) struct RawMission {
 
 impl Default for RawMission {
     fn default() -> Self {
-        let w = crate::gait::Walk::paper();
+        let w = skinbot_sim::gait::Walk::paper();
         Self {
             radius: w.fuselage.radius(),
             path: Vec::new(),
@@ -152,7 +152,7 @@ pub(crate) struct RawFrame {
 }
 
 impl RawFrame {
-    fn of(f: &crate::gait::FrameSpec) -> Self {
+    fn of(f: &skinbot_sim::gait::FrameSpec) -> Self {
         Self {
             m: f.m,
             r1: f.r1,

@@ -6,10 +6,10 @@ use skinbot_core::{
     BlfGains, Fuselage, FuzzyBasis, Guards, Period, RobotParams, SkinPoint, SmcGains, SuctionCups,
 };
 
-use super::error::{At, ScenarioError};
-use super::raw::{RawFrame, RawMission};
-use crate::gait::{plan, FrameSpec, GaitError, Phase, Walk};
-use crate::plant::{Disturbance, Friction};
+use crate::error::{At, ScenarioError};
+use crate::raw::{RawFrame, RawMission};
+use skinbot_sim::gait::{plan, FrameSpec, GaitError, Phase, Walk};
+use skinbot_sim::plant::{Disturbance, Friction};
 
 /// A mission: the walk's parameters, its path and the planned phases.
 #[derive(Clone, Debug)]
@@ -22,6 +22,20 @@ pub struct Mission {
     pub step: f64,
     /// The planned phases.
     pub phases: Vec<Phase>,
+}
+
+impl Mission {
+    /// A phase's duration, ns: the gait's own timing (its steps × its period; a mission whose
+    /// timing the gait refuses is refused when it is read, so 0 is never reached).
+    pub fn phase_ns(&self) -> u64 {
+        skinbot_sim::gait::phase_timing(&self.walk).map_or(0, |c| c.steps() * c.period_ns())
+    }
+
+    /// Control samples of the whole walk, and so log samples at decimation `every`.
+    pub fn log_samples(&self, every: u64) -> u64 {
+        let period = 1_000_000_000 / u64::from(self.walk.rate_hz.max(1));
+        (self.phase_ns() / period * self.phases.len() as u64).div_ceil(every.max(1))
+    }
 }
 
 fn frame(
@@ -106,7 +120,7 @@ pub(crate) fn mission(
             format!("[{lo}, {hi}]: must be [r_min, r_max] m with 0 < r_min < r_max"),
         ));
     }
-    let margins = 2.0 * crate::gait::STROKE_MARGIN;
+    let margins = 2.0 * skinbot_sim::gait::STROKE_MARGIN;
     if hi - lo <= margins {
         return Err(bad(
             "stroke",
@@ -173,7 +187,7 @@ pub(crate) fn mission(
         })
         .collect();
     // a phase is a whole number of control periods, and the walk at most 1e9 RK4 steps
-    let timing = crate::gait::phase_timing(&walk).map_err(|e| {
+    let timing = skinbot_sim::gait::phase_timing(&walk).map_err(|e| {
         bad(
             "step_durations",
             format!(
@@ -185,7 +199,9 @@ pub(crate) fn mission(
             ),
         )
     })?;
-    let step = raw.step.unwrap_or_else(|| crate::gait::max_step(&walk));
+    let step = raw
+        .step
+        .unwrap_or_else(|| skinbot_sim::gait::max_step(&walk));
     let phases = plan(&walk, &path, step).map_err(|e| match e {
         GaitError::Reach { waypoint, reason } => bad(&format!("path[{waypoint}]"), reason),
         GaitError::Step { step, max } => bad(
@@ -197,14 +213,14 @@ pub(crate) fn mission(
     let rk4 = (phases.len() as u64)
         .saturating_mul(timing.steps())
         .saturating_mul(u64::from(substeps));
-    if rk4 > crate::timing::MAX_INTEGRATION_STEPS {
+    if rk4 > skinbot_sim::timing::MAX_INTEGRATION_STEPS {
         return Err(bad(
             "path",
             format!(
                 "{} phases of {} RK4 steps: {rk4} steps, at most {} per run (shorten the path or the phases)",
                 phases.len(),
                 timing.steps() * u64::from(substeps),
-                crate::timing::MAX_INTEGRATION_STEPS
+                skinbot_sim::timing::MAX_INTEGRATION_STEPS
             ),
         ));
     }

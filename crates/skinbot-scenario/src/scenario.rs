@@ -1,77 +1,54 @@
-//! The TOML scenario format and the validated [`Scenario`].
-//!
-//! Every section is optional and defaults to the paper's Section 5 values (MODEL.md
-//! section 7), except `name`. Unknown fields are errors. Angles are in degrees and named
-//! `*_deg`; everything else is SI. The format is documented field by field in
-//! `docs/scenario.md` and shown whole in `scenarios/paper.toml`.
-//!
-//! Three files with one job each: [`raw`] is what serde reads (names, types, defaults taken
-//! from the validated types' `paper()` values), `map` turns it into validated types (and
-//! checks nothing itself), [`error`] says what went wrong and where.
+//! The validated [`Scenario`] and how it is read.
 
 use std::path::Path;
 
 use skinbot_core::{BlfConfig, RobotParams, SmcConfig, SuctionCups};
+use skinbot_sim::controller::ControllerKind;
+use skinbot_sim::plant::Plant;
+use skinbot_sim::run::Simulation;
+use skinbot_sim::{Initial, Reference, SimConfig};
 
-mod error;
-mod map;
-mod mission;
-mod overrides;
-pub(crate) use error::parse as parse_text;
-pub(crate) use error::read as read_file;
-pub use mission::Mission;
-pub(crate) use overrides::apply as apply_overrides;
-pub use overrides::{value_of, Override};
-pub mod raw;
-
-pub use crate::initial::Initial;
-pub use crate::reference::{Reference, MAX_WAYPOINTS};
-pub use crate::timing::SimConfig;
-pub use error::ScenarioError;
-pub use raw::RawRobot;
-
-use crate::controller::ControllerKind;
-use crate::plant::Plant;
-use error::{parse, parse_tree, read, At};
+use crate::error::{parse, parse_tree, read, At};
+use crate::raw::{self, RawRobot};
+use crate::{map, overrides, Mission, Override, ScenarioError};
 
 /// A validated scenario: every part is a validated type, and the parts agree with each
 /// other (the controllers run at the simulation's period, the initial state lies inside
 /// the model's guards and the barrier), which is why the fields are read through methods.
 #[derive(Clone, Debug)]
 pub struct Scenario {
-    name: String,
-    description: String,
-    source: String,
-    plant: Plant,
-    reference: Reference,
-    kind: ControllerKind,
-    blf: BlfConfig<f64, 7>,
-    smc: SmcConfig<f64>,
-    initial: Initial,
-    simulation: SimConfig,
-    cups: SuctionCups<f64>,
-    stop_on_adhesion_loss: bool,
-    mission: Option<Mission>,
-}
-
-impl crate::run::Simulation {
-    /// Builds the run of `scenario` with controller `kind`.
-    pub fn new(scenario: &Scenario, kind: ControllerKind) -> Self {
-        Self::from_parts(
-            scenario.plant().clone(),
-            scenario.reference().clone(),
-            kind,
-            scenario.blf(),
-            scenario.smc(),
-            scenario.initial(),
-            *scenario.simulation(),
-            *scenario.cups(),
-            scenario.stop_on_adhesion_loss(),
-        )
-    }
+    pub(crate) name: String,
+    pub(crate) description: String,
+    pub(crate) source: String,
+    pub(crate) plant: Plant,
+    pub(crate) reference: Reference,
+    pub(crate) kind: ControllerKind,
+    pub(crate) blf: BlfConfig<f64, 7>,
+    pub(crate) smc: SmcConfig<f64>,
+    pub(crate) initial: Initial,
+    pub(crate) simulation: SimConfig,
+    pub(crate) cups: SuctionCups<f64>,
+    pub(crate) stop_on_adhesion_loss: bool,
+    pub(crate) mission: Option<Mission>,
 }
 
 impl Scenario {
+    /// The run of this scenario with controller `kind` (which may differ from the
+    /// scenario's own, [`Scenario::kind`]).
+    pub fn to_simulation(&self, kind: ControllerKind) -> Simulation {
+        Simulation::from_parts(
+            self.plant().clone(),
+            self.reference().clone(),
+            kind,
+            self.blf(),
+            self.smc(),
+            self.initial(),
+            *self.simulation(),
+            *self.cups(),
+            self.stop_on_adhesion_loss(),
+        )
+    }
+
     /// Name (used for the default log file name).
     pub fn name(&self) -> &str {
         &self.name
@@ -213,9 +190,9 @@ pub fn load_robot(path: &Path) -> Result<(RobotParams<f64>, SuctionCups<f64>), S
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::Disturbance;
     use nalgebra::Vector3;
     use skinbot_core::{Time, Trajectory};
+    use skinbot_sim::plant::Disturbance;
 
     #[test]
     fn defaults_are_the_paper() {

@@ -8,16 +8,16 @@ use skinbot_core::{
     SmcGains, Time, Trajectory, Waypoints,
 };
 
-use super::error::{At, ScenarioError};
-use super::raw::{
+use super::Scenario;
+use crate::error::{At, ScenarioError};
+use crate::raw::{
     Arr, Raw, RawGravity, RawGuards, RawKind, RawReference, RawRobot, RawSurface, V3,
 };
-use super::Scenario;
-use crate::controller::ControllerKind;
-use crate::initial::{Initial, InitialError};
-use crate::plant::{Disturbance, Friction, Plant, SineTerm, Slope};
-use crate::reference::Reference;
-use crate::timing::SimConfig;
+use skinbot_sim::controller::ControllerKind;
+use skinbot_sim::initial::{Initial, InitialError};
+use skinbot_sim::plant::{Disturbance, Friction, Plant, SineTerm, Slope};
+use skinbot_sim::reference::Reference;
+use skinbot_sim::timing::SimConfig;
 
 fn v3(a: V3) -> Vector3<f64> {
     Vector3::from(a.0)
@@ -128,7 +128,7 @@ fn reference(raw: RawReference, at: &At<'_>) -> Result<Reference, ScenarioError>
 }
 
 fn disturbance(
-    raw: &super::raw::RawDisturbance,
+    raw: &crate::raw::RawDisturbance,
     at: &At<'_>,
 ) -> Result<Disturbance, ScenarioError> {
     let mut terms = Vec::new();
@@ -144,7 +144,7 @@ fn disturbance(
 }
 
 fn initial(
-    raw: &super::raw::RawInitial,
+    raw: &crate::raw::RawInitial,
     model: &Model<f64>,
     reference: &Reference,
     bounds: &Vector3<f64>,
@@ -209,7 +209,7 @@ pub const MAX_NAME_BYTES: usize = 200;
 /// The validated scenario of `raw` (read from `text`, named `at.file` in errors).
 /// The `[adhesion]` table's cups.
 pub(crate) fn cups(
-    a: &super::raw::RawAdhesion,
+    a: &crate::raw::RawAdhesion,
     at: &At<'_>,
 ) -> Result<skinbot_core::SuctionCups<f64>, ScenarioError> {
     let count = skinbot_core::validate::check(
@@ -301,9 +301,9 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
         .mission
         .as_ref()
         .map(|m| {
-            super::mission::mission(
+            crate::mission::mission(
                 m,
-                super::mission::Shared {
+                crate::mission::Shared {
                     robot: &params,
                     guards: &guards,
                     gains: blf_gains,

@@ -231,7 +231,7 @@ pub(crate) fn read(path: &std::path::Path) -> Result<(String, String), ScenarioE
         file: file.clone(),
         message,
     };
-    let f = crate::files::open_regular(path).map_err(io)?;
+    let f = skinbot_files::open_regular(path).map_err(io)?;
     let mut bytes = Vec::new();
     f.take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)

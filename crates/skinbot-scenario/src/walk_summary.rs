@@ -4,10 +4,9 @@
 use serde::Serialize;
 use skinbot_core::Fuselage;
 use skinbot_sim::gait::{GaitError, PhaseReport, WalkReport, Which};
-use skinbot_sim::scenario::Mission;
-use skinbot_sim::{ControllerKind, Scenario};
+use skinbot_sim::ControllerKind;
 
-use super::phase_ns;
+use crate::{Mission, Scenario};
 
 /// One row of the phase table.
 #[derive(Serialize, Debug, Clone)]
@@ -149,62 +148,64 @@ pub struct WalkSummary {
     pub fault: Option<String>,
 }
 
-/// The summary of a walk: its phases (the failed one too, up to where it stopped) and totals.
-pub(super) fn summarise(
-    s: &Scenario,
-    m: &Mission,
-    kind: ControllerKind,
-    report: &WalkReport,
-    failure: Option<&GaitError>,
-) -> WalkSummary {
-    let phases: Vec<PhaseRow> = report
-        .phases
-        .iter()
-        .chain(report.failed.as_deref())
-        .enumerate()
-        .map(|(i, p)| PhaseRow::new(i, p, &m.walk.fuselage))
-        .collect();
-    let phase_s = phase_ns(m) as f64 * 1e-9;
-    let skin_contact: Vec<SkinContact> = report
-        .phases
-        .iter()
-        .chain(report.failed.as_deref())
-        .enumerate()
-        .filter_map(|(i, p)| {
-            p.skin_contact.map(|(t, depth)| SkinContact {
-                phase: i,
-                time_s: phase_s * i as f64 + t,
-                depth_m: depth,
+impl WalkSummary {
+    /// The summary of a walk: its phases (the failed one too, up to where it stopped) and totals.
+    pub fn new(
+        s: &Scenario,
+        m: &Mission,
+        kind: ControllerKind,
+        report: &WalkReport,
+        failure: Option<&GaitError>,
+    ) -> WalkSummary {
+        let phases: Vec<PhaseRow> = report
+            .phases
+            .iter()
+            .chain(report.failed.as_deref())
+            .enumerate()
+            .map(|(i, p)| PhaseRow::new(i, p, &m.walk.fuselage))
+            .collect();
+        let phase_s = m.phase_ns() as f64 * 1e-9;
+        let skin_contact: Vec<SkinContact> = report
+            .phases
+            .iter()
+            .chain(report.failed.as_deref())
+            .enumerate()
+            .filter_map(|(i, p)| {
+                p.skin_contact.map(|(t, depth)| SkinContact {
+                    phase: i,
+                    time_s: phase_s * i as f64 + t,
+                    depth_m: depth,
+                })
             })
-        })
-        .collect();
-    let worst = phases
-        .iter()
-        .filter(|p| !p.adhesion_margin_min.is_nan())
-        .min_by(|a, b| a.adhesion_margin_min.total_cmp(&b.adhesion_margin_min));
-    WalkSummary {
-        scenario: s.name().to_string(),
-        controller: kind.name(),
-        mission: true,
-        completed: failure.is_none(),
-        interrupted: matches!(failure, Some(GaitError::Interrupted { .. })),
-        phases_planned: m.phases.len(),
-        steps: report.phases.len(),
-        distance_m: report.distance(),
-        duration_s: phases.iter().fold(0.0, |t, p| t + p.duration_s),
-        clearance_min: phases
+            .collect();
+        let worst = phases
             .iter()
-            .map(|p| p.clearance_min)
-            .fold(f64::INFINITY, f64::min),
-        adhesion_margin_min: worst.map_or(f64::NAN, |p| p.adhesion_margin_min),
-        adhesion_limit: worst.map_or("", |p| p.adhesion_limit),
-        adhesion_phase: worst.map(|p| p.index),
-        error_max_abs_m: phases
-            .iter()
-            .map(PhaseRow::error_max_abs)
-            .fold(0.0, f64::max),
-        skin_contact,
-        phases,
-        fault: failure.map(|e| e.to_string()),
+            .filter(|p| !p.adhesion_margin_min.is_nan())
+            .min_by(|a, b| a.adhesion_margin_min.total_cmp(&b.adhesion_margin_min));
+        WalkSummary {
+            scenario: s.name().to_string(),
+            controller: kind.name(),
+            mission: true,
+            completed: failure.is_none(),
+            interrupted: matches!(failure, Some(GaitError::Interrupted { .. })),
+            phases_planned: m.phases.len(),
+            steps: report.phases.len(),
+            distance_m: report.distance(),
+            duration_s: phases.iter().fold(0.0, |t, p| t + p.duration_s),
+            clearance_min: phases
+                .iter()
+                .map(|p| p.clearance_min)
+                .fold(f64::INFINITY, f64::min),
+            adhesion_margin_min: worst.map_or(f64::NAN, |p| p.adhesion_margin_min),
+            adhesion_limit: worst.map_or("", |p| p.adhesion_limit),
+            adhesion_phase: worst.map(|p| p.index),
+            error_max_abs_m: phases
+                .iter()
+                .map(PhaseRow::error_max_abs)
+                .fold(0.0, f64::max),
+            skin_contact,
+            phases,
+            fault: failure.map(|e| e.to_string()),
+        }
     }
 }

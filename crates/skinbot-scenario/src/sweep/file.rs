@@ -7,7 +7,7 @@ use toml::{Table, Value};
 use rand_distr::{LogNormal, Normal, Uniform};
 
 use super::{get, number, Parameter, Source, MAX_CASES};
-use crate::scenario::Override;
+use crate::Override;
 
 /// A sweep file, as read.
 #[derive(Deserialize, Debug, Clone)]

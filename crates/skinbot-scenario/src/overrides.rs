@@ -4,7 +4,7 @@
 
 use toml::{Table, Value};
 
-use super::error::ScenarioError;
+use crate::error::ScenarioError;
 
 /// One override: a TOML key path (`robot.m1`, `controller.blf.k1`, `disturbance.terms.0.omega`:
 /// a number indexes an array) and the value to put there.
