@@ -13,7 +13,7 @@ use super::draw::{err, frame, padded, register_font, FONT};
 use super::style::{
     controller_colour, legend, printable, title_font, write_svg_png, C_BOUND, C_PASS,
 };
-use crate::sweep::table::{Column, Table};
+use skinbot_sweep::{Column, Table};
 
 /// The figures of `skinbot sweep --plot` (each as `.svg` and `.png`).
 pub const SWEEP_FIGURES: [&str; 3] = [

@@ -3,7 +3,6 @@
 
 use std::sync::Arc;
 
-use anyhow::{anyhow, bail, Context};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as Physical};
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::metadata::KeyValue;
@@ -12,6 +11,13 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
+
+use crate::Error;
+
+/// A Parquet writer's error: skinbot's own table failed to encode (a bug, not bad input).
+fn encode(e: parquet::errors::ParquetError) -> Error {
+    Error::Io(format!("cannot encode the Parquet table: {e}"))
+}
 
 /// One column's values.
 #[derive(Clone, Debug, PartialEq)]
@@ -113,8 +119,10 @@ impl Table {
 
     /// The tables' rows one after the other (same columns), sorted by `case` then by row
     /// order within a case.
-    pub fn concat_sorted(parts: &[Table]) -> anyhow::Result<Table> {
-        let first = parts.first().ok_or_else(|| anyhow!("no parts"))?;
+    pub fn concat_sorted(parts: &[Table]) -> Result<Table, Error> {
+        let first = parts
+            .first()
+            .ok_or_else(|| Error::Input("no parts".into()))?;
         for p in parts {
             if p.names != first.names
                 || p.columns
@@ -122,14 +130,16 @@ impl Table {
                     .zip(&first.columns)
                     .any(|(a, b)| std::mem::discriminant(a) != std::mem::discriminant(b))
             {
-                bail!("the parts have different columns (not the same sweep)");
+                return Err(Error::Input(
+                    "the parts have different columns (not the same sweep)".into(),
+                ));
             }
         }
         let ci = first
             .names
             .iter()
             .position(|n| n == "case")
-            .ok_or_else(|| anyhow!("no case column"))?;
+            .ok_or_else(|| Error::Input("no case column".into()))?;
         let mut order: Vec<(i64, usize, usize)> = Vec::new();
         for (pi, p) in parts.iter().enumerate() {
             if let Some(Column::I64(cases)) = p.columns.get(ci) {
@@ -170,7 +180,7 @@ impl Table {
 
     /// The table as a Parquet file (one row group, Snappy), with `metadata` as the file's
     /// key-value metadata.
-    pub fn to_parquet(&self, metadata: &[(&str, String)]) -> anyhow::Result<Vec<u8>> {
+    pub fn to_parquet(&self, metadata: &[(&str, String)]) -> Result<Vec<u8>, Error> {
         let mut fields = Vec::new();
         for (name, col) in self.names.iter().zip(&self.columns) {
             let (physical, logical, repetition) = match col {
@@ -187,12 +197,14 @@ impl Table {
             let t = Type::primitive_type_builder(name, physical)
                 .with_repetition(repetition)
                 .with_logical_type(logical)
-                .build()?;
+                .build()
+                .map_err(encode)?;
             fields.push(Arc::new(t));
         }
         let schema = Type::group_type_builder("sweep")
             .with_fields(fields)
-            .build()?;
+            .build()
+            .map_err(encode)?;
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             .set_created_by(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
@@ -204,34 +216,43 @@ impl Table {
             ))
             .build();
         let mut buf = Vec::new();
-        let mut w = SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props))?;
-        let mut rg = w.next_row_group()?;
+        let mut w = SerializedFileWriter::new(&mut buf, Arc::new(schema), Arc::new(props))
+            .map_err(encode)?;
+        let mut rg = w.next_row_group().map_err(encode)?;
         for col in &self.columns {
             let mut cw = rg
-                .next_column()?
-                .ok_or_else(|| anyhow!("the Parquet writer ran out of columns"))?;
+                .next_column()
+                .map_err(encode)?
+                .ok_or_else(|| Error::Io("the Parquet writer ran out of columns".into()))?;
             match col {
                 Column::F64(v) => {
                     let present: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
                     let levels: Vec<i16> = v.iter().map(|x| i16::from(x.is_finite())).collect();
                     cw.typed::<DoubleType>()
-                        .write_batch(&present, Some(&levels), None)?;
+                        .write_batch(&present, Some(&levels), None)
+                        .map_err(encode)?;
                 }
                 Column::I64(v) => {
-                    cw.typed::<Int64Type>().write_batch(v, None, None)?;
+                    cw.typed::<Int64Type>()
+                        .write_batch(v, None, None)
+                        .map_err(encode)?;
                 }
                 Column::Bool(v) => {
-                    cw.typed::<BoolType>().write_batch(v, None, None)?;
+                    cw.typed::<BoolType>()
+                        .write_batch(v, None, None)
+                        .map_err(encode)?;
                 }
                 Column::Str(v) => {
                     let b: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
-                    cw.typed::<ByteArrayType>().write_batch(&b, None, None)?;
+                    cw.typed::<ByteArrayType>()
+                        .write_batch(&b, None, None)
+                        .map_err(encode)?;
                 }
             }
-            cw.close()?;
+            cw.close().map_err(encode)?;
         }
-        rg.close()?;
-        w.close()?;
+        rg.close().map_err(encode)?;
+        w.close().map_err(encode)?;
         Ok(buf)
     }
 
@@ -240,9 +261,9 @@ impl Table {
     pub fn from_parquet(
         file: std::fs::File,
         shown: &str,
-    ) -> anyhow::Result<(Table, Vec<(String, String)>)> {
+    ) -> Result<(Table, Vec<(String, String)>), Error> {
         let reader = SerializedFileReader::new(file)
-            .with_context(|| format!("{shown}: not a Parquet file"))?;
+            .map_err(|e| Error::Input(format!("{shown}: not a Parquet file: {e}")))?;
         let meta = reader.metadata().file_metadata();
         let kv: Vec<(String, String)> = meta
             .key_value_metadata()
@@ -261,26 +282,35 @@ impl Table {
                 Physical::INT64 => Column::I64(Vec::new()),
                 Physical::BOOLEAN => Column::Bool(Vec::new()),
                 Physical::BYTE_ARRAY => Column::Str(Vec::new()),
-                other => bail!(
-                    "{shown}: column {} of type {other}: not a skinbot sweep table",
-                    c.name()
-                ),
+                other => {
+                    return Err(Error::Input(format!(
+                        "{shown}: column {} of type {other}: not a skinbot sweep table",
+                        c.name()
+                    )))
+                }
             });
         }
-        for row in reader.get_row_iter(None)? {
-            let row = row.with_context(|| format!("{shown}: a row cannot be read"))?;
+        let rows = reader
+            .get_row_iter(None)
+            .map_err(|e| Error::Input(format!("{shown}: the rows cannot be read: {e}")))?;
+        for row in rows {
+            let row =
+                row.map_err(|e| Error::Input(format!("{shown}: a row cannot be read: {e}")))?;
             for (i, (_, field)) in row.get_column_iter().enumerate() {
-                let col = table
-                    .columns
-                    .get_mut(i)
-                    .ok_or_else(|| anyhow!("{shown}: a row longer than the schema"))?;
+                let col = table.columns.get_mut(i).ok_or_else(|| {
+                    Error::Input(format!("{shown}: a row longer than the schema"))
+                })?;
                 match (col, field) {
                     (Column::F64(v), Field::Double(x)) => v.push(*x),
                     (Column::F64(v), Field::Null) => v.push(f64::NAN),
                     (Column::I64(v), Field::Long(x)) => v.push(*x),
                     (Column::Bool(v), Field::Bool(x)) => v.push(*x),
                     (Column::Str(v), Field::Str(x)) => v.push(x.clone()),
-                    (_, f) => bail!("{shown}: column {i}: unexpected value {f}"),
+                    (_, f) => {
+                        return Err(Error::Input(format!(
+                            "{shown}: column {i}: unexpected value {f}"
+                        )))
+                    }
                 }
             }
         }

@@ -6,8 +6,9 @@ use serde_json::{json, Value as Json};
 use skinbot_scenario::sweep::Sweep;
 use toml::Value;
 
-use super::table::{Column, Table};
 use skinbot_scenario::Summary;
+
+use crate::table::{Column, Table};
 
 /// One run of a case.
 pub struct Row {
@@ -321,58 +322,4 @@ pub fn totals(t: &Table) -> Json {
         );
     }
     Json::Object(out)
-}
-
-/// Prints `totals` as a table.
-pub fn print_totals(totals: &Json) {
-    crate::say!(
-        "  {:<10} {:>6} {:>10} {:>10} {:>9} {:>7}   {:>28}   {:>22}   {:>20}",
-        "controller",
-        "cases",
-        "completed",
-        "within ±b",
-        "attached",
-        "pass",
-        "|e1| max (mm) p50/p95/max",
-        "τ TV (N·m) p50/p95",
-        "margin min p5/p50"
-    );
-    let Some(map) = totals.as_object() else {
-        return;
-    };
-    for (c, t) in map {
-        let f = |a: &str, b: &str| t[a][b].as_f64().unwrap_or(f64::NAN);
-        let pc = |a: &str| format!("{:.1}%", 100.0 * t[a].as_f64().unwrap_or(0.0));
-        crate::say!(
-            "  {:<10} {:>6} {:>10} {:>10} {:>9} {:>7}   {:>28}   {:>22}   {:>20}",
-            c,
-            t["cases"],
-            pc("completed"),
-            pc("within_barrier"),
-            pc("attached"),
-            pc("pass"),
-            format!(
-                "{:.3} / {:.3} / {:.3}",
-                f("error_max_abs_m", "p50") * 1e3,
-                f("error_max_abs_m", "p95") * 1e3,
-                f("error_max_abs_m", "max") * 1e3
-            ),
-            format!(
-                "{:.0} / {:.0}",
-                f("torque_tv_nm", "p50"),
-                f("torque_tv_nm", "p95")
-            ),
-            format!(
-                "{:.3} / {:.3}",
-                f("adhesion_margin_min", "p5"),
-                f("adhesion_margin_min", "p50")
-            ),
-        );
-        let invalid = t["invalid"].as_u64().unwrap_or(0);
-        if invalid > 0 {
-            crate::say!(
-                "  {c}: {invalid} cases were not valid scenarios (their fault column says why)"
-            );
-        }
-    }
 }

@@ -1,24 +1,23 @@
-//! `skinbot sweep-merge`: the part files of a sharded sweep, checked to be one sweep's,
-//! merged in case order, with the totals recomputed from the rows.
+//! `sweep-merge`: the part files of a sharded sweep, checked to be one sweep's, merged in case
+//! order, with the totals recomputed from the rows.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use serde_json::json;
 
-use super::table::Table;
-use super::{names, rows, write_outputs, MergeArgs};
-use crate::CliError;
-use skinbot_files::Plan;
+use crate::table::Table;
+use crate::{Error, MAX_SHARDS};
 
-/// Runs `skinbot sweep-merge`: every part of one sweep, merged in case order, with the
-/// totals recomputed.
-pub fn merge(a: MergeArgs) -> Result<(), CliError> {
-    let entries =
-        std::fs::read_dir(&a.dir).with_context(|| format!("cannot read {}", a.dir.display()))?;
+/// The part files of `dir` (`part-I-of-N.parquet`) as (I, N, path) in order: all N of one
+/// sweep, or an error that says which are missing or foreign.
+pub fn parts(dir: &Path) -> Result<Vec<(u64, u64, PathBuf)>, Error> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| Error::Io(format!("cannot read {}: {e}", dir.display())))?;
     let mut parts: Vec<(u64, u64, PathBuf)> = Vec::new();
     for e in entries {
-        let p = e.context("cannot list the directory")?.path();
+        let p = e
+            .map_err(|e| Error::Io(format!("cannot list the directory: {e}")))?
+            .path();
         let name = p
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -35,22 +34,23 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
         }
     }
     parts.sort();
-    let count = parts.first().map(|p| p.1).ok_or_else(|| {
-        CliError::Input(format!("{}: no part-*-of-*.parquet files", a.dir.display()))
-    })?;
+    let count = parts
+        .first()
+        .map(|p| p.1)
+        .ok_or_else(|| Error::Input(format!("{}: no part-*-of-*.parquet files", dir.display())))?;
     if let Some(other) = parts.iter().find(|p| p.1 != count) {
-        return Err(CliError::Input(format!(
+        return Err(Error::Input(format!(
             "{}: parts of {count} shards and of {} ({}): one sweep's parts only",
-            a.dir.display(),
+            dir.display(),
             other.1,
             other.2.display()
         )));
     }
-    if count > super::MAX_SHARDS {
-        return Err(CliError::Input(format!(
+    if count > MAX_SHARDS {
+        return Err(Error::Input(format!(
             "{}: parts of {count} shards: at most {}",
-            a.dir.display(),
-            super::MAX_SHARDS
+            dir.display(),
+            MAX_SHARDS
         )));
     }
     let missing: Vec<String> = (0..count)
@@ -60,35 +60,51 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
         .collect();
     if !missing.is_empty() {
         let n = count - parts.len() as u64;
-        return Err(CliError::Input(format!(
+        return Err(Error::Input(format!(
             "{}: {n} of {count} parts are missing: {}{}",
-            a.dir.display(),
+            dir.display(),
             missing.join(", "),
             if n > 5 { ", ..." } else { "" }
         )));
     }
-    let (parquet, csv, json_path) = names(&a.dir, None);
-    let mut plan = Plan::reading(&[]);
-    plan.output("sweep-merge", &parquet)?;
-    plan.output("sweep-merge", &json_path)?;
-    if a.csv {
-        plan.output("--csv", &csv)?;
-    }
+    Ok(parts)
+}
+
+/// The merged sweep.
+pub struct Merged {
+    /// Every part's rows, in case order.
+    pub table: Table,
+    /// The `sweep.json` of the whole, the totals recomputed.
+    pub doc: serde_json::Value,
+    /// The Parquet file's key-value metadata, as an unsharded run writes it.
+    pub meta: Vec<(&'static str, String)>,
+    /// Every part ran to its end.
+    pub complete: bool,
+    /// The parts that did not (merged only with `allow_incomplete`).
+    pub incomplete: Vec<String>,
+}
+
+/// Merges `parts` (from [`parts`]) of the sweep in `dir`: they must be one sweep's (the same
+/// files, hashes, version, cases and seed), and each complete unless `allow_incomplete`.
+pub fn merge(
+    dir: &Path,
+    parts: &[(u64, u64, PathBuf)],
+    allow_incomplete: bool,
+) -> Result<Merged, Error> {
     let mut tables = Vec::new();
     let mut first_doc: Option<serde_json::Value> = None;
     let mut complete = true;
     let mut incomplete = Vec::new();
-    for (_, _, p) in &parts {
+    for (_, _, p) in parts {
         let shown = p.display().to_string();
         let f = skinbot_files::open_regular(p)
-            .map_err(|e| CliError::Input(format!("cannot read {}: {e}", p.display())))?;
-        let (t, kv) =
-            Table::from_parquet(f, &shown).map_err(|e| CliError::Input(format!("{e:#}")))?;
+            .map_err(|e| Error::Input(format!("cannot read {}: {e}", p.display())))?;
+        let (t, kv) = Table::from_parquet(f, &shown)?;
         let get = |k: &str| kv.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
         let doc: serde_json::Value = get("sweep_json")
             .and_then(|s| serde_json::from_str(&s).ok())
             .ok_or_else(|| {
-                CliError::Input(format!(
+                Error::Input(format!(
                     "{shown}: not a skinbot sweep part (no sweep_json metadata)"
                 ))
             })?;
@@ -101,7 +117,7 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
                 "seed",
             ] {
                 if d[k] != doc[k] {
-                    return Err(CliError::Input(format!(
+                    return Err(Error::Input(format!(
                         "{shown}: another sweep than the first part ({k} {} against {})",
                         doc[k], d[k]
                     )));
@@ -115,16 +131,16 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
         first_doc.get_or_insert(doc);
         tables.push(t);
     }
-    if !incomplete.is_empty() && !a.allow_incomplete {
-        return Err(CliError::Input(format!(
+    if !incomplete.is_empty() && !allow_incomplete {
+        return Err(Error::Input(format!(
             "{}: {} was stopped before its end (its sweep.json says complete = false): rerun that shard, or merge with --allow-incomplete",
-            a.dir.display(),
+            dir.display(),
             incomplete.join(", ")
         )));
     }
-    let merged = Table::concat_sorted(&tables).map_err(|e| CliError::Input(format!("{e:#}")))?;
+    let merged = Table::concat_sorted(&tables)?;
     let mut doc = first_doc.unwrap_or_default();
-    let totals = rows::totals(&merged);
+    let totals = crate::rows::totals(&merged);
     doc["shard"] = serde_json::Value::Null;
     doc["rows"] = json!(merged.rows());
     doc["cases_run"] =
@@ -164,30 +180,11 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
             }
         })
         .collect();
-    write_outputs(
-        &merged,
-        &meta,
-        (&parquet, a.csv.then_some(csv.as_path()), &json_path),
-        &doc,
-    )?;
-    crate::say!("sweep-merge: {} parts, {} rows", parts.len(), merged.rows());
-    rows::print_totals(&doc["totals"]);
-    crate::say!("  results: {}, {}", parquet.display(), json_path.display());
-    if let Some(p) = &a.plot {
-        let name = doc["sweep"].as_str().unwrap_or("").to_string();
-        if merged.rows() == 0 {
-            crate::say!("  no figures: no case finished");
-        } else {
-            for f in crate::plot::sweep_figures(p, &merged, &name)? {
-                crate::say!("  figure: {}", f.display());
-            }
-        }
-    }
-    if !complete {
-        crate::say!(
-            "  note (--allow-incomplete): {} stopped before its end: the table lacks its unfinished cases",
-            incomplete.join(", ")
-        );
-    }
-    Ok(())
+    Ok(Merged {
+        table: merged,
+        doc,
+        meta,
+        complete,
+        incomplete,
+    })
 }

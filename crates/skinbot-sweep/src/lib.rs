@@ -1,0 +1,36 @@
+//! Sweeps and Monte Carlo studies of a scenario (docs/sweep.md): each case is a function of
+//! (sweep file, seed, index) alone, run in parallel over the cores ([`run`], rayon) or over a
+//! cluster's array jobs ([`Shard`]); its rows go into a typed [`Table`], written as Parquet
+//! (and CSV) with a `sweep.json` of the totals beside it ([`write_outputs`]), and the part
+//! files of a sharded sweep merge into the table of the whole ([`merge`]).
+//!
+//! The same sweep gives the same rows to the last bit whatever the number of threads or
+//! shards. Depends on skinbot-scenario (the sweep file, the scenarios of its cases, the
+//! summaries that become rows) and skinbot-files (the outputs); progress and cancellation
+//! reach it as callbacks, and it writes nothing to stdout or stderr.
+
+#![deny(missing_docs)]
+
+pub mod merge;
+mod rows;
+mod run;
+pub mod table;
+
+pub use merge::{merge, parts, Merged};
+pub use rows::{reserved, table, totals, Row};
+pub use run::{output_names, run, write_outputs, Finished, Shard, MAX_JOBS, MAX_SHARDS};
+pub use table::{Column, Table};
+
+/// What went wrong in a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad input: a sweep file, a shard, a part file that is not what it should be.
+    #[error("{0}")]
+    Input(String),
+    /// A file could not be read or written, or a table could not be encoded.
+    #[error("{0}")]
+    Io(String),
+    /// An output refused or not written.
+    #[error(transparent)]
+    File(#[from] skinbot_files::Error),
+}
