@@ -10,8 +10,8 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
-use skinbot_cli::log::{Encoding, LogSpec, Logger};
 use skinbot_core::{BlfConfig, ControlInput, Model, Real, Sinusoid, SmcConfig, Time, Trajectory};
+use skinbot_log::{record, Encoding, LogSpec, Logger};
 use skinbot_scenario::Scenario;
 use skinbot_sim::{ControllerKind, Rk4};
 
@@ -144,12 +144,12 @@ fn whole_run(c: &mut Criterion) {
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
-                skinbot_cli::run::run_logged(
+                record::run(
                     &s,
                     ControllerKind::BlfFuzzy,
                     Some(spec(encoding)),
                     None,
-                    |_| {},
+                    |_| true,
                 )
                 .expect("run")
             })
@@ -222,8 +222,7 @@ fn log_compression(c: &mut Criterion) {
         every: 1,
         encoding: Encoding::Protobuf,
     };
-    skinbot_cli::run::run_logged(&s, ControllerKind::BlfFuzzy, Some(spec), None, |_| {})
-        .expect("run");
+    record::run(&s, ControllerKind::BlfFuzzy, Some(spec), None, |_| true).expect("run");
     let file = std::fs::read(&target).expect("the log");
     let _ = std::fs::remove_dir_all(&dir);
     let mut chunks = Vec::new();

@@ -242,7 +242,7 @@ fn urdf_point_a(
 
 #[test]
 fn the_urdf_parses_and_moves_as_the_model_with_the_logged_joint_states() {
-    let path = workspace_root().join("crates/skinbot-cli/assets/skinbot.urdf");
+    let path = workspace_root().join("crates/skinbot-log/assets/skinbot.urdf");
     let robot = read_urdf(&std::fs::read_to_string(&path).unwrap());
     let movable: Vec<&str> = robot
         .1

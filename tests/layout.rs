@@ -23,7 +23,7 @@ fn schema_for(topic: &str) -> Value {
         other => panic!("layout uses a topic the log does not have: {other}"),
     };
     let p = workspace_root()
-        .join("crates/skinbot-cli/schemas")
+        .join("crates/skinbot-log/schemas")
         .join(file);
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }

@@ -190,7 +190,7 @@ fn paper_log_reads_back_with_every_channel_and_exact_counts() {
         .expect("the URDF attached");
     assert_eq!(
         &*urdf.data,
-        std::fs::read(workspace_root().join("crates/skinbot-cli/assets/skinbot.urdf"))
+        std::fs::read(workspace_root().join("crates/skinbot-log/assets/skinbot.urdf"))
             .unwrap()
             .as_slice()
     );

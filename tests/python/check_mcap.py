@@ -5,7 +5,7 @@ message is decoded by Google's `protobuf` package from the FileDescriptorSet sto
 file itself as the channel's schema. Either way the message, as a dict in Foxglove's JSON
 conventions (times as {sec, nsec}, enums as numbers), is validated against the JSON schema of
 its type: the one stored in the file (JSON logs) or the repository's copy
-(crates/skinbot-cli/schemas: Foxglove's published schemas and skinbot's own).
+(crates/skinbot-log/schemas: Foxglove's published schemas and skinbot's own).
 
 Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
   --every N       validate every N-th message of the high-rate channels (all of the others)

@@ -8,7 +8,6 @@ use skinbot_scenario::Scenario;
 use skinbot_sim::ControllerKind;
 
 use crate::plot::Series;
-use crate::run::run_logged;
 use crate::CliError;
 use skinbot_files::Plan;
 use skinbot_scenario::Summary;
@@ -42,7 +41,7 @@ pub struct Args {
     log_rate: Option<u32>,
     /// The logs' message encoding: protobuf (compact, the default) or json (readable by eye).
     #[arg(long, value_enum, default_value_t, conflicts_with = "no_log")]
-    encoding: crate::log::Encoding,
+    encoding: crate::run::Encoding,
     /// Write no logs.
     #[arg(long)]
     no_log: bool,
@@ -91,10 +90,10 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     if let Some(m) = s.mission() {
         let logs = (!a.no_log).then(|| {
-            targets.each_ref().map(|t| crate::log::LogSpec {
+            targets.each_ref().map(|t| skinbot_log::LogSpec {
                 path: Some(t.as_path()),
                 every,
-                encoding: a.encoding,
+                encoding: a.encoding.into(),
             })
         });
         return crate::mission::compare(
@@ -112,15 +111,16 @@ pub fn main(a: Args) -> Result<(), CliError> {
     for (kind, target) in ControllerKind::ALL.into_iter().zip(&targets) {
         let mut series = Series::default();
         series.scenario = s.name().to_string();
-        let log = (!a.no_log).then_some(crate::log::LogSpec {
+        let log = (!a.no_log).then_some(skinbot_log::LogSpec {
             path: Some(target),
             every,
-            encoding: a.encoding,
+            encoding: a.encoding.into(),
         });
-        let (_, summary, written) = run_logged(&s, kind, log, None, |smp| {
+        let (_, summary, written) = skinbot_log::record::run(&s, kind, log, None, |smp| {
             if a.plot.is_some() {
                 series.push(smp)
             }
+            !skinbot_files::signals::stop_requested()
         })?;
         logs.extend(written);
         series.controller = kind.name().to_string();

@@ -4,14 +4,11 @@
 pub mod compare;
 pub mod console;
 pub mod inspect;
-pub mod live;
-pub mod log;
 pub mod mission;
 pub mod plot;
 pub mod run;
 pub mod summary;
 pub mod sweep;
-pub mod topics;
 
 /// An error with its exit code. Messages are one line.
 #[derive(Debug, thiserror::Error)]
@@ -48,6 +45,16 @@ impl From<skinbot_files::Error> for CliError {
         match e {
             skinbot_files::Error::Refused(m) => CliError::Input(m),
             skinbot_files::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
+        }
+    }
+}
+
+impl From<skinbot_log::Error> for CliError {
+    fn from(e: skinbot_log::Error) -> Self {
+        match e {
+            skinbot_log::Error::Input(m) => CliError::Input(m),
+            skinbot_log::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
+            skinbot_log::Error::File(f) => f.into(),
         }
     }
 }

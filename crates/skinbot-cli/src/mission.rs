@@ -2,128 +2,20 @@
 //! terminal, the JSON summary, the MCAP log in world coordinates) and `skinbot compare` (the
 //! walk with each controller).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
-use skinbot_scenario::Mission;
-use skinbot_scenario::Scenario;
-use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample};
+use skinbot_log::record::walk;
+use skinbot_log::{LogSpec, Sink};
+use skinbot_scenario::{Mission, Scenario, WalkSummary};
+use skinbot_sim::gait::GaitError;
 use skinbot_sim::ControllerKind;
 
-use crate::live::Live;
-use crate::log::{Level, LogSpec, Logger};
 use crate::CliError;
 
-use skinbot_scenario::WalkSummary;
-
-/// The outcome of one walk.
-struct Walked {
-    summary: WalkSummary,
-    failure: Option<GaitError>,
-    log: Option<PathBuf>,
-}
-
-/// Sees the walk: logs it and stops on a signal.
-struct Observer<'a> {
-    logger: Option<&'a mut Logger>,
-}
-
-impl WalkObserver for Observer<'_> {
-    fn sample(&mut self, s: &WalkSample<'_>) -> bool {
-        if let Some(lg) = self.logger.as_deref_mut() {
-            lg.walk_sample(s);
-        }
-        !skinbot_files::signals::stop_requested()
-    }
-
-    fn phase_end(&mut self, index: usize, start_ns: u64, r: Result<&PhaseReport, &GaitError>) {
-        if let Some(lg) = self.logger.as_deref_mut() {
-            lg.walk_phase_end(index, start_ns, r);
-        }
-    }
-}
-
-/// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (72.3 MB
-/// for 170 000 samples: the plane's channels, `/gait` and the world scene).
-pub const LOG_BYTES_PER_SAMPLE: u64 = 425;
-
-/// Walks `m` with `kind`, logging to `log` (and `live`) when given.
-fn walk(
-    s: &Scenario,
-    m: &Mission,
-    kind: ControllerKind,
-    log: Option<LogSpec<'_>>,
-    live: Option<Live>,
-) -> Result<Walked, CliError> {
-    let mut logger = match log {
-        Some(spec) => Some(Logger::create_walk(spec, s, m, kind.name(), live)?),
-        None => None,
-    };
-    if let Some(lg) = logger.as_mut() {
-        lg.log(
-            0,
-            Level::Info,
-            &format!(
-                "mission start: scenario {} ({}), controller {}, {} phases on a fuselage of R = {} m",
-                s.name(),
-                s.description(),
-                kind.name(),
-                m.phases.len(),
-                m.walk.fuselage.radius()
-            ),
-        )?;
-    }
-    let mut obs = Observer {
-        logger: logger.as_mut(),
-    };
-    let (report, failure) = match run_walk(&m.walk, &m.phases, kind, &mut obs) {
-        Ok(r) => (r, None),
-        Err((r, e)) => (r, Some(e)),
-    };
-    let summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
-    let log = match logger {
-        Some(mut lg) => {
-            let end_ns = (summary.duration_s * 1e9).round() as u64;
-            let end = format!(
-                "walked {:.3} m in {} of {} phases{}",
-                summary.distance_m,
-                summary.steps,
-                summary.phases_planned,
-                summary
-                    .fault
-                    .as_ref()
-                    .map(|f| format!("; stopped: {f}"))
-                    .unwrap_or_default()
-            );
-            let level = if summary.completed {
-                Level::Info
-            } else {
-                Level::Warning
-            };
-            lg.log(end_ns, level, &format!("mission end: {end}"))?;
-            lg.event(
-                0,
-                end_ns,
-                &[
-                    ("kind", "run"),
-                    ("scenario", s.name()),
-                    ("controller", kind.name()),
-                    (
-                        "completed",
-                        if summary.completed { "true" } else { "false" },
-                    ),
-                    ("summary", &end),
-                ],
-            )?;
-            lg.finish()?
-        }
-        None => None,
-    };
-    Ok(Walked {
-        summary,
-        failure,
-        log,
-    })
+/// A walk goes on until a signal asks it to stop.
+fn keep_going() -> bool {
+    !skinbot_files::signals::stop_requested()
 }
 
 /// `x` as printed with `decimals` decimals, without a "-0.000" for a tiny negative.
@@ -202,7 +94,7 @@ pub struct RunSpec<'a> {
     /// The log.
     pub log: Option<LogSpec<'a>>,
     /// The live view.
-    pub live: Option<Live>,
+    pub live: Option<Box<dyn Sink>>,
 }
 
 /// Runs the mission of `s` with its controller.
@@ -217,7 +109,7 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
         m.step,
         m.phases.len()
     );
-    let walked = walk(s, m, s.kind(), spec.log, spec.live)?;
+    let walked = walk(s, m, s.kind(), spec.log, spec.live, &keep_going)?;
     let sum = &walked.summary;
     print_table(sum);
     crate::say!(
@@ -259,7 +151,7 @@ pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), C
     let mut runs = Vec::new();
     for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
         let log = spec.logs.and_then(|l| l.get(i).copied());
-        runs.push(walk(s, m, kind, log, None)?);
+        runs.push(walk(s, m, kind, log, None, &keep_going)?);
     }
     if spec.json {
         let out = serde_json::json!({

@@ -3,15 +3,31 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use skinbot_scenario::Override;
-use skinbot_scenario::Scenario;
-use skinbot_sim::{ControllerKind, RunResult, Sample};
-
-use crate::live::{Live, LiveSpec};
-use crate::log::{Encoding, Level, LogSpec, Logger};
-use crate::CliError;
 use skinbot_files::Plan;
-use skinbot_scenario::Summary;
+use skinbot_log::{LogSpec, Sink, MAX_LOG_SAMPLES, PLANE_BYTES_PER_SAMPLE, WALK_BYTES_PER_SAMPLE};
+use skinbot_scenario::{Override, Scenario};
+
+use crate::CliError;
+
+/// The log's message encoding, as the command line names it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Encoding {
+    /// Protobuf, with the schemas as protobuf FileDescriptorSets (compact; the default).
+    #[default]
+    Protobuf,
+    /// JSON, with JSON schemas (readable by eye; the paper's log is 1.2 times larger and
+    /// 3 times slower to write).
+    Json,
+}
+
+impl From<Encoding> for skinbot_log::Encoding {
+    fn from(e: Encoding) -> Self {
+        match e {
+            Encoding::Protobuf => skinbot_log::Encoding::Protobuf,
+            Encoding::Json => skinbot_log::Encoding::Json,
+        }
+    }
+}
 
 /// Arguments of `skinbot check`.
 #[derive(clap::Args, Debug)]
@@ -93,7 +109,7 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
             m.phases.len(),
             samples,
             m.walk.rate_hz,
-            (samples * crate::mission::LOG_BYTES_PER_SAMPLE) as f64 / 1e6
+            (samples * WALK_BYTES_PER_SAMPLE) as f64 / 1e6
         );
         return Ok(());
     }
@@ -109,18 +125,10 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
         sim.steps(),
         sim.steps() * u64::from(sim.substeps()),
         sim.steps(),
-        (sim.steps() * LOG_BYTES_PER_SAMPLE) as f64 / 1e6
+        (sim.steps() * PLANE_BYTES_PER_SAMPLE) as f64 / 1e6
     );
     Ok(())
 }
-
-/// Most samples one log may hold: about 0.6 GB on disk at the measured ~300 B per sample
-/// after zstd (0.7 GB with `--encoding json`). A longer run needs `--log-rate` or `--no-log`.
-pub const MAX_LOG_SAMPLES: u64 = 2_000_000;
-
-/// Bytes per logged sample on disk, measured on the paper's protobuf log (5.94 MB for
-/// 20 000 samples; its JSON log is 7.0 MB).
-pub const LOG_BYTES_PER_SAMPLE: u64 = 300;
 
 /// Refuses a log of `n` samples, more than [`MAX_LOG_SAMPLES`] (`what` says of what).
 pub fn check_samples(file: &Path, n: u64, what: impl Fn() -> String) -> Result<(), CliError> {
@@ -155,82 +163,6 @@ pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> 
             (1..=control).rev().find(|d| control.is_multiple_of(*d) && *d <= control / 10).unwrap_or(1)
         ))),
     }
-}
-
-/// Runs one scenario with one controller, logging to `log` when given. Returns the result
-/// and the summary; the log is finished (renamed) before returning.
-pub fn run_logged(
-    s: &Scenario,
-    kind: ControllerKind,
-    log: Option<LogSpec<'_>>,
-    live: Option<Live>,
-    mut also: impl FnMut(&Sample<'_>),
-) -> Result<(RunResult, Summary, Option<PathBuf>), CliError> {
-    let mut logger = match log {
-        Some(spec) => Some(Logger::create(spec, s, kind.name(), live)?),
-        None => None,
-    };
-    if let Some(lg) = logger.as_mut() {
-        lg.log(
-            0,
-            Level::Info,
-            &format!(
-                "run start: scenario {} ({}), controller {}, {} s at {} Hz",
-                s.name(),
-                s.description(),
-                kind.name(),
-                s.simulation().duration_s(),
-                s.simulation().control_rate_hz()
-            ),
-        )?;
-    }
-    let result = s.to_simulation(kind).run_while(|sample| {
-        if let Some(lg) = logger.as_mut() {
-            lg.sample(sample);
-        }
-        also(sample);
-        !skinbot_files::signals::stop_requested()
-    });
-    let summary = Summary::new(s, &result);
-    let written = match logger {
-        Some(mut lg) => {
-            let end_ns = result.steps * s.simulation().period_ns();
-            for f in &result.faults {
-                let text = format!("fault ({} guard): {}", f.fault.guard(), f.fault);
-                lg.log(f.time_ns, Level::Error, &text)?;
-                lg.event(
-                    f.time_ns,
-                    f.time_ns,
-                    &[
-                        ("kind", "fault"),
-                        ("guard", f.fault.guard()),
-                        ("message", &text),
-                    ],
-                )?;
-            }
-            let level = if result.completed {
-                Level::Info
-            } else {
-                Level::Warning
-            };
-            let end = summary.one_line();
-            lg.log(end_ns, level, &format!("run end: {end}"))?;
-            lg.event(
-                0,
-                end_ns,
-                &[
-                    ("kind", "run"),
-                    ("scenario", s.name()),
-                    ("controller", kind.name()),
-                    ("completed", if result.completed { "true" } else { "false" }),
-                    ("summary", &end),
-                ],
-            )?;
-            lg.finish()?
-        }
-        None => None,
-    };
-    Ok((result, summary, written))
 }
 
 /// Runs `skinbot run`.
@@ -287,7 +219,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     let log = (!a.no_log || live.is_some()).then_some(LogSpec {
         path: (!a.no_log).then_some(target.as_path()),
         every,
-        encoding: a.encoding,
+        encoding: a.encoding.into(),
     });
     if let Some(m) = s.mission() {
         let spec = crate::mission::RunSpec {
@@ -297,7 +229,9 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         };
         return crate::mission::run(&s, m, spec);
     }
-    let (result, summary, written) = run_logged(&s, s.kind(), log, live, |_| {})?;
+    let (result, summary, written) = skinbot_log::record::run(&s, s.kind(), log, live, |_| {
+        !skinbot_files::signals::stop_requested()
+    })?;
     crate::summary::print(&summary);
     if let Some(p) = written {
         crate::say!(
@@ -334,11 +268,19 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
 
 /// Starts the live view, prints where it listens, and waits for the app (Ctrl-C stops the
 /// waiting, and then the run, cleanly).
-fn start_live(a: &RunArgs) -> Result<Live, CliError> {
-    skinbot_files::signals::stop_gracefully();
-    let live = Live::start(LiveSpec {
+#[cfg(feature = "live")]
+fn start_live(a: &RunArgs) -> Result<Box<dyn Sink>, CliError> {
+    use skinbot_files::signals::{stop_gracefully, stop_requested};
+    stop_gracefully();
+    let spec = skinbot_live::LiveSpec {
         addr: a.live_addr,
         realtime_factor: a.realtime_factor,
+    };
+    let live = skinbot_live::Live::start(spec, stop_requested).map_err(|e| {
+        CliError::Other(anyhow::anyhow!(
+            "--live-addr {}: cannot listen: {e}",
+            a.live_addr
+        ))
     })?;
     crate::say!(
         "live: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket); waiting up to {} s for it to connect",
@@ -348,17 +290,25 @@ fn start_live(a: &RunArgs) -> Result<Live, CliError> {
     );
     let connected = live.wait_for_client(
         std::time::Duration::from_secs_f64(a.live_wait),
-        skinbot_files::signals::stop_requested,
+        stop_requested,
     );
     crate::say!(
         "live: {}",
         if connected {
             "a client connected; running"
-        } else if skinbot_files::signals::stop_requested() {
+        } else if stop_requested() {
             "stopped while waiting for a client"
         } else {
             "no client yet; running anyway"
         }
     );
-    Ok(live)
+    Ok(Box::new(live))
+}
+
+/// Without the `live` feature, `--live` is refused.
+#[cfg(not(feature = "live"))]
+fn start_live(_: &RunArgs) -> Result<Box<dyn Sink>, CliError> {
+    Err(CliError::Other(anyhow::anyhow!(
+        "--live: this skinbot was built without the `live` feature"
+    )))
 }

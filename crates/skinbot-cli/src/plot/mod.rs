@@ -404,7 +404,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
             CliError::Input(format!(
                 "{}: {} fuselage_radius = {}: {e}",
                 a.log.display(),
-                crate::topics::GAIT_PHASE,
+                skinbot_log::topics::GAIT_PHASE,
                 rows.radius
             ))
         })?;

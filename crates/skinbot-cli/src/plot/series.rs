@@ -5,32 +5,24 @@
 //! A bucket holds `width` samples; when there are `2 × BUCKETS` of them, neighbours merge
 //! and `width` doubles. A bucket keeps, per channel, its smallest and largest value with
 //! their times, so a figure draws the exact envelope of the data (spikes included, which a
-//! plain decimation would drop) from a few thousand points. The log is streamed once from
-//! the file through the `mcap` crate's sans-io reader, never read whole.
+//! plain decimation would drop) from a few thousand points. The log is streamed once by
+//! skinbot-log's reader, never read whole.
 
-use std::io::Read;
 use std::path::Path;
 
-use anyhow::{anyhow, bail, Context};
+use anyhow::{anyhow, bail};
+use skinbot_log::messages::PhaseEnd;
+use skinbot_log::reader::{Item, LoggedSample, Reader};
+use skinbot_log::topics;
 use skinbot_sim::Sample;
-
-use crate::log::messages::{Cartesian, Controller, JointState, PhaseEnd};
-use crate::topics;
 
 /// Buckets a figure is drawn from (about twice the pixel width of a panel).
 pub const BUCKETS: usize = 2000;
 /// Points of the thinned 3-D path.
 pub const PATH_POINTS: usize = 4000;
 
-/// Largest MCAP record read, bytes: skinbot's largest is the scenario attachment (at most
-/// 1 MiB) and its chunks are 4 MiB.
-pub const MAX_RECORD: usize = 32 << 20;
-
 /// Longest controller name kept from a log (it goes into every figure title).
 const MAX_NAME: usize = 64;
-
-/// Most phases a mission log may hold (the planner's own limit).
-const MAX_PHASES: usize = skinbot_sim::gait::MAX_PHASES + 1;
 
 /// The plotted quantities, each per axis (x, y, z; for τ: rotation, slide, pitch).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -218,169 +210,47 @@ impl Series {
     /// Reads the series from a skinbot MCAP log, streaming it once. The errors name the file.
     pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
         let shown = path.display().to_string();
-        let file = skinbot_files::open_regular(path)
-            .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
-        let mut file = std::io::BufReader::with_capacity(1 << 16, file);
-        // no record, and no chunk buffer, larger than MAX_RECORD: a corrupt or crafted size
-        // field is an error, not an allocation of exabytes
-        let options =
-            mcap::sans_io::LinearReaderOptions::default().with_record_length_limit(MAX_RECORD);
-        let mut reader = mcap::sans_io::MessageReader::new_with_options(options);
         let mut s = Series::default();
-        let mut pending = Pending::default();
-        let mut counts = [0u64; 3];
-        while let Some(event) = reader.next_event() {
-            match event.map_err(|e| anyhow!("{shown}: not a valid MCAP file ({e})"))? {
-                mcap::sans_io::MessageReadEvent::ReadRequest(n) => {
-                    let buf = reader.insert(n.min(1 << 24));
-                    let got = file
-                        .read(buf)
-                        .with_context(|| format!("cannot read {shown}"))?;
-                    reader.notify_read(got);
-                    if got == 0 {
-                        bail!("{shown}: truncated MCAP file (it ends before its footer)");
-                    }
-                }
-                mcap::sans_io::MessageReadEvent::Message(m) => {
-                    let encoding = m.channel.message_encoding.as_str();
-                    let at = || format!("{shown}: {} at t = {} ns", m.channel.topic, m.log_time);
-                    if m.channel.topic == topics::GAIT_PHASE {
-                        let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());
-                        if schema != Some("skinbot.PhaseEnd") {
-                            bail!(
-                                "{shown}: channel {} has schema {:?}, not skinbot.PhaseEnd (not a skinbot log)",
-                                m.channel.topic,
-                                schema.unwrap_or("")
-                            );
-                        }
-                        if s.phases.len() >= MAX_PHASES {
-                            bail!(
-                                "{shown}: more than {MAX_PHASES} phases on {}",
-                                topics::GAIT_PHASE
-                            );
-                        }
-                        let e: PhaseEnd = decode(encoding, &m.data).with_context(at)?;
-                        s.phases.push(e);
-                        continue;
-                    }
-                    if !matches!(
-                        m.channel.topic.as_str(),
-                        topics::CARTESIAN | topics::JOINT_STATE | topics::CONTROLLER
-                    ) {
-                        continue;
-                    }
-                    pending.at(m.log_time).with_context(at)?;
-                    let expected = match m.channel.topic.as_str() {
-                        topics::CARTESIAN => "skinbot.Cartesian",
-                        topics::JOINT_STATE => "skinbot.JointState",
-                        _ => "skinbot.Controller",
-                    };
-                    let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());
-                    if schema != Some(expected) {
-                        bail!(
-                            "{shown}: channel {} has schema {:?}, not {expected} (not a skinbot log)",
-                            m.channel.topic,
-                            schema.unwrap_or("")
-                        );
-                    }
-                    let slot = match m.channel.topic.as_str() {
-                        topics::CARTESIAN => {
-                            pending.cartesian = Some(decode(encoding, &m.data).with_context(at)?);
-                            0
-                        }
-                        topics::JOINT_STATE => {
-                            pending.joint = Some(decode(encoding, &m.data).with_context(at)?);
-                            1
-                        }
-                        topics::CONTROLLER => {
-                            pending.controller = Some(decode(encoding, &m.data).with_context(at)?);
-                            2
-                        }
-                        _ => continue,
-                    };
-                    if let Some(c) = counts.get_mut(slot) {
-                        *c += 1;
-                    }
-                    pending
-                        .complete(&mut s)
-                        .with_context(|| format!("{shown}: the sample at t = {} ns", m.log_time))?;
-                }
+        for item in Reader::open(path)? {
+            match item? {
+                Item::PhaseEnd(e) => s.phases.push(e),
+                Item::Sample(smp) => s
+                    .add_logged(&smp)
+                    .map_err(|e| anyhow!("{shown}: the sample at t = {} ns: {e}", smp.time_ns))?,
             }
         }
-        if counts[0] != counts[1] || counts[0] != counts[2] {
-            bail!(
-                "{shown}: not a skinbot log (messages: {} {}, {} {}, {} {})",
-                topics::CARTESIAN,
-                counts[0],
-                topics::JOINT_STATE,
-                counts[1],
-                topics::CONTROLLER,
-                counts[2]
-            );
-        }
-        s.scenario = scenario_name(path).unwrap_or_default();
+        s.scenario = skinbot_log::reader::scenario_name(path).unwrap_or_default();
         if s.samples == 0 {
             bail!("{shown}: the log has no samples (a run that ended in a fault at t = 0 logs none; its /log channel says why)");
         }
         Ok(s)
     }
-}
 
-/// The scenario named by the `skinbot` metadata record of the log at `path` (written before
-/// the first chunk, so the scan skips chunks whole and stops there), printable and bounded;
-/// `None` when the log has no such record or cannot be read.
-fn scenario_name(path: &Path) -> Option<String> {
-    let mut file = std::io::BufReader::new(skinbot_files::open_regular(path).ok()?);
-    let options = mcap::sans_io::LinearReaderOptions::default()
-        .with_emit_chunks(true)
-        .with_record_length_limit(MAX_RECORD);
-    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
-    while let Some(event) = reader.next_event() {
-        match event.ok()? {
-            mcap::sans_io::LinearReadEvent::ReadRequest(n) => {
-                let got = file.read(reader.insert(n.min(1 << 24))).ok()?;
-                reader.notify_read(got);
-                if got == 0 {
-                    return None;
-                }
-            }
-            mcap::sans_io::LinearReadEvent::Record { opcode, data } => {
-                if let Ok(mcap::records::Record::Metadata(m)) = mcap::parse_record(opcode, data) {
-                    if m.name == "skinbot" {
-                        let name = m.metadata.get("scenario")?;
-                        return Some(
-                            name.chars()
-                                .filter(|c| !c.is_control())
-                                .take(MAX_NAME)
-                                .collect(),
-                        );
-                    }
-                }
-            }
+    /// Adds a sample read from a log, its values checked to be finite f32s.
+    fn add_logged(&mut self, smp: &LoggedSample) -> anyhow::Result<()> {
+        let (c, j, k) = (&smp.cartesian, &smp.joint, &smp.controller);
+        let (ca, js, co) = (topics::CARTESIAN, topics::JOINT_STATE, topics::CONTROLLER);
+        let values = [
+            checked(ca, "x", XYZ, c.x.f64s())?,
+            checked(ca, "x_d", XYZ, c.x_d.f64s())?,
+            checked(ca, "e1", XYZ, c.e1.f64s())?,
+            checked(js, "tau", ["r", "s", "p"], j.tau.f64s())?,
+            checked(co, "phi", XYZ, k.phi.f64s())?,
+            checked(co, "f_true", XYZ, k.f_true.f64s())?,
+            [0.0; 3],
+        ];
+        self.b = checked(co, "b", XYZ, [k.b.x, k.b.y, k.b.z].map(decimal))?;
+        if self.controller.is_empty() {
+            self.controller = k
+                .controller
+                .chars()
+                .filter(|c| !c.is_control())
+                .take(MAX_NAME)
+                .collect();
         }
+        self.add(smp.time_ns as f64 * 1e-9, values);
+        Ok(())
     }
-    None
-}
-
-/// Decodes one of skinbot's messages in the channel's encoding.
-fn decode<M>(encoding: &str, data: &[u8]) -> anyhow::Result<M>
-where
-    M: prost::Message + Default + serde::de::DeserializeOwned,
-{
-    match encoding {
-        "protobuf" => M::decode(data).map_err(|e| anyhow!("bad protobuf: {e}")),
-        "json" => serde_json::from_slice(data).map_err(|e| anyhow!("bad JSON: {e}")),
-        other => bail!("message encoding {other:?}: skinbot writes protobuf or json"),
-    }
-}
-
-/// The three messages of one sample, gathered as they stream in.
-#[derive(Default)]
-struct Pending {
-    time: Option<u64>,
-    cartesian: Option<Cartesian>,
-    joint: Option<JointState>,
-    controller: Option<Controller>,
 }
 
 /// The log holds f32 values; a larger number is not skinbot's and would break the axes.
@@ -402,48 +272,6 @@ fn checked(topic: &str, field: &str, names: [&str; 3], v: [f64; 3]) -> anyhow::R
 /// figures print the barrier b.
 fn decimal(v: f32) -> f64 {
     v.to_string().parse().unwrap_or(f64::from(v))
-}
-
-impl Pending {
-    /// A message of the sample at `time` is about to arrive: a sample of another time must
-    /// be complete by now.
-    fn at(&mut self, time: u64) -> anyhow::Result<()> {
-        if self.time != Some(time) {
-            if self.cartesian.is_some() || self.joint.is_some() || self.controller.is_some() {
-                bail!("the messages of a sample are incomplete (not a skinbot log)");
-            }
-            self.time = Some(time);
-        }
-        Ok(())
-    }
-
-    /// When all three messages of the sample are in, it goes into `s`.
-    fn complete(&mut self, s: &mut Series) -> anyhow::Result<()> {
-        if let (Some(c), Some(j), Some(k)) = (&self.cartesian, &self.joint, &self.controller) {
-            let (ca, js, co) = (topics::CARTESIAN, topics::JOINT_STATE, topics::CONTROLLER);
-            let values = [
-                checked(ca, "x", XYZ, c.x.f64s())?,
-                checked(ca, "x_d", XYZ, c.x_d.f64s())?,
-                checked(ca, "e1", XYZ, c.e1.f64s())?,
-                checked(js, "tau", ["r", "s", "p"], j.tau.f64s())?,
-                checked(co, "phi", XYZ, k.phi.f64s())?,
-                checked(co, "f_true", XYZ, k.f_true.f64s())?,
-                [0.0; 3],
-            ];
-            s.b = checked(co, "b", XYZ, [k.b.x, k.b.y, k.b.z].map(decimal))?;
-            if s.controller.is_empty() {
-                s.controller = k
-                    .controller
-                    .chars()
-                    .filter(|c| !c.is_control())
-                    .take(MAX_NAME)
-                    .collect();
-            }
-            s.add(self.time.unwrap_or(0) as f64 * 1e-9, values);
-            (self.cartesian, self.joint, self.controller) = (None, None, None);
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]

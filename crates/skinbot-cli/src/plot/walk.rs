@@ -9,7 +9,7 @@ use anyhow::Context;
 
 use super::draw::{register_font, write_figure, Figure, Trace};
 use super::style::{controller_colour, printable, write_svg_png, C_BOUND, C_FRAMES};
-use crate::log::messages::PhaseEnd;
+use skinbot_log::messages::PhaseEnd;
 use skinbot_scenario::WalkSummary;
 
 /// The figures of a walk (each as `.svg` and `.png`).

@@ -6,7 +6,7 @@
 
 use foxglove::messages::Timestamp;
 
-use super::messages::{
+use crate::messages::{
     Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, RobotDescription, Xyz,
 };
 
@@ -95,7 +95,7 @@ fn string(buf: &mut Vec<u8>, tag: u8, s: &str) {
 }
 
 /// Appends the message's protobuf encoding to `buf`.
-pub(super) trait Wire {
+pub(crate) trait Wire {
     /// Appends the encoding to `buf`.
     fn wire(&self, buf: &mut Vec<u8>);
 }

@@ -13,127 +13,16 @@
 //! - `/gait` at the log rate: the phase, the mover, the segment, the attached state of each
 //!   frame, the foot and its clearance; `/gait/phase` once per phase: its row of the table.
 
-use foxglove::messages::{KeyValuePair, Pose, SceneEntity, SpherePrimitive};
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
-use skinbot_core::{Fuselage, PlaneFrame, SkinPoint};
-use skinbot_scenario::Mission;
-use skinbot_scenario::Scenario;
-use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample, Which};
+use skinbot_scenario::{Mission, Scenario};
+use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
 
-use super::messages::{time, PhaseEnd};
-use super::scene::{color, entity, quaternion, vector, Scene3d};
-use super::writer::{LogSpec, Logger, Subject};
-use super::Level;
-use crate::live::Live;
-
-/// Colours of the two frames, the same in every view.
-const INNER: (f64, f64, f64) = (0.15, 0.45, 0.9);
-const OUTER: (f64, f64, f64) = (0.85, 0.35, 0.1);
-
-/// The phase being logged.
-pub(super) struct Now {
-    pub(super) mover: Which,
-    pub(super) holder: SkinPoint<f64>,
-    pub(super) target: SkinPoint<f64>,
-    pub(super) frame: PlaneFrame<f64>,
-    pub(super) index: u32,
-    pub(super) segment: &'static str,
-    pub(super) foot: Vector3<f64>,
-    pub(super) clearance: f64,
-}
-
-/// A walk's 3D view and its state between samples.
-pub(crate) struct WalkScene {
-    pub(super) period_ns: u64,
-    /// The cups' ring radius, m (the discs of the view).
-    pub(super) ring: f64,
-    pub(super) fuselage: Fuselage<f64>,
-    /// Each frame's foot, world: the mover's follows the samples.
-    pub(super) feet: [Vector3<f64>; 2],
-    /// The travelled paths of the inner and the outer foot.
-    pub(super) trails: [Scene3d; 2],
-    /// Footholds landed on, in order.
-    pub(super) landed: Vec<(Which, Vector3<f64>)>,
-    pub(super) now: Option<Now>,
-    /// Mission time of the last sample seen, ns.
-    pub(super) last_ns: u64,
-    /// The planned phases (what a phase that could not start was to be).
-    pub(super) planned: Vec<skinbot_sim::gait::Phase>,
-    /// The scenario's name.
-    pub(super) scenario: String,
-}
-
-impl WalkScene {
-    /// The view at the start of `mission`: the first phase's feet, nothing travelled.
-    pub(super) fn new(mission: &Mission, scenario: &str) -> Self {
-        let w = &mission.walk;
-        let mut feet = [Vector3::zeros(); 2];
-        if let Some(p) = mission.phases.first() {
-            feet[slot(p.mover)] = p.from;
-            let holder = match p.mover {
-                Which::Inner => Which::Outer,
-                Which::Outer => Which::Inner,
-            };
-            feet[slot(holder)] = w.fuselage.point(&p.holder);
-        }
-        WalkScene {
-            period_ns: 1_000_000_000 / u64::from(w.rate_hz.max(1)),
-            ring: w.inner.cups.ring_radius().max(w.outer.cups.ring_radius()),
-            fuselage: w.fuselage,
-            feet,
-            trails: Default::default(),
-            landed: Vec::new(),
-            now: None,
-            last_ns: 0,
-            planned: mission.phases.clone(),
-            scenario: scenario.to_string(),
-        }
-    }
-}
-
-pub(super) fn slot(w: Which) -> usize {
-    match w {
-        Which::Inner => 0,
-        Which::Outer => 1,
-    }
-}
-
-pub(super) fn rgb(c: (f64, f64, f64), a: f64) -> foxglove::messages::Color {
-    color(c.0, c.1, c.2, a)
-}
-
-pub(super) fn frame_colour(w: Which) -> (f64, f64, f64) {
-    match w {
-        Which::Inner => INNER,
-        Which::Outer => OUTER,
-    }
-}
-
-pub(super) fn rotation(axes: &Matrix3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*axes))
-}
-
-pub(super) fn spheres(ns: u64, id: &str, feet: &[(Which, Vector3<f64>)], size: f64) -> SceneEntity {
-    let mut e = entity(ns, "fuselage", id);
-    for (w, at) in feet {
-        e.spheres.push(SpherePrimitive {
-            pose: Some(Pose {
-                position: Some(vector(*at)),
-                orientation: Some(quaternion(UnitQuaternion::identity())),
-            }),
-            size: Some(vector(Vector3::repeat(size))),
-            color: Some(rgb(frame_colour(*w), 0.9)),
-        });
-    }
-    e
-}
-
-pub(super) fn what(e: &mut SceneEntity, text: String) {
-    e.metadata.push(KeyValuePair {
-        key: "what".to_string(),
-        value: text,
-    });
-}
+use crate::error::Result;
+use crate::messages::{time, PhaseEnd};
+use crate::sink::Sink;
+use crate::spec::{LogSpec, Subject};
+use crate::walk_scene::{slot, Now};
+use crate::writer::Logger;
+use crate::Level;
 
 impl Logger {
     /// Opens `spec.path` for the log of `mission`'s walk with `controller`, as
@@ -143,8 +32,8 @@ impl Logger {
         scenario: &Scenario,
         mission: &Mission,
         controller: &'static str,
-        live: Option<Live>,
-    ) -> anyhow::Result<Self> {
+        live: Option<Box<dyn Sink>>,
+    ) -> Result<Self> {
         Self::open(spec, scenario, Subject::Walk(mission), controller, live)
     }
 
@@ -182,7 +71,7 @@ impl Logger {
         &mut self,
         index: usize,
         start_ns: u64,
-        r: Result<&PhaseReport, &GaitError>,
+        r: std::result::Result<&PhaseReport, &GaitError>,
     ) {
         let r = self.walk_phase_end_inner(index, start_ns, r);
         self.keep(r);
@@ -192,9 +81,9 @@ impl Logger {
         &mut self,
         index: usize,
         start_ns: u64,
-        r: Result<&PhaseReport, &GaitError>,
-    ) -> anyhow::Result<()> {
-        let (Some(walk), Some((_, phase_ch))) = (self.walk.as_mut(), self.ch.gait) else {
+        r: std::result::Result<&PhaseReport, &GaitError>,
+    ) -> Result<()> {
+        let (Some(walk), Some((_, phase_ch))) = (self.walk.as_mut(), self.out.ch.gait) else {
             return Ok(());
         };
         let end_ns = walk.last_ns.max(start_ns);

@@ -11,18 +11,131 @@ use skinbot_scenario::Mission;
 use skinbot_sim::gait::Which;
 use skinbot_sim::Sample;
 
-use super::messages::{time, Gait};
-use super::scene::{
-    arm_frames, color, due, entity, joint_states, line_entity, origin, point, quaternion,
-    transform, vector,
-};
-use super::walk::{frame_colour, rgb, rotation, slot, spheres, what};
-use super::writer::Logger;
-use super::{PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RATE_HZ};
+use foxglove::messages::{SceneEntity, SpherePrimitive};
+use nalgebra::{Matrix3, Rotation3};
+use skinbot_core::{Fuselage, PlaneFrame};
 
-impl Logger {
+use crate::error::Result;
+use crate::messages::{time, Gait};
+use crate::out::Out;
+use crate::scene::{
+    arm_frames, color, due, entity, joint_states, line_entity, origin, point, quaternion,
+    transform, vector, Scene3d,
+};
+use crate::{PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RATE_HZ};
+
+/// Colours of the two frames, the same in every view.
+const INNER: (f64, f64, f64) = (0.15, 0.45, 0.9);
+const OUTER: (f64, f64, f64) = (0.85, 0.35, 0.1);
+
+/// The phase being logged.
+pub(crate) struct Now {
+    pub(crate) mover: Which,
+    pub(crate) holder: SkinPoint<f64>,
+    pub(crate) target: SkinPoint<f64>,
+    pub(crate) frame: PlaneFrame<f64>,
+    pub(crate) index: u32,
+    pub(crate) segment: &'static str,
+    pub(crate) foot: Vector3<f64>,
+    pub(crate) clearance: f64,
+}
+
+/// A walk's 3D view and its state between samples.
+pub(crate) struct WalkScene {
+    pub(crate) period_ns: u64,
+    /// The cups' ring radius, m (the discs of the view).
+    pub(crate) ring: f64,
+    pub(crate) fuselage: Fuselage<f64>,
+    /// Each frame's foot, world: the mover's follows the samples.
+    pub(crate) feet: [Vector3<f64>; 2],
+    /// The travelled paths of the inner and the outer foot.
+    pub(crate) trails: [Scene3d; 2],
+    /// Footholds landed on, in order.
+    pub(crate) landed: Vec<(Which, Vector3<f64>)>,
+    pub(crate) now: Option<Now>,
+    /// Mission time of the last sample seen, ns.
+    pub(crate) last_ns: u64,
+    /// The planned phases (what a phase that could not start was to be).
+    pub(crate) planned: Vec<skinbot_sim::gait::Phase>,
+    /// The scenario's name.
+    pub(crate) scenario: String,
+}
+
+impl WalkScene {
+    /// The view at the start of `mission`: the first phase's feet, nothing travelled.
+    pub(crate) fn new(mission: &Mission, scenario: &str) -> Self {
+        let w = &mission.walk;
+        let mut feet = [Vector3::zeros(); 2];
+        if let Some(p) = mission.phases.first() {
+            feet[slot(p.mover)] = p.from;
+            let holder = match p.mover {
+                Which::Inner => Which::Outer,
+                Which::Outer => Which::Inner,
+            };
+            feet[slot(holder)] = w.fuselage.point(&p.holder);
+        }
+        WalkScene {
+            period_ns: 1_000_000_000 / u64::from(w.rate_hz.max(1)),
+            ring: w.inner.cups.ring_radius().max(w.outer.cups.ring_radius()),
+            fuselage: w.fuselage,
+            feet,
+            trails: Default::default(),
+            landed: Vec::new(),
+            now: None,
+            last_ns: 0,
+            planned: mission.phases.clone(),
+            scenario: scenario.to_string(),
+        }
+    }
+}
+
+pub(crate) fn slot(w: Which) -> usize {
+    match w {
+        Which::Inner => 0,
+        Which::Outer => 1,
+    }
+}
+
+pub(crate) fn rgb(c: (f64, f64, f64), a: f64) -> foxglove::messages::Color {
+    color(c.0, c.1, c.2, a)
+}
+
+pub(crate) fn frame_colour(w: Which) -> (f64, f64, f64) {
+    match w {
+        Which::Inner => INNER,
+        Which::Outer => OUTER,
+    }
+}
+
+pub(crate) fn rotation(axes: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*axes))
+}
+
+pub(crate) fn spheres(ns: u64, id: &str, feet: &[(Which, Vector3<f64>)], size: f64) -> SceneEntity {
+    let mut e = entity(ns, "fuselage", id);
+    for (w, at) in feet {
+        e.spheres.push(SpherePrimitive {
+            pose: Some(Pose {
+                position: Some(vector(*at)),
+                orientation: Some(quaternion(UnitQuaternion::identity())),
+            }),
+            size: Some(vector(Vector3::repeat(size))),
+            color: Some(rgb(frame_colour(*w), 0.9)),
+        });
+    }
+    e
+}
+
+pub(crate) fn what(e: &mut SceneEntity, text: String) {
+    e.metadata.push(KeyValuePair {
+        key: "what".to_string(),
+        value: text,
+    });
+}
+
+impl WalkScene {
     /// The fuselage, the inspection path on the skin and the planned footholds: sent once.
-    pub(super) fn walk_static_scene(&mut self, mission: &Mission) -> anyhow::Result<()> {
+    pub(crate) fn static_scene(&mut self, out: &mut Out, mission: &Mission) -> Result<()> {
         let w = &mission.walk;
         let radius = w.fuselage.radius();
         let (lo, hi) = mission
@@ -100,16 +213,23 @@ impl Logger {
             deletions: Vec::new(),
             entities: vec![fuselage, path, footholds],
         };
-        let ch = self.ch.scene_static;
-        self.write(ch, 0, &upd)
+        let ch = out.ch.scene_static;
+        out.write(ch, 0, &upd)
     }
 
     /// A walk's share of a sample: `/gait`, `/tf` and `/joint_states` (50 Hz), the feet's
     /// paths (50 Hz), `/scene/path` (1 Hz) and `/scene` (10 Hz).
-    pub(super) fn walk_scene_sample(&mut self, s: &Sample<'_>, ns: u64) -> anyhow::Result<()> {
-        let (Some(walk), Some((gait_ch, _))) = (self.walk.as_mut(), self.ch.gait) else {
+    pub(crate) fn sample(
+        &mut self,
+        out: &mut Out,
+        scene3d: &mut Scene3d,
+        s: &Sample<'_>,
+        ns: u64,
+    ) -> Result<()> {
+        let Some((gait_ch, _)) = out.ch.gait else {
             return Ok(());
         };
+        let walk = &mut *self;
         let Some(now) = walk.now.as_ref() else {
             return Ok(());
         };
@@ -139,8 +259,8 @@ impl Logger {
         ) {
             walk.trails[slot(mover)].add_point(foot);
         }
-        self.write(gait_ch, ns, &gait)?;
-        if due(&mut self.scene3d.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
+        out.write(gait_ch, ns, &gait)?;
+        if due(&mut scene3d.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
             let plane = rotation(&frame.axes);
             let mut transforms = vec![
                 transform(
@@ -158,21 +278,14 @@ impl Logger {
             transforms.push(transform(ns, "fuselage", "inner", feet[0], plane));
             transforms.push(transform(ns, "fuselage", "outer", feet[1], plane));
             let tf = FrameTransforms { transforms };
-            let ch = self.ch.tf;
-            self.write(ch, ns, &tf)?;
+            let ch = out.ch.tf;
+            out.write(ch, ns, &tf)?;
             let js = joint_states(s, ns);
-            let ch = self.ch.joint_states;
-            self.write(ch, ns, &js)?;
+            let ch = out.ch.joint_states;
+            out.write(ch, ns, &js)?;
         }
-        let walk = self.walk.as_mut().map(|w| &mut w.trails);
-        let Some(trails) = walk else {
-            return Ok(());
-        };
-        if due(
-            &mut self.scene3d.last_path_ns,
-            ns,
-            1_000_000_000 / PATH_RATE_HZ,
-        ) {
+        let trails = &mut self.trails;
+        if due(&mut scene3d.last_path_ns, ns, 1_000_000_000 / PATH_RATE_HZ) {
             let mut entities = Vec::new();
             for (w, trail) in [Which::Inner, Which::Outer].into_iter().zip(trails.iter()) {
                 let mut pts: Vec<_> = trail.path.iter().copied().map(point).collect();
@@ -192,32 +305,27 @@ impl Logger {
                 trail.recent.clear();
             }
             trails[slot(mover)].recent.push(foot);
-            let landed = self
-                .walk
-                .as_ref()
-                .map(|w| w.landed.clone())
-                .unwrap_or_default();
-            let mut e = spheres(ns, "footholds_landed", &landed, 0.03);
+            let mut e = spheres(ns, "footholds_landed", &self.landed, 0.03);
             what(&mut e, "the footholds landed on so far".to_string());
             entities.push(e);
             let upd = SceneUpdate {
                 deletions: Vec::new(),
                 entities,
             };
-            let ch = self.ch.scene_path;
-            self.write(ch, ns, &upd)?;
+            let ch = out.ch.scene_path;
+            out.write(ch, ns, &upd)?;
         }
         if due(
-            &mut self.scene3d.last_scene_ns,
+            &mut scene3d.last_scene_ns,
             ns,
             1_000_000_000 / SCENE_RATE_HZ,
         ) {
-            let recent = self
-                .walk
-                .as_ref()
-                .map(|w| w.trails[slot(mover)].recent.clone())
-                .unwrap_or_default();
-            let mut pts: Vec<_> = recent.into_iter().map(point).collect();
+            let mut pts: Vec<_> = self.trails[slot(mover)]
+                .recent
+                .iter()
+                .copied()
+                .map(point)
+                .collect();
             pts.push(point(foot));
             let mut entities = vec![
                 line_entity(
@@ -269,8 +377,8 @@ impl Logger {
                 deletions: Vec::new(),
                 entities,
             };
-            let ch = self.ch.scene;
-            self.write(ch, ns, &upd)?;
+            let ch = out.ch.scene;
+            out.write(ch, ns, &upd)?;
         }
         Ok(())
     }

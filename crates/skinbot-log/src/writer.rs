@@ -1,92 +1,45 @@
-//! The [`Logger`]: its channels, the messages of a sample, and the hand-over of batches to the
-//! writer thread (`file`) and to the live view.
+//! The [`Logger`]: a log opened (its channels, the scenario's records, the writer thread),
+//! the messages of a control sample, `/log` and `/events`, and the end of the file.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::Context;
 use foxglove::messages::{Event, FrameTransforms, JointStates, KeyValuePair, Log, SceneUpdate};
 use mcap::WriteOptions;
-use skinbot_scenario::Mission;
+use skinbot_files::Output;
 use skinbot_scenario::Scenario;
 use skinbot_sim::Sample;
 
-use super::encoding::{Encoding, LogMessage};
-use super::file::{write_batches, write_records, Batch, BATCHES, BATCH_BYTES};
-use super::messages::*;
-use super::scene::Scene3d;
-use super::walk::WalkScene;
-use super::*;
-use crate::live::Live;
-use crate::topics;
-use skinbot_files::Output;
-
-/// Where and how a run is logged.
-#[derive(Clone, Copy, Debug)]
-pub struct LogSpec<'a> {
-    /// The MCAP file to write; none for a live view alone (`run --live --no-log`).
-    pub path: Option<&'a Path>,
-    /// Every `every`-th control tick is logged.
-    pub every: u64,
-    /// The message encoding.
-    pub encoding: Encoding,
-}
-
-pub(super) struct Channels {
-    pub(super) joint: u16,
-    pub(super) cartesian: u16,
-    pub(super) controller: u16,
-    pub(super) adhesion: u16,
-    pub(super) tf: u16,
-    pub(super) scene_static: u16,
-    pub(super) scene: u16,
-    pub(super) scene_path: u16,
-    pub(super) joint_states: u16,
-    pub(super) robot_description: u16,
-    pub(super) events: u16,
-    pub(super) log: u16,
-    /// `/gait` and `/gait/phase`, for a walk.
-    pub(super) gait: Option<(u16, u16)>,
-}
-
-/// What a log holds: a run on the plane, or a walk on a fuselage.
-#[derive(Clone, Copy)]
-pub(super) enum Subject<'a> {
-    Plane,
-    Walk(&'a Mission),
-}
+use crate::encoding::LogMessage;
+use crate::error::{Context, Error, Result};
+use crate::file::{write_batches, write_records, Batch, BATCHES};
+use crate::messages::*;
+use crate::out::{Channels, Out};
+use crate::scene::{static_scene, Scene3d};
+use crate::sink::{Schema, Sink};
+use crate::spec::{LogSpec, Subject};
+use crate::walk_scene::WalkScene;
+use crate::{topics, URDF};
 
 /// Writes one run's MCAP log.
 pub struct Logger {
-    /// The MCAP writer runs on its own thread (compression is most of a logged run's time,
-    /// profiled); messages reach it in order, in batches.
-    sink: Option<std::sync::mpsc::SyncSender<Batch>>,
-    /// Emptied batches coming back from the writer thread, to be filled again (no
-    /// reallocation, no fresh pages in the loop).
-    spare: std::sync::mpsc::Receiver<Batch>,
-    thread: Option<std::thread::JoinHandle<anyhow::Result<()>>>,
-    batch: Batch,
-    pub(super) ch: Channels,
-    /// The file being written (a temporary file until `finish` commits it).
-    out: Option<Output>,
-    seq: u32,
+    /// The channels, the batches and the writer thread, the live view.
+    pub(crate) out: Out,
     every: u64,
     /// The 3D view's state: rates and the travelled path.
-    pub(super) scene3d: Scene3d,
+    pub(crate) scene3d: Scene3d,
     /// The `/controller` message, reused (its name is set once).
     controller: Controller,
     /// The `/adhesion` message, reused (its limit's string is not reallocated).
     adhesion: Adhesion,
     /// A walk's 3D view and the mission time of the current phase's start (0 on the plane).
-    pub(super) walk: Option<WalkScene>,
-    pub(super) offset_ns: u64,
-    encoding: Encoding,
-    /// The live view the same messages go to (`run --live`).
-    live: Option<Live>,
-    error: Option<anyhow::Error>,
+    pub(crate) walk: Option<WalkScene>,
+    pub(crate) offset_ns: u64,
+    /// The first error of a sample's logging, returned by [`Logger::finish`].
+    error: Option<Error>,
 }
 
 impl Logger {
@@ -97,20 +50,24 @@ impl Logger {
         spec: LogSpec<'_>,
         scenario: &Scenario,
         controller: &'static str,
-        live: Option<Live>,
-    ) -> anyhow::Result<Self> {
+        live: Option<Box<dyn Sink>>,
+    ) -> Result<Self> {
         Self::open(spec, scenario, Subject::Plane, controller, live)
     }
 
     /// Opens the log of `subject` (see [`Logger::create`]).
-    pub(super) fn open(
+    pub(crate) fn open(
         spec: LogSpec<'_>,
         scenario: &Scenario,
         subject: Subject<'_>,
         controller: &'static str,
-        live: Option<Live>,
-    ) -> anyhow::Result<Self> {
-        let file = spec.path.map(Output::create).transpose()?;
+        live: Option<Box<dyn Sink>>,
+    ) -> Result<Self> {
+        let file = spec
+            .path
+            .map(Output::create)
+            .transpose()
+            .map_err(Error::from)?;
         let shown = spec
             .path
             .map_or("the live view".into(), |p| p.display().to_string());
@@ -125,8 +82,8 @@ impl Logger {
         subject: Subject<'_>,
         controller: &'static str,
         spec: LogSpec<'_>,
-        mut live: Option<Live>,
-    ) -> anyhow::Result<Self> {
+        mut live: Option<Box<dyn Sink>>,
+    ) -> Result<Self> {
         let (every, encoding) = (spec.every.max(1), spec.encoding);
         let opts = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -164,14 +121,14 @@ impl Logger {
                 }
             };
             if let Some(l) = live.as_mut() {
-                let schema = crate::live::Schema {
+                let schema = Schema {
                     name,
                     encoding: encoding.schema_encoding(),
                     data: &data,
                 };
-                l.add_channel(id, topic, schema, encoding.message_encoding())?;
+                l.add_channel(id, topic, schema, encoding.message_encoding());
             }
-            anyhow::Ok(id)
+            Ok::<u16, Error>(id)
         };
         macro_rules! ch {
             ($m:ty, $topic:expr) => {
@@ -217,13 +174,17 @@ impl Logger {
             _ => (None, None),
         };
         let mut lg = Logger {
-            sink,
-            spare,
-            thread,
-            batch: Batch::new(),
-            ch,
-            out,
-            seq: 0,
+            out: Out {
+                sink,
+                spare,
+                thread,
+                batch: Batch::new(),
+                ch,
+                out,
+                seq: 0,
+                encoding,
+                live,
+            },
             every,
             scene3d: Scene3d::default(),
             controller: Controller {
@@ -236,16 +197,14 @@ impl Logger {
                 Subject::Walk(m) => Some(WalkScene::new(m, scenario.name())),
             },
             offset_ns: 0,
-            encoding,
-            live,
             error: None,
         };
-        match subject {
-            Subject::Plane => lg.static_scene(scenario)?,
-            Subject::Walk(m) => lg.walk_static_scene(m)?,
+        match (subject, lg.walk.as_mut()) {
+            (Subject::Walk(m), Some(w)) => w.static_scene(&mut lg.out, m)?,
+            _ => static_scene(&mut lg.out, scenario)?,
         }
-        let ch = lg.ch.robot_description;
-        lg.write(
+        let ch = lg.out.ch.robot_description;
+        lg.out.write(
             ch,
             0,
             &RobotDescription {
@@ -255,47 +214,13 @@ impl Logger {
         Ok(lg)
     }
 
-    pub(super) fn write<M: LogMessage>(
-        &mut self,
-        channel: u16,
-        ns: u64,
-        msg: &M,
-    ) -> anyhow::Result<()> {
-        let start = self.batch.data.len();
-        msg.encode_to(self.encoding, &mut self.batch.data)?;
-        if let Some(live) = &self.live {
-            live.publish(
-                channel,
-                ns,
-                self.batch.data.get(start..).unwrap_or_default(),
-            );
-        }
-        self.seq += 1;
-        self.batch.push(channel, self.seq, ns);
-        if self.batch.data.len() >= BATCH_BYTES {
-            self.send()?;
-        }
-        Ok(())
-    }
-
-    fn send(&mut self) -> anyhow::Result<()> {
-        if self.out.is_none() {
-            // a live view alone: the messages went out as they were encoded
-            self.batch.headers.clear();
-            self.batch.data.clear();
-            return Ok(());
-        }
-        let next = self.spare.try_recv().unwrap_or_else(|_| Batch::new());
-        let batch = std::mem::replace(&mut self.batch, next);
-        match &self.sink {
-            Some(tx) if tx.send(batch).is_ok() => Ok(()),
-            // the writer thread stopped: its error comes out of `finish`
-            _ => Err(anyhow::anyhow!("the log writer stopped")),
-        }
+    /// Writes one message (for the modules that extend the logger).
+    pub(crate) fn write<M: LogMessage>(&mut self, channel: u16, ns: u64, msg: &M) -> Result<()> {
+        self.out.write(channel, ns, msg)
     }
 
     /// A message on `/log`.
-    pub fn log(&mut self, ns: u64, level: Level, message: &str) -> anyhow::Result<()> {
+    pub fn log(&mut self, ns: u64, level: Level, message: &str) -> Result<()> {
         let m = Log {
             timestamp: Some(time(ns)),
             level: level as i32,
@@ -304,18 +229,13 @@ impl Logger {
             file: String::new(),
             line: 0,
         };
-        let ch = self.ch.log;
-        self.write(ch, ns, &m)
+        let ch = self.out.ch.log;
+        self.out.write(ch, ns, &m)
     }
 
     /// An event on `/events`: a time range from `start_ns` to `end_ns` with its metadata
     /// (`kind` first), written at `end_ns`.
-    pub fn event(
-        &mut self,
-        start_ns: u64,
-        end_ns: u64,
-        metadata: &[(&str, &str)],
-    ) -> anyhow::Result<()> {
+    pub fn event(&mut self, start_ns: u64, end_ns: u64, metadata: &[(&str, &str)]) -> Result<()> {
         let e = Event {
             start_time: Some(time(start_ns)),
             end_time: Some(time(end_ns)),
@@ -327,8 +247,8 @@ impl Logger {
                 })
                 .collect(),
         };
-        let ch = self.ch.events;
-        self.write(ch, end_ns, &e)
+        let ch = self.out.ch.events;
+        self.out.write(ch, end_ns, &e)
     }
 
     /// Logs one control sample (every `every`-th tick is written). Errors are kept and
@@ -341,8 +261,8 @@ impl Logger {
     }
 
     /// Logs a sample already chosen by the decimation; errors are kept as by `sample`.
-    pub(super) fn sample_logged(&mut self, s: &Sample<'_>) {
-        if let Some(live) = self.live.as_mut() {
+    pub(crate) fn sample_logged(&mut self, s: &Sample<'_>) {
+        if let Some(live) = self.out.live.as_mut() {
             live.pace(s.time_ns + self.offset_ns);
         }
         if let Err(e) = self.sample_inner(s) {
@@ -351,28 +271,32 @@ impl Logger {
     }
 
     /// Whether logging has stopped on an error (kept for [`Logger::finish`]).
-    pub(super) fn failed(&self) -> bool {
+    pub(crate) fn failed(&self) -> bool {
         self.error.is_some()
     }
 
     /// Keeps the first error of a sample's logging for [`Logger::finish`].
-    pub(super) fn keep(&mut self, r: anyhow::Result<()>) {
+    pub(crate) fn keep(&mut self, r: Result<()>) {
         if let (Err(e), None) = (r, &self.error) {
             self.error = Some(e);
         }
     }
 
     /// Every `every`-th tick is logged.
-    pub(super) fn every(&self) -> u64 {
+    pub(crate) fn every(&self) -> u64 {
         self.every
     }
 
-    fn sample_inner(&mut self, s: &Sample<'_>) -> anyhow::Result<()> {
+    fn sample_inner(&mut self, s: &Sample<'_>) -> Result<()> {
         let ns = s.time_ns + self.offset_ns;
         let ts = time(ns);
         let o = s.out;
-        let (jc, cc, kc) = (self.ch.joint, self.ch.cartesian, self.ch.controller);
-        self.write(
+        let (jc, cc, kc) = (
+            self.out.ch.joint,
+            self.out.ch.cartesian,
+            self.out.ch.controller,
+        );
+        self.out.write(
             jc,
             ns,
             &JointState {
@@ -382,7 +306,7 @@ impl Logger {
                 tau: o.tau.into(),
             },
         )?;
-        self.write(
+        self.out.write(
             cc,
             ns,
             &Cartesian {
@@ -410,7 +334,7 @@ impl Logger {
         k.theta_norm = s.theta_norm as f32;
         k.alpha_virtual = o.alpha.into();
         k.slope_deg = s.slope.to_degrees() as f32;
-        let written = self.write(kc, ns, &k);
+        let written = self.out.write(kc, ns, &k);
         self.controller = k;
         written?;
         let a = &s.adhesion;
@@ -427,56 +351,21 @@ impl Logger {
         m.shear = a.shear as f32;
         m.force = a.force.into();
         m.moment = a.moment.into();
-        let ac = self.ch.adhesion;
-        let written = self.write(ac, ns, &m);
+        let ac = self.out.ch.adhesion;
+        let written = self.out.write(ac, ns, &m);
         self.adhesion = m;
         written?;
-        if self.walk.is_some() {
-            self.walk_scene_sample(s, ns)
-        } else {
-            self.scene_sample(s, ns)
+        match self.walk.as_mut() {
+            Some(w) => w.sample(&mut self.out, &mut self.scene3d, s, ns),
+            None => self.scene3d.sample(&mut self.out, s, ns),
         }
     }
 
     /// Finishes the file (summary, indexes) and renames it to its final name (none for a
     /// live view alone). A sample error met earlier is returned here; the partial file is
     /// then removed.
-    pub fn finish(mut self) -> anyhow::Result<Option<PathBuf>> {
-        let sent = match self.error.take() {
-            Some(e) => Err(e),
-            None => self.send(),
-        };
-        if let Some(live) = self.live.take() {
-            live.stop();
-        }
-        if self.out.is_none() && self.thread.is_none() {
-            return sent.map(|()| None);
-        }
-        drop(self.sink.take()); // closes the channel: the writer thread finishes the file
-        let written = match self.thread.take().map(|t| t.join()) {
-            Some(Ok(r)) => r,
-            Some(Err(_)) => Err(anyhow::anyhow!("the log writer thread panicked")),
-            None => Err(anyhow::anyhow!("the log writer was not running")),
-        };
-        // the writer's own error explains a failed send better than the send does
-        let out = self.out.take();
-        match (written.and(sent), out) {
-            (Ok(()), Some(out)) => Ok(Some(out.commit()?)),
-            (Ok(()), None) => Err(anyhow::anyhow!("the log was already finished")),
-            // dropping the Output removes the temporary file
-            (Err(e), _) => Err(e),
-        }
-    }
-}
-
-impl Drop for Logger {
-    /// A logger dropped without [`Logger::finish`] (an error on the way) stops its writer,
-    /// then its [`Output`] removes the temporary file: no half-written log is left behind.
-    fn drop(&mut self) {
-        if let Some(t) = self.thread.take() {
-            drop(self.sink.take());
-            let _ = t.join();
-        }
-        drop(self.out.take());
+    pub fn finish(mut self) -> Result<Option<PathBuf>> {
+        let error = self.error.take();
+        self.out.finish(error)
     }
 }

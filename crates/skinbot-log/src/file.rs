@@ -5,28 +5,28 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 
-use anyhow::Context;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Writer};
 use skinbot_scenario::Scenario;
 
-use super::writer::{LogSpec, Subject};
-use super::URDF;
+use crate::error::{Context, Error, Result};
+use crate::spec::{LogSpec, Subject};
+use crate::URDF;
 
 /// Messages bound for the writer thread, in order.
-pub(super) struct Batch {
-    pub(super) headers: Vec<(MessageHeader, usize)>,
-    pub(super) data: Vec<u8>,
+pub(crate) struct Batch {
+    pub(crate) headers: Vec<(MessageHeader, usize)>,
+    pub(crate) data: Vec<u8>,
 }
 
 /// A batch is sent to the writer when it holds this many bytes of messages.
-pub(super) const BATCH_BYTES: usize = 256 * 1024;
+pub(crate) const BATCH_BYTES: usize = 256 * 1024;
 /// Batches in flight to the writer thread at most.
-pub(super) const BATCHES: usize = 4;
+pub(crate) const BATCHES: usize = 4;
 
 impl Batch {
     /// An empty batch with room for [`BATCH_BYTES`] and the largest message after it.
-    pub(super) fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Batch {
             headers: Vec::with_capacity(BATCH_BYTES / 64),
             data: Vec::with_capacity(BATCH_BYTES + (64 << 10)),
@@ -34,7 +34,7 @@ impl Batch {
     }
 
     /// Records the header of the message just serialised onto the end of `data`.
-    pub(super) fn push(&mut self, channel_id: u16, sequence: u32, ns: u64) {
+    pub(crate) fn push(&mut self, channel_id: u16, sequence: u32, ns: u64) {
         let header = MessageHeader {
             channel_id,
             sequence,
@@ -46,11 +46,11 @@ impl Batch {
 }
 
 /// The writer thread: writes every batch in order, then finishes and flushes the file.
-pub(super) fn write_batches(
+pub(crate) fn write_batches(
     mut w: Writer<BufWriter<File>>,
     rx: std::sync::mpsc::Receiver<Batch>,
     back: std::sync::mpsc::SyncSender<Batch>,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     for mut batch in rx {
         let mut start = 0;
         for (header, end) in &batch.headers {
@@ -66,19 +66,19 @@ pub(super) fn write_batches(
     w.finish().context("cannot finish the MCAP file")?;
     w.into_inner()
         .into_inner()
-        .map_err(|e| anyhow::anyhow!("cannot flush the MCAP file: {}", e.error()))?;
+        .map_err(|e| Error::Io(format!("cannot flush the MCAP file: {}", e.error())))?;
     Ok(())
 }
 
 /// The records of a file besides messages: the metadata and the attachments (the scenario,
 /// the URDF).
-pub(super) fn write_records(
+pub(crate) fn write_records(
     w: &mut Writer<BufWriter<File>>,
     scenario: &Scenario,
     subject: Subject<'_>,
     controller: &'static str,
     spec: LogSpec<'_>,
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let (every, encoding) = (spec.every.max(1), spec.encoding);
     let sim = &scenario.simulation();
     let mut meta = BTreeMap::new();

@@ -15,28 +15,29 @@ use nalgebra::{UnitQuaternion, Vector3};
 use skinbot_scenario::Scenario;
 use skinbot_sim::Sample;
 
-use super::messages::time;
-use super::writer::Logger;
-use super::{MAX_PATH_POINTS, PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RATE_HZ};
+use crate::error::Result;
+use crate::messages::time;
+use crate::out::Out;
+use crate::{MAX_PATH_POINTS, PATH_RATE_HZ, PATH_SPACING_NS, SCENE_RATE_HZ, TF_RATE_HZ};
 
 /// What the 3D view remembers between samples.
 #[derive(Default)]
-pub(super) struct Scene3d {
-    pub(super) last_tf_ns: Option<u64>,
-    pub(super) last_scene_ns: Option<u64>,
-    pub(super) last_path_ns: Option<u64>,
-    pub(super) last_point_ns: Option<u64>,
+pub(crate) struct Scene3d {
+    pub(crate) last_tf_ns: Option<u64>,
+    pub(crate) last_scene_ns: Option<u64>,
+    pub(crate) last_path_ns: Option<u64>,
+    pub(crate) last_point_ns: Option<u64>,
     /// The whole travelled path, every `stride`-th point at [`PATH_SPACING_NS`].
-    pub(super) path: Vec<Vector3<f64>>,
+    pub(crate) path: Vec<Vector3<f64>>,
     stride: u64,
     points: u64,
     /// The points since the last `/scene/path` (the first is its last point, so they join).
-    pub(super) recent: Vec<Vector3<f64>>,
+    pub(crate) recent: Vec<Vector3<f64>>,
 }
 
 impl Scene3d {
     /// Adds a point of the travelled path (every [`PATH_SPACING_NS`]).
-    pub(super) fn add_point(&mut self, x: Vector3<f64>) {
+    pub(crate) fn add_point(&mut self, x: Vector3<f64>) {
         if self.stride == 0 {
             self.stride = 1;
         }
@@ -53,7 +54,7 @@ impl Scene3d {
 }
 
 /// True when `period_ns` has passed since `last` (or there was none), and then `last` is now.
-pub(super) fn due(last: &mut Option<u64>, ns: u64, period_ns: u64) -> bool {
+pub(crate) fn due(last: &mut Option<u64>, ns: u64, period_ns: u64) -> bool {
     let go = last.is_none_or(|t| ns >= t + period_ns);
     if go {
         *last = Some(ns);
@@ -61,7 +62,7 @@ pub(super) fn due(last: &mut Option<u64>, ns: u64, period_ns: u64) -> bool {
     go
 }
 
-pub(super) fn vector(v: Vector3<f64>) -> FVector3 {
+pub(crate) fn vector(v: Vector3<f64>) -> FVector3 {
     FVector3 {
         x: v.x,
         y: v.y,
@@ -69,7 +70,7 @@ pub(super) fn vector(v: Vector3<f64>) -> FVector3 {
     }
 }
 
-pub(super) fn point(v: Vector3<f64>) -> Point3 {
+pub(crate) fn point(v: Vector3<f64>) -> Point3 {
     Point3 {
         x: v.x,
         y: v.y,
@@ -77,7 +78,7 @@ pub(super) fn point(v: Vector3<f64>) -> Point3 {
     }
 }
 
-pub(super) fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
+pub(crate) fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
     Quaternion {
         x: q.i,
         y: q.j,
@@ -86,11 +87,11 @@ pub(super) fn quaternion(q: UnitQuaternion<f64>) -> Quaternion {
     }
 }
 
-pub(super) fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
+pub(crate) fn color(r: f64, g: f64, b: f64, a: f64) -> Color {
     Color { r, g, b, a }
 }
 
-pub(super) fn origin() -> Pose {
+pub(crate) fn origin() -> Pose {
     Pose {
         position: Some(vector(Vector3::zeros())),
         orientation: Some(quaternion(UnitQuaternion::identity())),
@@ -98,7 +99,7 @@ pub(super) fn origin() -> Pose {
 }
 
 /// An entity at time `ns` in `frame_id`, frame-locked (it follows `/tf`), kept until replaced.
-pub(super) fn entity(ns: u64, frame_id: &str, id: &str) -> SceneEntity {
+pub(crate) fn entity(ns: u64, frame_id: &str, id: &str) -> SceneEntity {
     SceneEntity {
         timestamp: Some(time(ns)),
         frame_id: frame_id.to_string(),
@@ -110,7 +111,7 @@ pub(super) fn entity(ns: u64, frame_id: &str, id: &str) -> SceneEntity {
 }
 
 /// An entity holding one line strip through `points` (`thickness` in screen pixels).
-pub(super) fn line_entity(
+pub(crate) fn line_entity(
     ns: u64,
     frame_id: &str,
     id: &str,
@@ -134,7 +135,7 @@ pub(super) fn line_entity(
 
 /// The transform from `parent` to `child` at `ns`: `child`'s origin `at` and orientation
 /// `rot` in `parent`.
-pub(super) fn transform(
+pub(crate) fn transform(
     ns: u64,
     parent: &str,
     child: &str,
@@ -152,7 +153,7 @@ pub(super) fn transform(
 
 /// The frames in the surface (the plane frame with O at the joint axis): `robot` (point A,
 /// axes along the arm), `holder` (the URDF's root, at O) and `reference` (x_d, the barrier's).
-pub(super) fn arm_frames(s: &Sample<'_>, ns: u64) -> [FrameTransform; 3] {
+pub(crate) fn arm_frames(s: &Sample<'_>, ns: u64) -> [FrameTransform; 3] {
     let arm = UnitQuaternion::from_euler_angles(0.0, -s.q.z, s.q.x);
     let still = UnitQuaternion::identity();
     [
@@ -164,7 +165,7 @@ pub(super) fn arm_frames(s: &Sample<'_>, ns: u64) -> [FrameTransform; 3] {
 
 /// The URDF's joints, in its units: the slide is r = k θs in metres (its effort is left out:
 /// τs is a screw torque, not the URDF's force).
-pub(super) fn joint_states(s: &Sample<'_>, ns: u64) -> JointStates {
+pub(crate) fn joint_states(s: &Sample<'_>, ns: u64) -> JointStates {
     let x = s.out.x;
     let r = x.norm();
     let joint = |name: &str, position: f64, velocity: f64, effort: Option<f64>| JointState {
@@ -185,99 +186,97 @@ pub(super) fn joint_states(s: &Sample<'_>, ns: u64) -> JointStates {
     }
 }
 
-impl Logger {
-    /// The surface and the desired path: sent once, kept until replaced.
-    pub(super) fn static_scene(&mut self, scenario: &Scenario) -> anyhow::Result<()> {
-        use skinbot_core::{Time, Trajectory};
-        let sim = &scenario.simulation();
-        let n = 600u64;
-        let end_ns = sim.steps() * sim.period_ns();
-        let pts: Vec<Vector3<f64>> = (0..=n)
-            .map(|i| {
-                let t = Time::from_nanos(end_ns / n * i + end_ns % n * i / n);
-                scenario.reference().sample(t).pos
-            })
-            .collect();
-        // the plane z = 0 of the surface frame, under the whole workspace and the base
-        let (lo, hi) = pts.iter().fold(
-            (Vector3::zeros(), Vector3::zeros()),
-            |(lo, hi): (Vector3<f64>, Vector3<f64>), p| (lo.inf(p), hi.sup(p)),
-        );
-        let centre = (lo + hi) / 2.0;
-        let mut surface = entity(0, "surface", "surface");
-        surface.cubes.push(CubePrimitive {
-            pose: Some(Pose {
-                position: Some(vector(Vector3::new(centre.x, centre.y, -0.005))),
-                orientation: Some(quaternion(UnitQuaternion::identity())),
-            }),
-            size: Some(vector(Vector3::new(
-                hi.x - lo.x + 0.5,
-                hi.y - lo.y + 0.5,
-                0.01,
-            ))),
-            color: Some(color(0.6, 0.65, 0.7, 0.5)),
-        });
-        surface.metadata.push(KeyValuePair {
-            key: "what".to_string(),
-            value: "the equivalent inclined plane (aircraft skin), tilted by alpha about the world y axis".to_string(),
-        });
-        let desired = line_entity(
-            0,
-            "surface",
-            "desired_path",
-            pts.into_iter().map(point).collect(),
-            2.0,
-            color(0.2, 0.5, 1.0, 1.0),
-        );
-        // the barrier: the box ±b around the reference point, which e1 must never leave
-        let b = scenario.blf().bounds();
-        let mut barrier = entity(0, "reference", "barrier");
-        barrier.cubes.push(CubePrimitive {
-            pose: Some(origin()),
-            size: Some(vector(2.0 * b)),
-            color: Some(color(0.9, 0.15, 0.15, 0.25)),
-        });
-        barrier.metadata.push(KeyValuePair {
-            key: "what".to_string(),
-            value: format!(
-                "the barrier: e1 = x - x_d stays inside +-b = ({}, {}, {}) m",
-                b.x, b.y, b.z
-            ),
-        });
-        let upd = SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![surface, desired, barrier],
-        };
-        let ch = self.ch.scene_static;
-        self.write(ch, 0, &upd)
-    }
+/// The surface and the desired path: sent once, kept until replaced.
+pub(crate) fn static_scene(out: &mut Out, scenario: &Scenario) -> Result<()> {
+    use skinbot_core::{Time, Trajectory};
+    let sim = &scenario.simulation();
+    let n = 600u64;
+    let end_ns = sim.steps() * sim.period_ns();
+    let pts: Vec<Vector3<f64>> = (0..=n)
+        .map(|i| {
+            let t = Time::from_nanos(end_ns / n * i + end_ns % n * i / n);
+            scenario.reference().sample(t).pos
+        })
+        .collect();
+    // the plane z = 0 of the surface frame, under the whole workspace and the base
+    let (lo, hi) = pts.iter().fold(
+        (Vector3::zeros(), Vector3::zeros()),
+        |(lo, hi): (Vector3<f64>, Vector3<f64>), p| (lo.inf(p), hi.sup(p)),
+    );
+    let centre = (lo + hi) / 2.0;
+    let mut surface = entity(0, "surface", "surface");
+    surface.cubes.push(CubePrimitive {
+        pose: Some(Pose {
+            position: Some(vector(Vector3::new(centre.x, centre.y, -0.005))),
+            orientation: Some(quaternion(UnitQuaternion::identity())),
+        }),
+        size: Some(vector(Vector3::new(
+            hi.x - lo.x + 0.5,
+            hi.y - lo.y + 0.5,
+            0.01,
+        ))),
+        color: Some(color(0.6, 0.65, 0.7, 0.5)),
+    });
+    surface.metadata.push(KeyValuePair {
+        key: "what".to_string(),
+        value:
+            "the equivalent inclined plane (aircraft skin), tilted by alpha about the world y axis"
+                .to_string(),
+    });
+    let desired = line_entity(
+        0,
+        "surface",
+        "desired_path",
+        pts.into_iter().map(point).collect(),
+        2.0,
+        color(0.2, 0.5, 1.0, 1.0),
+    );
+    // the barrier: the box ±b around the reference point, which e1 must never leave
+    let b = scenario.blf().bounds();
+    let mut barrier = entity(0, "reference", "barrier");
+    barrier.cubes.push(CubePrimitive {
+        pose: Some(origin()),
+        size: Some(vector(2.0 * b)),
+        color: Some(color(0.9, 0.15, 0.15, 0.25)),
+    });
+    barrier.metadata.push(KeyValuePair {
+        key: "what".to_string(),
+        value: format!(
+            "the barrier: e1 = x - x_d stays inside +-b = ({}, {}, {}) m",
+            b.x, b.y, b.z
+        ),
+    });
+    let upd = SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![surface, desired, barrier],
+    };
+    let ch = out.ch.scene_static;
+    out.write(ch, 0, &upd)
+}
 
+impl Scene3d {
     /// The 3D view's share of a sample: `/tf` and `/joint_states` (50 Hz), the travelled
     /// path's points (50 Hz), `/scene/path` (1 Hz) and `/scene` (10 Hz).
-    pub(super) fn scene_sample(&mut self, s: &Sample<'_>, ns: u64) -> anyhow::Result<()> {
+    pub(crate) fn sample(&mut self, out: &mut Out, s: &Sample<'_>, ns: u64) -> Result<()> {
         let x = s.out.x;
-        if due(&mut self.scene3d.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
+        if due(&mut self.last_tf_ns, ns, 1_000_000_000 / TF_RATE_HZ) {
             // world → surface (tilted by α about world y) → robot (point A, axes along the
             // arm), holder (the URDF's root, at O); surface → reference (x_d, the barrier's)
             let tilt = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -s.slope);
             let mut transforms = vec![transform(ns, "world", "surface", Vector3::zeros(), tilt)];
             transforms.extend(arm_frames(s, ns));
             let tf = FrameTransforms { transforms };
-            let ch = self.ch.tf;
-            self.write(ch, ns, &tf)?;
+            let ch = out.ch.tf;
+            out.write(ch, ns, &tf)?;
             let js = joint_states(s, ns);
-            let ch = self.ch.joint_states;
-            self.write(ch, ns, &js)?;
+            let ch = out.ch.joint_states;
+            out.write(ch, ns, &js)?;
         }
-        if due(&mut self.scene3d.last_point_ns, ns, PATH_SPACING_NS) {
-            self.scene3d.add_point(x);
+        if due(&mut self.last_point_ns, ns, PATH_SPACING_NS) {
+            self.add_point(x);
         }
-        if due(
-            &mut self.scene3d.last_path_ns,
-            ns,
-            1_000_000_000 / PATH_RATE_HZ,
-        ) {
-            let mut pts: Vec<Point3> = self.scene3d.path.iter().copied().map(point).collect();
+        if due(&mut self.last_path_ns, ns, 1_000_000_000 / PATH_RATE_HZ) {
+            let mut pts: Vec<Point3> = self.path.iter().copied().map(point).collect();
             pts.push(point(x));
             let whole = line_entity(
                 ns,
@@ -291,17 +290,13 @@ impl Logger {
                 deletions: Vec::new(),
                 entities: vec![whole],
             };
-            let ch = self.ch.scene_path;
-            self.write(ch, ns, &upd)?;
-            self.scene3d.recent.clear();
-            self.scene3d.recent.push(x);
+            let ch = out.ch.scene_path;
+            out.write(ch, ns, &upd)?;
+            self.recent.clear();
+            self.recent.push(x);
         }
-        if due(
-            &mut self.scene3d.last_scene_ns,
-            ns,
-            1_000_000_000 / SCENE_RATE_HZ,
-        ) {
-            let mut pts: Vec<Point3> = self.scene3d.recent.iter().copied().map(point).collect();
+        if due(&mut self.last_scene_ns, ns, 1_000_000_000 / SCENE_RATE_HZ) {
+            let mut pts: Vec<Point3> = self.recent.iter().copied().map(point).collect();
             pts.push(point(x));
             let recent = line_entity(
                 ns,
@@ -327,8 +322,8 @@ impl Logger {
                 deletions: Vec::new(),
                 entities: vec![recent, arm_line],
             };
-            let ch = self.ch.scene;
-            self.write(ch, ns, &upd)?;
+            let ch = out.ch.scene;
+            out.write(ch, ns, &upd)?;
         }
         Ok(())
     }

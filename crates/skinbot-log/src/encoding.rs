@@ -14,12 +14,13 @@ use foxglove::messages::{
 };
 use serde_json::Value;
 
-use super::messages::{
+use crate::error::Result;
+use crate::messages::{
     Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, RobotDescription,
 };
 
 /// How the messages of a log are encoded.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Encoding {
     /// Protobuf, with the schemas as protobuf FileDescriptorSets (compact; the default).
     #[default]
@@ -48,16 +49,16 @@ impl Encoding {
 }
 
 /// The FileDescriptorSet of `proto/skinbot.proto` (with `google/protobuf/timestamp.proto`).
-pub const SKINBOT_FDS: &[u8] = include_bytes!("../../proto/skinbot.fds");
+pub const SKINBOT_FDS: &[u8] = include_bytes!("../proto/skinbot.fds");
 
 /// A message the log writes: its schema in each encoding, and its encoder.
-pub(super) trait LogMessage {
+pub(crate) trait LogMessage {
     /// The schema name (`skinbot.JointState`, `foxglove.SceneUpdate`, ...).
     const NAME: &'static str;
     /// The schema data in `encoding`.
     fn schema(encoding: Encoding) -> Cow<'static, [u8]>;
     /// Appends the message, encoded, to `buf`.
-    fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> anyhow::Result<()>;
+    fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> Result<()>;
 }
 
 macro_rules! skinbot_message {
@@ -67,15 +68,13 @@ macro_rules! skinbot_message {
             fn schema(encoding: Encoding) -> Cow<'static, [u8]> {
                 match encoding {
                     Encoding::Protobuf => Cow::Borrowed(SKINBOT_FDS),
-                    Encoding::Json => {
-                        Cow::Borrowed(include_bytes!(concat!("../../schemas/", $json)))
-                    }
+                    Encoding::Json => Cow::Borrowed(include_bytes!(concat!("../schemas/", $json))),
                 }
             }
-            fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> anyhow::Result<()> {
+            fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> Result<()> {
                 match encoding {
                     // the same bytes as prost::Message::encode (tested)
-                    Encoding::Protobuf => super::wire::Wire::wire(self, buf),
+                    Encoding::Protobuf => crate::wire::Wire::wire(self, buf),
                     Encoding::Json => serde_json::to_writer(buf, self)?,
                 }
                 Ok(())
@@ -106,11 +105,11 @@ macro_rules! foxglove_message {
                         .map(|s| s.data)
                         .unwrap_or_default(),
                     Encoding::Json => {
-                        Cow::Borrowed(include_bytes!(concat!("../../schemas/foxglove/", $json)))
+                        Cow::Borrowed(include_bytes!(concat!("../schemas/foxglove/", $json)))
                     }
                 }
             }
-            fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> anyhow::Result<()> {
+            fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> Result<()> {
                 match encoding {
                     Encoding::Protobuf => prost::Message::encode(self, buf)?,
                     Encoding::Json => {
@@ -171,7 +170,7 @@ mod tests {
     use foxglove::messages::{Color, LinePrimitive, SceneEntity};
 
     /// `proto/skinbot.fds` is what protox compiles from `proto/skinbot.proto` today
-    /// (`SKINBOT_BLESS=1 cargo test -p skinbot-cli fds` rewrites it after an edit).
+    /// (`SKINBOT_BLESS=1 cargo test -p skinbot-log fds` rewrites it after an edit).
     #[test]
     fn fds_is_compiled_from_the_proto() {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/proto");
@@ -186,7 +185,7 @@ mod tests {
         }
         assert!(
             fds == SKINBOT_FDS,
-            "proto/skinbot.fds is stale: run SKINBOT_BLESS=1 cargo test -p skinbot-cli fds"
+            "proto/skinbot.fds is stale: run SKINBOT_BLESS=1 cargo test -p skinbot-log fds"
         );
     }
 
@@ -195,7 +194,7 @@ mod tests {
     /// and finds each descriptor field present and no unknown field, at every depth.
     #[test]
     fn rust_types_match_the_descriptor() {
-        use crate::log::messages::{time, Joint, Xyz};
+        use crate::messages::{time, Joint, Xyz};
         use prost::Message as _;
         use prost_reflect::{DescriptorPool, DynamicMessage, ReflectMessage, Value as V};
         fn complete(m: &DynamicMessage, path: &str) {
@@ -289,7 +288,7 @@ mod tests {
             &decode("skinbot.Cartesian", ca.encode_to_vec()),
             "Cartesian",
         );
-        let ad = crate::log::messages::Adhesion {
+        let ad = crate::messages::Adhesion {
             timestamp: ts,
             normal_force: 1.0,
             margin: 0.5,

@@ -1,0 +1,225 @@
+//! A run, or a walk, with its log: the scenario run (or its mission walked) with the
+//! [`Logger`] taking every sample, the start and the end on `/log` and `/events`, and the
+//! log finished. What `skinbot run` and `compare` do, for any caller.
+//!
+//! ```no_run
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! use std::path::Path;
+//! use skinbot_log::{record, Encoding, LogSpec};
+//! use skinbot_scenario::Scenario;
+//!
+//! let s = Scenario::load(Path::new("scenarios/paper.toml"))?;
+//! let spec = LogSpec { path: Some(Path::new("paper.mcap")), every: 1, encoding: Encoding::Protobuf };
+//! let (result, summary, log) = record::run(&s, s.kind(), Some(spec), None, |_| true)?;
+//! assert!(result.completed && log.is_some());
+//! println!("{}", summary.one_line());
+//! # Ok(())
+//! # }
+//! ```
+
+use std::path::PathBuf;
+
+use skinbot_scenario::{Mission, Scenario, Summary, WalkSummary};
+use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample};
+use skinbot_sim::{ControllerKind, RunResult, Sample};
+
+use crate::error::Result;
+use crate::sink::Sink;
+use crate::spec::LogSpec;
+use crate::writer::Logger;
+use crate::Level;
+
+/// Runs `s` with controller `kind`, logging to `log` (and to `live`) when given. `observe`
+/// sees every control sample and returns false to stop the run there (it is then
+/// `interrupted`, and its log ends with it). Returns the result, its summary and the log's
+/// path; the log is finished (renamed into place) before this returns.
+pub fn run(
+    s: &Scenario,
+    kind: ControllerKind,
+    log: Option<LogSpec<'_>>,
+    live: Option<Box<dyn Sink>>,
+    mut observe: impl FnMut(&Sample<'_>) -> bool,
+) -> Result<(RunResult, Summary, Option<PathBuf>)> {
+    let mut logger = match log {
+        Some(spec) => Some(Logger::create(spec, s, kind.name(), live)?),
+        None => None,
+    };
+    if let Some(lg) = logger.as_mut() {
+        lg.log(
+            0,
+            Level::Info,
+            &format!(
+                "run start: scenario {} ({}), controller {}, {} s at {} Hz",
+                s.name(),
+                s.description(),
+                kind.name(),
+                s.simulation().duration_s(),
+                s.simulation().control_rate_hz()
+            ),
+        )?;
+    }
+    let result = s.to_simulation(kind).run_while(|sample| {
+        if let Some(lg) = logger.as_mut() {
+            lg.sample(sample);
+        }
+        observe(sample)
+    });
+    let summary = Summary::new(s, &result);
+    let written = match logger {
+        Some(mut lg) => {
+            let end_ns = result.steps * s.simulation().period_ns();
+            for f in &result.faults {
+                let text = format!("fault ({} guard): {}", f.fault.guard(), f.fault);
+                lg.log(f.time_ns, Level::Error, &text)?;
+                lg.event(
+                    f.time_ns,
+                    f.time_ns,
+                    &[
+                        ("kind", "fault"),
+                        ("guard", f.fault.guard()),
+                        ("message", &text),
+                    ],
+                )?;
+            }
+            let level = if result.completed {
+                Level::Info
+            } else {
+                Level::Warning
+            };
+            let end = summary.one_line();
+            lg.log(end_ns, level, &format!("run end: {end}"))?;
+            lg.event(
+                0,
+                end_ns,
+                &[
+                    ("kind", "run"),
+                    ("scenario", s.name()),
+                    ("controller", kind.name()),
+                    ("completed", if result.completed { "true" } else { "false" }),
+                    ("summary", &end),
+                ],
+            )?;
+            lg.finish()?
+        }
+        None => None,
+    };
+    Ok((result, summary, written))
+}
+
+/// The outcome of one walk.
+pub struct Walked {
+    /// Its summary (the phases that ran, the failed one up to where it stopped).
+    pub summary: WalkSummary,
+    /// Why it stopped before its end, if it did.
+    pub failure: Option<GaitError>,
+    /// The log's path, when it was logged.
+    pub log: Option<PathBuf>,
+}
+
+/// Sees the walk: logs it, and stops it when `keep_going` says so.
+struct Observer<'a> {
+    logger: Option<&'a mut Logger>,
+    keep_going: &'a dyn Fn() -> bool,
+}
+
+impl WalkObserver for Observer<'_> {
+    fn sample(&mut self, s: &WalkSample<'_>) -> bool {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            lg.walk_sample(s);
+        }
+        (self.keep_going)()
+    }
+
+    fn phase_end(
+        &mut self,
+        index: usize,
+        start_ns: u64,
+        r: std::result::Result<&PhaseReport, &GaitError>,
+    ) {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            lg.walk_phase_end(index, start_ns, r);
+        }
+    }
+}
+
+/// Walks the mission `m` of `s` with controller `kind`, logging to `log` (and `live`) when
+/// given; `keep_going` is asked at every sample (false stops the walk, `Interrupted`).
+pub fn walk(
+    s: &Scenario,
+    m: &Mission,
+    kind: ControllerKind,
+    log: Option<LogSpec<'_>>,
+    live: Option<Box<dyn Sink>>,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<Walked> {
+    let mut logger = match log {
+        Some(spec) => Some(Logger::create_walk(spec, s, m, kind.name(), live)?),
+        None => None,
+    };
+    if let Some(lg) = logger.as_mut() {
+        lg.log(
+            0,
+            Level::Info,
+            &format!(
+                "mission start: scenario {} ({}), controller {}, {} phases on a fuselage of R = {} m",
+                s.name(),
+                s.description(),
+                kind.name(),
+                m.phases.len(),
+                m.walk.fuselage.radius()
+            ),
+        )?;
+    }
+    let mut obs = Observer {
+        logger: logger.as_mut(),
+        keep_going,
+    };
+    let (report, failure) = match run_walk(&m.walk, &m.phases, kind, &mut obs) {
+        Ok(r) => (r, None),
+        Err((r, e)) => (r, Some(e)),
+    };
+    let summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
+    let log = match logger {
+        Some(mut lg) => {
+            let end_ns = (summary.duration_s * 1e9).round() as u64;
+            let end = format!(
+                "walked {:.3} m in {} of {} phases{}",
+                summary.distance_m,
+                summary.steps,
+                summary.phases_planned,
+                summary
+                    .fault
+                    .as_ref()
+                    .map(|f| format!("; stopped: {f}"))
+                    .unwrap_or_default()
+            );
+            let level = if summary.completed {
+                Level::Info
+            } else {
+                Level::Warning
+            };
+            lg.log(end_ns, level, &format!("mission end: {end}"))?;
+            lg.event(
+                0,
+                end_ns,
+                &[
+                    ("kind", "run"),
+                    ("scenario", s.name()),
+                    ("controller", kind.name()),
+                    (
+                        "completed",
+                        if summary.completed { "true" } else { "false" },
+                    ),
+                    ("summary", &end),
+                ],
+            )?;
+            lg.finish()?
+        }
+        None => None,
+    };
+    Ok(Walked {
+        summary,
+        failure,
+        log,
+    })
+}
