@@ -7,9 +7,9 @@ use serde_json::json;
 use skinbot_scenario::Scenario;
 use skinbot_sim::ControllerKind;
 
-use crate::plot::Series;
 use crate::CliError;
 use skinbot_files::Plan;
+use skinbot_plot::Series;
 use skinbot_scenario::Summary;
 
 /// Arguments of `skinbot compare`.
@@ -79,10 +79,10 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     if let Some(dir) = &a.plot {
         let names: &[&str] = match s.mission() {
-            Some(_) => &crate::plot::WALK_FIGURES,
-            None => &crate::plot::COMPARE_FIGURES,
+            Some(_) => &skinbot_plot::WALK_FIGURES,
+            None => &skinbot_plot::COMPARE_FIGURES,
         };
-        crate::plot::plan_figures(&mut plan, "--plot", dir, names)?;
+        skinbot_plot::plan_figures(&mut plan, "--plot", dir, names)?;
     }
     if !a.no_log {
         std::fs::create_dir_all(&a.log_dir)
@@ -261,7 +261,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
             );
         }
     } else if let Some(dir) = &a.plot {
-        let files = crate::plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
+        let files = skinbot_plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
         if !a.json {
             for f in files {
                 crate::say!("  figure: {}", f.display());

@@ -59,6 +59,15 @@ impl From<skinbot_log::Error> for CliError {
     }
 }
 
+impl From<skinbot_plot::Error> for CliError {
+    fn from(e: skinbot_plot::Error) -> Self {
+        match e {
+            skinbot_plot::Error::Input(m) => CliError::Input(m),
+            skinbot_plot::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
+        }
+    }
+}
+
 impl From<skinbot_scenario::ScenarioError> for CliError {
     fn from(e: skinbot_scenario::ScenarioError) -> Self {
         CliError::Input(e.to_string())

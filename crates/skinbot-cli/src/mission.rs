@@ -208,11 +208,11 @@ pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), C
         }
     }
     if let Some(dir) = spec.plot {
-        let rows: Vec<crate::plot::WalkRows> = runs
+        let rows: Vec<skinbot_plot::WalkRows> = runs
             .iter()
-            .map(|r| crate::plot::WalkRows::from_summary(&r.summary, m.walk.fuselage.radius()))
+            .map(|r| skinbot_plot::WalkRows::from_summary(&r.summary, m.walk.fuselage.radius()))
             .collect();
-        let files = crate::plot::walk_figures(dir, &rows, s.name())?;
+        let files = skinbot_plot::walk_figures(dir, &rows, s.name())?;
         if !spec.json {
             for f in files {
                 crate::say!("  figure: {}", f.display());

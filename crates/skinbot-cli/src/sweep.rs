@@ -219,7 +219,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     plan.output("-o", &json_path)?;
     if let Some(p) = &a.plot {
-        crate::plot::plan_figures(&mut plan, "--plot", p, &crate::plot::SWEEP_FIGURES)?;
+        skinbot_plot::plan_figures(&mut plan, "--plot", p, &skinbot_plot::SWEEP_FIGURES)?;
     }
     let n = sweep.cases();
     let jobs = a
@@ -276,7 +276,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         if t.rows() == 0 {
             crate::say!("  no figures: no case finished");
         } else {
-            for f in crate::plot::sweep_figures(p, t, &sweep.file)? {
+            for f in skinbot_plot::sweep_figures(p, t, &sweep.file)? {
                 crate::say!("  figure: {}", f.display());
             }
         }
@@ -319,7 +319,7 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
         if m.table.rows() == 0 {
             crate::say!("  no figures: no case finished");
         } else {
-            for f in crate::plot::sweep_figures(p, &m.table, &name)? {
+            for f in skinbot_plot::sweep_figures(p, &m.table, &name)? {
                 crate::say!("  figure: {}", f.display());
             }
         }

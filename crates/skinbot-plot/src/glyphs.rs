@@ -9,21 +9,21 @@
 //! from the outlines. Text is left to right in one font: what plotters writes for the
 //! figures' titles, ticks, axis names and legends.
 
+use crate::error::Context;
 use std::fmt::Write as _;
 use std::sync::LazyLock;
 
 use ab_glyph::{Font, FontRef, GlyphId, OutlineCurve};
-use anyhow::{anyhow, bail, Context};
 
 /// The bundled font, parsed once.
 static FONT: LazyLock<Option<FontRef<'static>>> =
     LazyLock::new(|| FontRef::try_from_slice(dejavu::sans::regular()).ok());
 
 /// `svg` with each `<text …>content</text>` replaced by a `<path>` of its glyphs.
-pub(super) fn outline_text(svg: &str) -> anyhow::Result<String> {
+pub(crate) fn outline_text(svg: &str) -> crate::Result<String> {
     let font = FONT
         .as_ref()
-        .ok_or_else(|| anyhow!("the bundled DejaVu Sans does not parse"))?;
+        .ok_or_else(|| crate::error::error!("the bundled DejaVu Sans does not parse"))?;
     let mut out = String::with_capacity(svg.len() * 2);
     let mut rest = svg;
     while let Some(start) = rest.find("<text") {
@@ -31,12 +31,12 @@ pub(super) fn outline_text(svg: &str) -> anyhow::Result<String> {
         let tail = &rest[start..];
         let open_end = tail
             .find('>')
-            .ok_or_else(|| anyhow!("a <text> element is not closed"))?;
+            .ok_or_else(|| crate::error::error!("a <text> element is not closed"))?;
         let close = tail
             .find("</text>")
-            .ok_or_else(|| anyhow!("a <text> element has no </text>"))?;
+            .ok_or_else(|| crate::error::error!("a <text> element has no </text>"))?;
         if close < open_end {
-            bail!("a <text> element is malformed");
+            crate::error::bail!("a <text> element is malformed");
         }
         let attrs = attributes(&tail["<text".len()..open_end])?;
         let content = collapse_whitespace(&unescape(&tail[open_end + 1..close])?);
@@ -48,23 +48,23 @@ pub(super) fn outline_text(svg: &str) -> anyhow::Result<String> {
 }
 
 /// The `name="value"` pairs of an opening tag (values unescaped).
-fn attributes(tag: &str) -> anyhow::Result<Vec<(&str, String)>> {
+fn attributes(tag: &str) -> crate::Result<Vec<(&str, String)>> {
     let mut out = Vec::new();
     let mut rest = tag.trim_start();
     while !rest.is_empty() {
         let eq = rest
             .find('=')
-            .ok_or_else(|| anyhow!("an attribute without a value in <text{tag}>"))?;
+            .ok_or_else(|| crate::error::error!("an attribute without a value in <text{tag}>"))?;
         let name = rest[..eq].trim();
         let after = rest[eq + 1..].trim_start();
         let quote = after
             .chars()
             .next()
             .filter(|c| *c == '"' || *c == '\'')
-            .ok_or_else(|| anyhow!("attribute {name} is not quoted"))?;
+            .ok_or_else(|| crate::error::error!("attribute {name} is not quoted"))?;
         let end = after[1..]
             .find(quote)
-            .ok_or_else(|| anyhow!("attribute {name} is not closed"))?;
+            .ok_or_else(|| crate::error::error!("attribute {name} is not closed"))?;
         out.push((name, unescape(&after[1..1 + end])?));
         rest = after[end + 2..].trim_start();
     }
@@ -72,14 +72,14 @@ fn attributes(tag: &str) -> anyhow::Result<Vec<(&str, String)>> {
 }
 
 /// XML character data with its five named entities and numeric references resolved.
-fn unescape(s: &str) -> anyhow::Result<String> {
+fn unescape(s: &str) -> crate::Result<String> {
     let mut out = String::with_capacity(s.len());
     let mut rest = s;
     while let Some(amp) = rest.find('&') {
         out.push_str(&rest[..amp]);
         let semi = rest[amp..]
             .find(';')
-            .ok_or_else(|| anyhow!("an unterminated entity in {s:?}"))?;
+            .ok_or_else(|| crate::error::error!("an unterminated entity in {s:?}"))?;
         let entity = &rest[amp + 1..amp + semi];
         let c = match entity {
             "lt" => '<',
@@ -94,7 +94,7 @@ fn unescape(s: &str) -> anyhow::Result<String> {
                     entity.strip_prefix('#').and_then(|d| d.parse().ok())
                 };
                 code.and_then(char::from_u32)
-                    .ok_or_else(|| anyhow!("an unknown entity &{entity}; in {s:?}"))?
+                    .ok_or_else(|| crate::error::error!("an unknown entity &{entity}; in {s:?}"))?
             }
         };
         out.push(c);
@@ -119,7 +119,7 @@ fn collapse_whitespace(s: &str) -> String {
 
 /// A length of `dy`: a number of px, or of `em` (the font size) or `ex` (half of it, as
 /// resvg takes it).
-fn length(v: &str, font_size: f32) -> anyhow::Result<f32> {
+fn length(v: &str, font_size: f32) -> crate::Result<f32> {
     let (num, unit) = if let Some(n) = v.strip_suffix("em") {
         (n, font_size)
     } else if let Some(n) = v.strip_suffix("ex") {
@@ -140,9 +140,9 @@ fn text_path(
     attrs: &[(&str, String)],
     content: &str,
     out: &mut String,
-) -> anyhow::Result<()> {
+) -> crate::Result<()> {
     let get = |name: &str| attrs.iter().find(|(n, _)| *n == name).map(|(_, v)| v);
-    let num = |name: &str| -> anyhow::Result<f32> {
+    let num = |name: &str| -> crate::Result<f32> {
         get(name).map_or(Ok(0.0), |v| {
             v.trim()
                 .parse()

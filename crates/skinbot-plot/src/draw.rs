@@ -1,79 +1,45 @@
-//! Drawing: the font, figure panels with their traces, and their SVG and PNG files.
+//! Drawing: figure panels with their traces, and their SVG and PNG files.
 
-use anyhow::anyhow;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-use super::axes::{clip_y, decimals, legend_room, tick, LegendSize};
-pub(super) use super::style::*;
-use super::Series;
+use crate::axes::{clip_y, decimals, legend_room, padded, tick, LegendSize};
+pub(crate) use crate::font::{err, register_font, FONT};
+pub(crate) use crate::style::*;
 
-pub(super) const FONT: &str = "DejaVu Sans";
-pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
-pub(super) const JOINTS: [&str; 3] = ["τr, rotation", "τs, slide", "τp, pitch"];
-
-pub(super) fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The bundled font is valid TTF; a failure would only lose text, so it is ignored.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-    });
-}
+pub(crate) const AXES: [&str; 3] = ["x", "y", "z"];
+pub(crate) const JOINTS: [&str; 3] = ["τr, rotation", "τs, slide", "τp, pitch"];
 
 /// One line of a panel.
-pub(super) struct Trace {
-    pub(super) label: String,
-    pub(super) points: Vec<(f64, f64)>,
-    pub(super) color: RGBColor,
-    pub(super) dashed: bool,
+pub(crate) struct Trace {
+    pub(crate) label: String,
+    pub(crate) points: Vec<(f64, f64)>,
+    pub(crate) color: RGBColor,
+    pub(crate) dashed: bool,
     /// A dot at every point.
-    pub(super) marker: bool,
+    pub(crate) marker: bool,
     /// The panel's range is the other traces' (this one dwarfs them), and this one is drawn
     /// cut at the panel's edges.
-    pub(super) clipped: bool,
+    pub(crate) clipped: bool,
 }
 
 /// The x axis of a figure over time.
-pub(super) const TIME: &str = "time t (s)";
+pub(crate) const TIME: &str = "time t (s)";
 
 /// A figure: a title, the x axis's label and stacked panels (y label, traces).
-pub(super) struct Figure {
-    pub(super) title: String,
-    pub(super) x_label: String,
-    pub(super) panels: Vec<(String, Vec<Trace>)>,
-}
-
-/// [lo, hi] widened by `frac` of its span, and by enough to be a range f64 can resolve when
-/// the data is flat (lo = hi) or far from 0; `None` when there is no finite data.
-pub(super) fn padded(lo: f64, hi: f64, frac: f64) -> Option<std::ops::Range<f64>> {
-    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-        return None;
-    }
-    // flat data (a constant) gets 5 % of its value either side, so that it reads as flat
-    // rather than as variation in the sixth digit
-    let flat = hi - lo <= lo.abs().max(hi.abs()) * 1e-9;
-    let pad = if flat {
-        (lo.abs().max(hi.abs()) * 0.05).max(1e-3)
-    } else {
-        ((hi - lo) * frac)
-            .max(lo.abs().max(hi.abs()) * 1e-6)
-            .max(1e-9)
-    };
-    let (a, b) = (lo - pad, hi + pad);
-    (a.is_finite() && b.is_finite() && a < b).then_some(a..b)
-}
-
-pub(super) fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("drawing failed: {e:?}")
+pub(crate) struct Figure {
+    pub(crate) title: String,
+    pub(crate) x_label: String,
+    pub(crate) panels: Vec<(String, Vec<Trace>)>,
 }
 
 /// Draws `fig`: its panels stacked, each in a frame (the chart area, which nothing drawn
 /// leaves), with a legend in the corner its data leaves free.
-pub(super) fn draw<DB: DrawingBackend>(
+pub(crate) fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     fig: &Figure,
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -111,8 +77,8 @@ where
             let pad = 0.03 * (x1 - x0);
             (x0, x1) = (x0 - pad, x1 + pad);
         }
-        let yr =
-            padded(y0, y1, 0.08).ok_or_else(|| anyhow!("{ylabel}: no finite range to draw"))?;
+        let yr = padded(y0, y1, 0.08)
+            .ok_or_else(|| crate::error::error!("{ylabel}: no finite range to draw"))?;
         // the legend over none of the data: the dashed limits (lines across the whole panel)
         // and a trace cut at the edges do not count, the rest does
         let (aw, ah) = area.dim_in_pixel();
@@ -188,28 +154,19 @@ where
     Ok(())
 }
 
-pub(super) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> anyhow::Result<Vec<PathBuf>> {
+pub(crate) fn write_figure(dir: &Path, name: &str, fig: &Figure) -> crate::Result<Vec<PathBuf>> {
     write_svg_png(dir, name, |area| draw(area, fig))
-}
-
-pub(super) fn write_3d(
-    dir: &Path,
-    name: &str,
-    title: &str,
-    runs: &[&Series],
-) -> anyhow::Result<Vec<PathBuf>> {
-    write_svg_png(dir, name, |area| super::view3d::draw_3d(area, title, runs))
 }
 
 /// The frame of `chart`'s plotting area: a box around the data, as in print, and the mark
 /// by which a test finds the chart area (an unfilled black rectangle).
-pub(super) fn frame<DB: DrawingBackend>(
+pub(crate) fn frame<DB: DrawingBackend>(
     chart: &ChartContext<
         '_,
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {

@@ -6,10 +6,10 @@
 //! controller's colour), the reference always blue, a limit (±b, a margin of 0) always a red
 //! dashed line, and each frame of the robot keeps its colour in the walk's figures.
 
+use crate::error::Context;
 use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 
-use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use resvg::{tiny_skia, usvg};
@@ -17,35 +17,35 @@ use resvg::{tiny_skia, usvg};
 use skinbot_files::write_file;
 
 /// The SVG canvas, px (the PNG is [`PNG_SCALE`] times as wide and high).
-pub(super) const W: u32 = 1000;
-pub(super) const H: u32 = 900;
+pub(crate) const W: u32 = 1000;
+pub(crate) const H: u32 = 900;
 /// The PNG's resolution relative to the SVG's pixel size: 2× for print.
-pub(super) const PNG_SCALE: u32 = 2;
+pub(crate) const PNG_SCALE: u32 = 2;
 
 /// The BLF-fuzzy backstepping controller.
-pub(super) const C_BLF: RGBColor = RGBColor(220, 90, 20);
+pub(crate) const C_BLF: RGBColor = RGBColor(220, 90, 20);
 /// The sliding-mode baseline.
-pub(super) const C_SMC: RGBColor = RGBColor(30, 150, 60);
+pub(crate) const C_SMC: RGBColor = RGBColor(30, 150, 60);
 /// A reference (x_d) or a true value (f) that an estimate follows.
-pub(super) const C_REF: RGBColor = RGBColor(30, 90, 220);
+pub(crate) const C_REF: RGBColor = RGBColor(30, 90, 220);
 /// A limit: the barrier ±b, a margin or clearance of 0, a failed run.
-pub(super) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
+pub(crate) const C_BOUND: RGBColor = RGBColor(200, 0, 0);
 /// The x, y and z components when one panel shows all three.
-pub(super) const C_AXES: [RGBColor; 3] = [
+pub(crate) const C_AXES: [RGBColor; 3] = [
     RGBColor(120, 50, 170),
     RGBColor(0, 140, 140),
     RGBColor(140, 90, 40),
 ];
 /// The inner and outer frame of the robot (a second walk: lighter shades).
-pub(super) const C_FRAMES: [[RGBColor; 2]; 2] = [
+pub(crate) const C_FRAMES: [[RGBColor; 2]; 2] = [
     [RGBColor(170, 30, 120), RGBColor(60, 60, 60)],
     [RGBColor(230, 130, 190), RGBColor(160, 160, 160)],
 ];
 /// A run that passed (completed, within ±b, attached).
-pub(super) const C_PASS: RGBColor = RGBColor(60, 60, 60);
+pub(crate) const C_PASS: RGBColor = RGBColor(60, 60, 60);
 
 /// The colour of the controller named `name` (as logs and tables name it).
-pub(super) fn controller_colour(name: &str) -> RGBColor {
+pub(crate) fn controller_colour(name: &str) -> RGBColor {
     if name.starts_with("smc") || name.starts_with("sliding") {
         C_SMC
     } else {
@@ -59,12 +59,13 @@ pub(super) fn controller_colour(name: &str) -> RGBColor {
 static OPTIONS: LazyLock<usvg::Options<'static>> = LazyLock::new(usvg::Options::default);
 
 /// `svg` (a figure of [`W`] × [`H`]) as a PNG [`PNG_SCALE`] times as large.
-pub(super) fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
-    let paths = super::glyphs::outline_text(svg)?;
+pub(crate) fn png_of_svg(svg: &str) -> crate::Result<Vec<u8>> {
+    let paths = crate::glyphs::outline_text(svg)?;
     let tree = usvg::Tree::from_str(&paths, &OPTIONS)
-        .map_err(|e| anyhow!("the figure's SVG does not parse: {e}"))?;
+        .map_err(|e| crate::error::error!("the figure's SVG does not parse: {e}"))?;
     let (w, h) = (W * PNG_SCALE, H * PNG_SCALE);
-    let mut pixmap = tiny_skia::Pixmap::new(w, h).ok_or_else(|| anyhow!("no {w}×{h} canvas"))?;
+    let mut pixmap =
+        tiny_skia::Pixmap::new(w, h).ok_or_else(|| crate::error::error!("no {w}×{h} canvas"))?;
     pixmap.fill(tiny_skia::Color::WHITE);
     let k = PNG_SCALE as f32;
     resvg::render(
@@ -74,16 +75,16 @@ pub(super) fn png_of_svg(svg: &str) -> anyhow::Result<Vec<u8>> {
     );
     pixmap
         .encode_png()
-        .map_err(|e| anyhow!("cannot encode the PNG: {e}"))
+        .map_err(|e| crate::error::error!("cannot encode the PNG: {e}"))
 }
 
 /// Draws a figure with `draw` and writes it as `dir/name.svg` and `dir/name.png`, each
 /// through a temporary file (nothing half-written is left).
-pub(super) fn write_svg_png(
+pub(crate) fn write_svg_png(
     dir: &Path,
     name: &str,
-    draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> anyhow::Result<()>,
-) -> anyhow::Result<Vec<PathBuf>> {
+    draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> crate::Result<()>,
+) -> crate::Result<Vec<PathBuf>> {
     let (svg_path, png_path) = (
         dir.join(format!("{name}.svg")),
         dir.join(format!("{name}.png")),
@@ -103,10 +104,10 @@ pub(super) fn write_svg_png(
 const C_LEGEND: RGBColor = RGBColor(120, 120, 120);
 
 /// Draws `chart`'s legend at `at`: on a nearly opaque white box, in the figures' font.
-pub(super) fn legend<'a, DB, CT>(
+pub(crate) fn legend<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
     at: SeriesLabelPosition,
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB: DrawingBackend + 'a,
     DB::ErrorType: 'static,
@@ -116,10 +117,10 @@ where
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(C_LEGEND)
-        .label_font((super::draw::FONT, 13))
+        .label_font((crate::font::FONT, 13))
         .position(at)
         .draw()
-        .map_err(super::draw::err)
+        .map_err(crate::font::err)
 }
 
 /// Most characters of a name (a scenario's, a controller's) in a title.
@@ -127,7 +128,7 @@ const MAX_NAME: usize = 64;
 
 /// `name` as a title may show it: no control, format (bidi overrides, zero widths) or
 /// non-XML characters, at most [`MAX_NAME`] characters ("…" where cut).
-pub(super) fn printable(name: &str) -> String {
+pub(crate) fn printable(name: &str) -> String {
     let shown = |c: &char| {
         let u = u32::from(*c);
         !(c.is_control()
@@ -148,7 +149,7 @@ pub(super) fn printable(name: &str) -> String {
 
 /// The title's font size: 22 (plotters' units), smaller for a long title so that it fits
 /// the canvas (DejaVu Sans averages 0.55 em a character; plotters draws at 0.8 of the size).
-pub(super) fn title_font(title: &str) -> u32 {
+pub(crate) fn title_font(title: &str) -> u32 {
     let chars = title.chars().count().max(1) as f64;
     let fits = f64::from(W) * 0.94 / (0.55 * 0.8 * chars);
     fits.floor().clamp(10.0, 22.0) as u32

@@ -10,7 +10,6 @@
 
 use std::path::Path;
 
-use anyhow::{anyhow, bail};
 use skinbot_log::messages::PhaseEnd;
 use skinbot_log::reader::{Item, LoggedSample, Reader};
 use skinbot_log::topics;
@@ -208,26 +207,26 @@ impl Series {
     }
 
     /// Reads the series from a skinbot MCAP log, streaming it once. The errors name the file.
-    pub fn from_mcap(path: &Path) -> anyhow::Result<Self> {
+    pub fn from_mcap(path: &Path) -> crate::Result<Self> {
         let shown = path.display().to_string();
         let mut s = Series::default();
         for item in Reader::open(path)? {
             match item? {
                 Item::PhaseEnd(e) => s.phases.push(e),
-                Item::Sample(smp) => s
-                    .add_logged(&smp)
-                    .map_err(|e| anyhow!("{shown}: the sample at t = {} ns: {e}", smp.time_ns))?,
+                Item::Sample(smp) => s.add_logged(&smp).map_err(|e| {
+                    crate::error::error!("{shown}: the sample at t = {} ns: {e}", smp.time_ns)
+                })?,
             }
         }
         s.scenario = skinbot_log::reader::scenario_name(path).unwrap_or_default();
         if s.samples == 0 {
-            bail!("{shown}: the log has no samples (a run that ended in a fault at t = 0 logs none; its /log channel says why)");
+            crate::error::bail!("{shown}: the log has no samples (a run that ended in a fault at t = 0 logs none; its /log channel says why)");
         }
         Ok(s)
     }
 
     /// Adds a sample read from a log, its values checked to be finite f32s.
-    fn add_logged(&mut self, smp: &LoggedSample) -> anyhow::Result<()> {
+    fn add_logged(&mut self, smp: &LoggedSample) -> crate::Result<()> {
         let (c, j, k) = (&smp.cartesian, &smp.joint, &smp.controller);
         let (ca, js, co) = (topics::CARTESIAN, topics::JOINT_STATE, topics::CONTROLLER);
         let values = [
@@ -259,10 +258,10 @@ const LIMIT: f64 = f32::MAX as f64;
 const XYZ: [&str; 3] = ["x", "y", "z"];
 
 /// The three components of `field` (on `topic`, named `names`), finite and within f32.
-fn checked(topic: &str, field: &str, names: [&str; 3], v: [f64; 3]) -> anyhow::Result<[f64; 3]> {
+fn checked(topic: &str, field: &str, names: [&str; 3], v: [f64; 3]) -> crate::Result<[f64; 3]> {
     for (x, c) in v.iter().zip(names) {
         if !x.is_finite() || x.abs() > LIMIT {
-            bail!("{topic} field {field}.{c} = {x:e} is not a finite f32");
+            crate::error::bail!("{topic} field {field}.{c} = {x:e} is not a finite f32");
         }
     }
     Ok(v)

@@ -5,16 +5,19 @@
 
 use std::ops::Range;
 
-use anyhow::anyhow;
 use plotters::coord::cartesian::Cartesian3d;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::draw::{err, padded, FONT};
-use super::style::{controller_colour, legend, printable, title_font, C_FRAMES, C_REF};
-use super::walk::WalkRows;
-use super::Series;
+use std::path::{Path, PathBuf};
+
+use crate::axes::padded;
+use crate::font::{err, FONT};
+use crate::rows::WalkRows;
+use crate::series::Series;
+use crate::style::write_svg_png;
+use crate::style::{controller_colour, legend, printable, title_font, C_FRAMES, C_REF};
 use skinbot_core::fuselage::{Fuselage, SkinPoint};
 
 type Chart3<'a, DB> =
@@ -25,7 +28,7 @@ const C_SKIN: RGBColor = RGBColor(150, 160, 175);
 
 /// The smallest box holding `points`, widened by 5 %, as plotters' (x, vertical, depth)
 /// ranges; `cubic` gives every axis the largest span (a cylinder looks round).
-fn ranges(points: impl Iterator<Item = [f64; 3]>, cubic: bool) -> anyhow::Result<[Range<f64>; 3]> {
+fn ranges(points: impl Iterator<Item = [f64; 3]>, cubic: bool) -> crate::Result<[Range<f64>; 3]> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for p in points {
         for i in 0..3 {
@@ -40,8 +43,9 @@ fn ranges(points: impl Iterator<Item = [f64; 3]>, cubic: bool) -> anyhow::Result
             (lo[i], hi[i]) = (mid - 0.5 * span, mid + 0.5 * span);
         }
     }
-    let r =
-        |i: usize| padded(lo[i], hi[i], 0.05).ok_or_else(|| anyhow!("no finite 3-D path to draw"));
+    let r = |i: usize| {
+        padded(lo[i], hi[i], 0.05).ok_or_else(|| crate::error::error!("no finite 3-D path to draw"))
+    };
     Ok([r(0)?, r(1)?, r(2)?])
 }
 
@@ -51,7 +55,7 @@ fn chart_3d<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     r: &[Range<f64>; 3],
     names: [&str; 3],
-) -> anyhow::Result<Chart3<'a, DB>>
+) -> crate::Result<Chart3<'a, DB>>
 where
     DB::ErrorType: 'static,
 {
@@ -94,7 +98,7 @@ where
 fn mark_start<DB: DrawingBackend>(
     chart: &mut Chart3<'_, DB>,
     at: (f64, f64, f64),
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -109,11 +113,11 @@ where
 }
 
 /// The 3-D projection of Fig. 4: the reference and each run's path over the inclined plane.
-pub(super) fn draw_3d<DB: DrawingBackend>(
+pub(crate) fn draw_3d<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
     runs: &[&Series],
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -146,7 +150,9 @@ where
         .map_err(err)?
         .label("the inclined plane z = 0 (the skin)")
         .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], C_SKIN.mix(0.6).filled()));
-    let first = runs.first().ok_or_else(|| anyhow!("no data"))?;
+    let first = runs
+        .first()
+        .ok_or_else(|| crate::error::error!("no data"))?;
     if let Some((_, p)) = first.path().first() {
         mark_start(&mut chart, (p[0], p[2], p[1]))?;
     }
@@ -186,19 +192,22 @@ fn skin(f: &Fuselage<f64>, (s, phi_deg): (f64, f64)) -> (f64, f64, f64) {
 
 /// A walk in 3-D: the fuselage's skin around the path (lines along it every 10°, rings at
 /// six stations), the planned footholds, each frame's landed footholds, and the start.
-pub(super) fn draw_walk_3d<DB: DrawingBackend>(
+pub(crate) fn draw_walk_3d<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
     runs: &[WalkRows],
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
     let root = root.titled(title, (FONT, title_font(title))).map_err(err)?;
-    let first = runs.first().ok_or_else(|| anyhow!("no walk to draw"))?;
+    let first = runs
+        .first()
+        .ok_or_else(|| crate::error::error!("no walk to draw"))?;
     let radius = first.radius;
-    let fuselage = Fuselage::try_new(radius).map_err(|e| anyhow!("the walk's fuselage: {e}"))?;
+    let fuselage =
+        Fuselage::try_new(radius).map_err(|e| crate::error::error!("the walk's fuselage: {e}"))?;
     let skin = |q: (f64, f64)| skin(&fuselage, q);
     let feet = runs.iter().flat_map(|w| {
         w.rows.iter().flat_map(|r| {
@@ -217,7 +226,7 @@ where
         (s0, s1, p0, p1) = (s0.min(s), s1.max(s), p0.min(p), p1.max(p));
     }
     if !(s0.is_finite() && p0.is_finite()) {
-        return Err(anyhow!("no finite foothold to draw"));
+        return Err(crate::error::error!("no finite foothold to draw"));
     }
     // the patch of skin the walk covers, and a margin round it
     let (s0, s1) = (s0 - 0.25, s1 + 0.25);
@@ -284,6 +293,16 @@ where
     legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// Writes Fig. 4 in 3-D (`runs` over their reference) as `dir/name.svg` and `.png`.
+pub(crate) fn write_3d(
+    dir: &Path,
+    name: &str,
+    title: &str,
+    runs: &[&Series],
+) -> crate::Result<Vec<PathBuf>> {
+    write_svg_png(dir, name, |area| draw_3d(area, title, runs))
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use plotters::prelude::SeriesLabelPosition;
 
 /// Decimals for the tick labels of an axis over `range` with about `ticks` ticks: enough to
 /// tell neighbouring ticks apart, in plain decimals (no scientific notation).
-pub(super) fn decimals(range: &std::ops::Range<f64>, ticks: usize) -> usize {
+pub(crate) fn decimals(range: &std::ops::Range<f64>, ticks: usize) -> usize {
     let step = (range.end - range.start).abs() / ticks.max(1) as f64;
     if !(step.is_finite() && step > 0.0) {
         return 3;
@@ -14,7 +14,7 @@ pub(super) fn decimals(range: &std::ops::Range<f64>, ticks: usize) -> usize {
 }
 
 /// A tick label in plain decimals (`-0.0` shown as `0`).
-pub(super) fn tick(v: f64, decimals: usize) -> String {
+pub(crate) fn tick(v: f64, decimals: usize) -> String {
     let t = format!("{v:.decimals$}");
     if t.trim_start_matches('-')
         .chars()
@@ -29,16 +29,16 @@ pub(super) fn tick(v: f64, decimals: usize) -> String {
 /// A legend's size: its entries, the longest label's characters, and the chart's plotting
 /// area in px.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct LegendSize {
-    pub(super) entries: usize,
-    pub(super) chars: usize,
-    pub(super) plot_px: (u32, u32),
+pub(crate) struct LegendSize {
+    pub(crate) entries: usize,
+    pub(crate) chars: usize,
+    pub(crate) plot_px: (u32, u32),
 }
 
 impl LegendSize {
     /// The legend of `labels` (the empty ones have no entry) over a plotting area of
     /// `plot_px`.
-    pub(super) fn of<'a>(labels: impl Iterator<Item = &'a str>, plot_px: (u32, u32)) -> Self {
+    pub(crate) fn of<'a>(labels: impl Iterator<Item = &'a str>, plot_px: (u32, u32)) -> Self {
         let (mut entries, mut chars) = (0, 0);
         for l in labels.filter(|l| !l.is_empty()) {
             entries += 1;
@@ -94,7 +94,7 @@ fn corner_counts<'a>(
 /// Where the legend goes and the y range that makes room for it: the free corner when one
 /// covers none of `points`; when every corner covers some, the range grows upward until the
 /// band under the upper corners is empty, so the legend sits above the data, never on it.
-pub(super) fn legend_room(
+pub(crate) fn legend_room(
     points: &[(f64, f64)],
     x: &std::ops::Range<f64>,
     y: &std::ops::Range<f64>,
@@ -111,7 +111,7 @@ pub(super) fn legend_room(
 
 /// `points` cut to lo ≤ y ≤ hi: the runs inside, with the crossing points where a segment
 /// leaves or enters the band.
-pub(super) fn clip_y(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn clip_y(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     let inside = |y: f64| y >= lo && y <= hi;
     let cross = |a: (f64, f64), b: (f64, f64), y: f64| {
         let f = (y - a.1) / (b.1 - a.1);
@@ -150,6 +150,26 @@ pub(super) fn clip_y(points: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f
     }
     runs.retain(|r| !r.is_empty());
     runs
+}
+
+/// [lo, hi] widened by `frac` of its span, and by enough to be a range f64 can resolve when
+/// the data is flat (lo = hi) or far from 0; `None` when there is no finite data.
+pub(crate) fn padded(lo: f64, hi: f64, frac: f64) -> Option<std::ops::Range<f64>> {
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return None;
+    }
+    // flat data (a constant) gets 5 % of its value either side, so that it reads as flat
+    // rather than as variation in the sixth digit
+    let flat = hi - lo <= lo.abs().max(hi.abs()) * 1e-9;
+    let pad = if flat {
+        (lo.abs().max(hi.abs()) * 0.05).max(1e-3)
+    } else {
+        ((hi - lo) * frac)
+            .max(lo.abs().max(hi.abs()) * 1e-6)
+            .max(1e-9)
+    };
+    let (a, b) = (lo - pad, hi + pad);
+    (a.is_finite() && b.is_finite() && a < b).then_some(a..b)
 }
 
 #[cfg(test)]

@@ -1,47 +1,14 @@
-//! `skinbot plot`: the paper's Figs. 4-7 from an MCAP log (read back, not re-simulated),
-//! and the BLF-vs-SMC figures of `skinbot compare --plot`.
-//!
-//! Every figure is written as SVG and as PNG, the SVG rasterised at twice its size by resvg
-//! (`style`). Text uses DejaVu Sans compiled into the binary (the `dejavu` crate, for
-//! plotters' text layout and for the rasteriser), so figures render the same on a machine
-//! with no fonts installed. One style holds in every figure: the colours of the controllers
-//! and quantities, a frame round each chart, plain-decimal ticks, units on every axis, and a
-//! title that names the scenario.
+//! The paper's figures: Figs. 4-7 of one run (from its log or from its samples), and the
+//! BLF-vs-SMC figures of `skinbot compare --plot`.
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use plotters::style::RGBColor;
 
-use crate::CliError;
-use skinbot_files::Plan;
-
-mod axes;
-mod draw;
-mod glyphs;
-mod series;
-mod style;
-mod sweep;
-mod view3d;
-mod walk;
-use draw::*;
-pub use series::{Series, Q};
-pub use sweep::{sweep_figures, SWEEP_FIGURES};
-pub use walk::{walk_figures, WalkRow, WalkRows, WALK_FIGURES};
-
-/// Arguments of `skinbot plot`.
-#[derive(clap::Args, Debug)]
-pub struct Args {
-    /// The MCAP log written by `skinbot run`.
-    log: PathBuf,
-    /// Directory for the figures (created if missing).
-    #[arg(
-        short = 'o',
-        long = "output",
-        value_name = "DIR",
-        default_value = "figures"
-    )]
-    output: PathBuf,
-}
+use crate::draw::*;
+use crate::error::{Context, Result};
+use crate::series::{Series, Q};
+use crate::view3d::write_3d;
 
 /// A tracking error's points in millimetres (the unit a reader thinks of them in).
 fn mm(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
@@ -89,24 +56,6 @@ pub const COMPARE_FIGURES: [&str; 4] = [
     "fig_adhesion_compare",
 ];
 
-/// Checks the figure files `names` in `dir` (given by `flag`) as outputs of `plan`, before
-/// anything runs: `dir` must be a directory or not exist, and every figure must be a file
-/// that may be replaced.
-pub fn plan_figures(
-    plan: &mut Plan,
-    flag: &str,
-    dir: &Path,
-    names: &[&str],
-) -> Result<(), CliError> {
-    plan.directory(flag, dir)?;
-    for name in names {
-        for ext in ["svg", "png"] {
-            plan.output("figure", &dir.join(format!("{name}.{ext}")))?;
-        }
-    }
-    Ok(())
-}
-
 /// ", scenario NAME" for a title, or nothing when the name is unknown.
 fn scenario_tag(name: &str) -> String {
     let name = printable(name);
@@ -117,8 +66,46 @@ fn scenario_tag(name: &str) -> String {
     }
 }
 
-/// Figs. 4-7 of one run.
-pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
+/// A panel per axis: `ylabel`, `la` and `lb` name the axis where they say "{}"; the data `a`
+/// in the run's colour over `b` in the reference's.
+fn per_axis(
+    s: &Series,
+    actual: RGBColor,
+    (data_a, la): (Q, &str),
+    (data_b, lb): (Q, &str),
+    ylabel: &str,
+) -> Vec<(String, Vec<Trace>)> {
+    (0..3)
+        .map(|i| {
+            let named = |t: &str| t.replace("{}", AXES[i]);
+            (
+                named(ylabel),
+                vec![
+                    Trace {
+                        label: named(lb),
+                        points: s.column(data_b, i),
+                        color: C_REF,
+                        dashed: false,
+                        marker: false,
+                        clipped: false,
+                    },
+                    Trace {
+                        label: named(la),
+                        points: s.column(data_a, i),
+                        color: actual,
+                        dashed: false,
+                        marker: false,
+                        clipped: false,
+                    },
+                ],
+            )
+        })
+        .collect()
+}
+
+/// Creates `dir` and the font; returns the title's "(controller), scenario NAME" and the
+/// run's colour.
+fn start(dir: &Path, s: &Series) -> Result<(String, RGBColor)> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
     // what and which: the controller, and the scenario the log ran
@@ -132,40 +119,20 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
         scenario_tag(&s.scenario)
     );
     // the run's line in its controller's colour, as in every figure
-    let actual = controller_colour(&s.controller);
-    let mut files = Vec::new();
-    // a panel per axis: `ylabel`, `la` and `lb` name the axis where they say "{}"
-    let per_axis =
-        |data_a: Q, la: &str, data_b: Q, lb: &str, ylabel: &str| -> Vec<(String, Vec<Trace>)> {
-            (0..3)
-                .map(|i| {
-                    let named = |t: &str| t.replace("{}", AXES[i]);
-                    (
-                        named(ylabel),
-                        vec![
-                            Trace {
-                                label: named(lb),
-                                points: s.column(data_b, i),
-                                color: C_REF,
-                                dashed: false,
-                                marker: false,
-                                clipped: false,
-                            },
-                            Trace {
-                                label: named(la),
-                                points: s.column(data_a, i),
-                                color: actual,
-                                dashed: false,
-                                marker: false,
-                                clipped: false,
-                            },
-                        ],
-                    )
-                })
-                .collect()
-        };
+    Ok((who, controller_colour(&s.controller)))
+}
+
+/// Fig. 4: x, y and z against their reference, and the tracking error below them.
+pub fn fig4(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let (who, actual) = start(dir, s)?;
     // reference and actual are one line at this scale: a fourth panel shows the difference
-    let mut panels = per_axis(Q::X, "actual {}", Q::Xd, "reference {}_d", "{} (m)");
+    let mut panels = per_axis(
+        s,
+        actual,
+        (Q::X, "actual {}"),
+        (Q::Xd, "reference {}_d"),
+        "{} (m)",
+    );
     panels.push((
         "error e1 = x − x_d (mm)".into(),
         (0..3)
@@ -184,13 +151,23 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
         title: format!("Fig. 4: tracking trajectory{who}, and the tracking error"),
         panels,
     };
-    files.extend(write_figure(dir, "fig4_trajectory", &fig4)?);
-    files.extend(write_3d(
+    write_figure(dir, "fig4_trajectory", &fig4)
+}
+
+/// Fig. 4 in 3-D: the path over its reference, in the plane frame.
+pub fn fig4_3d(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let (who, _) = start(dir, s)?;
+    write_3d(
         dir,
         "fig4_trajectory_3d",
         &format!("Fig. 4: trajectory in 3-D{who}; plane frame, x up the slope"),
         &[s],
-    )?);
+    )
+}
+
+/// Fig. 5: the tracking errors e1 = x − x_d per axis, in mm, inside the barrier ±b.
+pub fn fig5(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let (who, actual) = start(dir, s)?;
     let fig5 = Figure {
         x_label: TIME.into(),
         title: format!("Fig. 5: position tracking errors e1 = x − x_d{who}"),
@@ -209,7 +186,12 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             })
             .collect(),
     };
-    files.extend(write_figure(dir, "fig5_errors", &fig5)?);
+    write_figure(dir, "fig5_errors", &fig5)
+}
+
+/// Fig. 6: the joint torques.
+pub fn fig6(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let (who, actual) = start(dir, s)?;
     let fig6 = Figure {
         x_label: TIME.into(),
         title: format!("Fig. 6: motor driving torques{who}"),
@@ -229,24 +211,37 @@ pub fn figures(dir: &Path, s: &Series) -> anyhow::Result<Vec<PathBuf>> {
             })
             .collect(),
     };
-    files.extend(write_figure(dir, "fig6_torques", &fig6)?);
+    write_figure(dir, "fig6_torques", &fig6)
+}
+
+/// Fig. 7: the fuzzy estimate Φ against the unknown dynamics f it estimates.
+pub fn fig7(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let (who, actual) = start(dir, s)?;
     let fig7 = Figure {
         x_label: TIME.into(),
         title: format!("Fig. 7: fuzzy approximation Φ of the unknown dynamics f{who}"),
         panels: per_axis(
-            Q::Phi,
-            "Φ {} (fuzzy estimate)",
-            Q::F,
-            "f {} (true)",
+            s,
+            actual,
+            (Q::Phi, "Φ {} (fuzzy estimate)"),
+            (Q::F, "f {} (true)"),
             "f and Φ along {} (N)",
         ),
     };
-    files.extend(write_figure(dir, "fig7_fuzzy", &fig7)?);
+    write_figure(dir, "fig7_fuzzy", &fig7)
+}
+
+/// Figs. 4-7 of one run (each as `.svg` and `.png`, named as [`FIGURES`]).
+pub fn figures(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for f in [fig4, fig4_3d, fig5, fig6, fig7] {
+        files.extend(f(dir, s)?);
+    }
     Ok(files)
 }
 
 /// Figs. 5 and 6 with BLF-fuzzy and SMC on shared axes (and Fig. 4 in 3-D with both).
-pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result<Vec<PathBuf>> {
+pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> crate::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
     let on = scenario_tag(&blf.scenario);
@@ -381,37 +376,4 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> anyhow::Result
         &[blf, smc],
     )?);
     Ok(files)
-}
-
-/// Runs `skinbot plot`.
-pub fn main(a: Args) -> Result<(), CliError> {
-    let mut plan = Plan::reading(&[&a.log]);
-    plan.directory("-o", &a.output)?;
-    let s = Series::from_mcap(&a.log).map_err(|e| CliError::Input(format!("{e:#}")))?;
-    // a mission's log (it has /gait/phase) gets the walk's figures
-    let names: &[&str] = if s.phases.is_empty() {
-        &FIGURES
-    } else {
-        &WALK_FIGURES
-    };
-    plan_figures(&mut plan, "-o", &a.output, names)?;
-    let files = if s.phases.is_empty() {
-        figures(&a.output, &s)?
-    } else {
-        let rows = WalkRows::from_phase_ends(&s.controller, &s.phases);
-        // the fuselage the figures draw is one skinbot-core accepts (a crafted log's is not)
-        skinbot_core::Fuselage::try_new(rows.radius).map_err(|e| {
-            CliError::Input(format!(
-                "{}: {} fuselage_radius = {}: {e}",
-                a.log.display(),
-                skinbot_log::topics::GAIT_PHASE,
-                rows.radius
-            ))
-        })?;
-        walk_figures(&a.output, &[rows], &s.phases[0].scenario)?
-    };
-    for f in files {
-        crate::say!("{}", f.display());
-    }
-    Ok(())
 }

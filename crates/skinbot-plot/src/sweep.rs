@@ -2,15 +2,16 @@
 //! total variation per controller (histograms), and a scatter of two swept parameters with
 //! every run coloured by pass (completed, within ±b, attached) or fail.
 
+use crate::error::Context;
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axes::{decimals, legend_room, tick, LegendSize};
-use super::draw::{err, frame, padded, register_font, FONT};
-use super::style::{
+use crate::axes::{decimals, legend_room, padded, tick, LegendSize};
+use crate::draw::frame;
+use crate::font::{err, register_font, FONT};
+use crate::style::{
     controller_colour, legend, printable, title_font, write_svg_png, C_BOUND, C_PASS,
 };
 use skinbot_sweep::{Column, Table};
@@ -46,7 +47,7 @@ fn histogram<DB: DrawingBackend>(
     title: &str,
     x_label: &str,
     groups: &[(String, Vec<f64>)],
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -57,7 +58,8 @@ where
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
             (a.min(*x), b.max(*x))
         });
-    let xr = padded(lo, hi, 0.02).ok_or_else(|| anyhow!("{title}: no finite values"))?;
+    let xr =
+        padded(lo, hi, 0.02).ok_or_else(|| crate::error::error!("{title}: no finite values"))?;
     let width = (xr.end - xr.start) / BINS as f64;
     let counts: Vec<Vec<usize>> = groups
         .iter()
@@ -145,7 +147,7 @@ fn scatter<DB: DrawingBackend>(
     title: &str,
     (xl, yl, pts): &Scatter,
     controllers: &[String],
-) -> anyhow::Result<()>
+) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -160,8 +162,10 @@ where
     };
     let (x0, x1) = fold(|p| p.0);
     let (y0, y1) = fold(|p| p.1);
-    let xr = padded(x0, x1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
-    let yr = padded(y0, y1, 0.05).ok_or_else(|| anyhow!("{title}: no finite points"))?;
+    let xr =
+        padded(x0, x1, 0.05).ok_or_else(|| crate::error::error!("{title}: no finite points"))?;
+    let yr =
+        padded(y0, y1, 0.05).ok_or_else(|| crate::error::error!("{title}: no finite points"))?;
     let xd = decimals(&xr, 10);
     let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
     // "NAME: pass (N)" and "NAME: fail (N)" for each controller
@@ -308,7 +312,7 @@ fn parameters(t: &Table) -> Vec<String> {
 }
 
 /// Draws the sweep figures of `t` into `dir`.
-pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> anyhow::Result<Vec<PathBuf>> {
+pub fn sweep_figures(dir: &Path, t: &Table, sweep: &str) -> crate::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     register_font();
     // the sweep by its name (the file's stem), not the path it was given by

@@ -1,0 +1,102 @@
+//! The figures of skinbot, as SVG and as PNG (the SVG rasterised at twice its size, for
+//! print): the paper's Figs. 4-7 of a run ([`paper`]), the BLF-vs-SMC comparison, a walk's
+//! footholds, phases and 3-D view ([`walk`]), a sweep's distributions ([`sweep`]), all drawn
+//! from a log read back ([`Series::from_mcap`], which streams it in bounded memory) or from
+//! the run's own samples ([`Series::push`]).
+//!
+//! One style holds in every figure: the colours of the controllers and quantities, a frame
+//! round each chart, plain-decimal ticks, units on every axis, and a title that names the
+//! scenario. Text is DejaVu Sans compiled into the binary (the `dejavu` crate), laid out by
+//! plotters and outlined for the rasteriser (`glyphs`), so figures are the same on a machine
+//! with no fonts installed.
+//!
+//! Fig. 5 from a log, in four lines:
+//!
+//! ```no_run
+//! # fn main() -> Result<(), skinbot_plot::Error> {
+//! use std::path::Path;
+//! let s = skinbot_plot::Series::from_mcap(Path::new("paper-blf-fuzzy.mcap"))?;
+//! for f in skinbot_plot::paper::fig5(Path::new("figures"), &s)? {
+//!     println!("{}", f.display()); // figures/fig5_errors.svg, .png
+//! }
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! The modules form a DAG: `font`, `glyphs`, `axes` ← `style` ← `draw` ← `view3d` ←
+//! `paper`, `walk`, `sweep`; `series` and `rows` hold the data. Depends on skinbot-log (the
+//! reader), skinbot-sweep (the table a sweep's figures draw), skinbot-scenario (a walk's
+//! summary) and skinbot-files (every file through a temporary); writes nothing to stdout or
+//! stderr.
+
+#![deny(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+use skinbot_files::Plan;
+
+mod axes;
+mod draw;
+mod error;
+mod font;
+mod glyphs;
+pub mod paper;
+mod rows;
+mod series;
+mod style;
+pub mod sweep;
+mod view3d;
+pub mod walk;
+
+pub use error::{Error, Result};
+pub use paper::{compare_figures, figures, COMPARE_FIGURES, FIGURES};
+pub use rows::{WalkRow, WalkRows};
+pub use series::{Series, Q};
+pub use sweep::{sweep_figures, SWEEP_FIGURES};
+pub use walk::{walk_figures, WALK_FIGURES};
+
+/// Checks the figure files `names` in `dir` (given by `flag`) as outputs of `plan`, before
+/// anything runs: `dir` must be a directory or not exist, and every figure must be a file
+/// that may be replaced.
+pub fn plan_figures(
+    plan: &mut Plan,
+    flag: &str,
+    dir: &Path,
+    names: &[&str],
+) -> std::result::Result<(), skinbot_files::Error> {
+    plan.directory(flag, dir)?;
+    for name in names {
+        for ext in ["svg", "png"] {
+            plan.output("figure", &dir.join(format!("{name}.{ext}")))?;
+        }
+    }
+    Ok(())
+}
+
+/// The figures a log read back gets: a walk's (it has `/gait/phase`) or a run's Figs. 4-7.
+pub fn log_figure_names(s: &Series) -> &'static [&'static str] {
+    if s.phases.is_empty() {
+        &FIGURES
+    } else {
+        &WALK_FIGURES
+    }
+}
+
+/// Draws the figures of the log `log` read back as `s` into `dir` (those of
+/// [`log_figure_names`]).
+pub fn log_figures(dir: &Path, log: &Path, s: &Series) -> Result<Vec<PathBuf>> {
+    if s.phases.is_empty() {
+        return figures(dir, s);
+    }
+    let rows = WalkRows::from_phase_ends(&s.controller, &s.phases);
+    // the fuselage the figures draw is one skinbot-core accepts (a crafted log's is not)
+    skinbot_core::Fuselage::try_new(rows.radius).map_err(|e| {
+        Error::Input(format!(
+            "{}: {} fuselage_radius = {}: {e}",
+            log.display(),
+            skinbot_log::topics::GAIT_PHASE,
+            rows.radius
+        ))
+    })?;
+    walk_figures(dir, &[rows], &s.phases[0].scenario)
+}
