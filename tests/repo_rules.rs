@@ -1,6 +1,8 @@
 //! Rules of the source tree that review alone does not keep: no source file in `crates/`
-//! longer than 500 lines, and the modules of skinbot-sim form a DAG (no module imports one
-//! that imports it back, directly or through others); the README's gallery is there.
+//! longer than 500 lines; the modules of every crate form a DAG (no module imports one that
+//! imports it back, directly or through others); the crates depend on each other only
+//! downwards (from `cargo metadata`), with argument parsing and progress bars in the command
+//! line alone; no library prints; the README's gallery is there.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -89,14 +91,22 @@ fn crate_refs_reads_every_form() {
     assert_eq!(r, want);
 }
 
-#[test]
-fn skinbot_sim_modules_form_a_dag() {
-    let src = workspace_root().join("crates/skinbot-sim/src");
+/// The module graph of one crate: each top-level module (a file or a directory of
+/// `src/`, all its files together) and the top-level modules it names. `crate::m` paths
+/// count, and so do `super::m` paths in a top-level file (whose parent is the crate root); a
+/// name the crate root re-exports (`pub use plant::Plant;`) stands for its module, so that
+/// a cycle through `use crate::Plant;` is seen too.
+fn module_graph(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for e in std::fs::read_dir(&src).unwrap() {
+    let root_file = ["lib.rs", "main.rs"]
+        .iter()
+        .map(|f| src.join(f))
+        .find(|p| p.is_file())
+        .expect("a crate root");
+    for e in std::fs::read_dir(src).unwrap() {
         let p = e.unwrap().path();
         let name = p.file_stem().unwrap().to_string_lossy().to_string();
-        if name == "lib" {
+        if name == "lib" || name == "main" {
             continue;
         }
         let mut files = Vec::new();
@@ -107,17 +117,27 @@ fn skinbot_sim_modules_form_a_dag() {
         }
         let deps = graph.entry(name.clone()).or_default();
         for f in files {
-            deps.extend(crate_refs(&std::fs::read_to_string(f).unwrap()));
+            // code only: a doc link to another module ([`crate::dynamics`]) is no import
+            let text: String = std::fs::read_to_string(&f)
+                .unwrap()
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .collect::<Vec<_>>()
+                .join("\n");
+            deps.extend(crate_refs(&text));
+            let top_level = f.parent() == Some(src)
+                || f.file_name().is_some_and(|n| n == "mod.rs")
+                    && f.parent().and_then(Path::parent) == Some(src);
+            if top_level {
+                deps.extend(crate_refs(&text.replace("super::", "crate::")));
+            }
         }
         deps.remove(&name);
     }
-    assert!(graph.len() >= 8, "modules: {:?}", graph.keys());
     let modules: BTreeSet<String> = graph.keys().cloned().collect();
-    // a name lib.rs re-exports (`pub use plant::Plant;`) stands for its module, so that a
-    // cycle through `use crate::Plant;` is seen too
-    let lib = std::fs::read_to_string(src.join("lib.rs")).unwrap();
+    let root = std::fs::read_to_string(root_file).unwrap();
     let mut reexport: BTreeMap<String, String> = BTreeMap::new();
-    for line in lib
+    for line in root
         .lines()
         .filter_map(|l| l.trim().strip_prefix("pub use "))
     {
@@ -125,55 +145,327 @@ fn skinbot_sim_modules_form_a_dag() {
             continue;
         };
         for item in items.trim_matches(|c| c == '{' || c == '}').split(',') {
-            reexport.insert(item.trim().to_string(), module.to_string());
+            let item = item.trim();
+            let item = item.rsplit("::").next().unwrap_or(item);
+            reexport.insert(item.to_string(), module.to_string());
         }
     }
-    assert_eq!(
-        reexport.get("Plant").map(String::as_str),
-        Some("plant"),
-        "{reexport:?}"
-    );
     for (name, deps) in graph.iter_mut() {
         let mapped: BTreeSet<String> = deps
             .iter()
             .map(|d| reexport.get(d).cloned().unwrap_or_else(|| d.clone()))
-            .filter(|d| modules.contains(d) && d != name) // lib.rs items (NS_PER_S) are not modules
+            .filter(|d| modules.contains(d) && d != name) // root items (NS_PER_S) are not modules
             .collect();
         *deps = mapped;
     }
-    // depth-first search for a back edge
+    graph
+}
+
+/// A cycle of `graph` (`a -> b -> a`), or none: a depth-first search for a back edge.
+fn find_cycle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<Vec<String>> {
     fn visit(
         m: &str,
         graph: &BTreeMap<String, BTreeSet<String>>,
         state: &mut BTreeMap<String, u8>,
         stack: &mut Vec<String>,
-    ) {
+    ) -> Option<Vec<String>> {
         match state.get(m) {
-            Some(2) => return,
-            Some(1) => panic!("import cycle: {} -> {m}", stack.join(" -> ")),
+            Some(2) => return None,
+            Some(1) => {
+                let from = stack.iter().position(|s| s == m).unwrap_or(0);
+                let mut cycle = stack[from..].to_vec();
+                cycle.push(m.to_string());
+                return Some(cycle);
+            }
             _ => {}
         }
         state.insert(m.to_string(), 1);
         stack.push(m.to_string());
-        for d in &graph[m] {
-            visit(d, graph, state, stack);
+        for d in graph.get(m).into_iter().flatten() {
+            if let Some(c) = visit(d, graph, state, stack) {
+                return Some(c);
+            }
         }
         stack.pop();
         state.insert(m.to_string(), 2);
+        None
     }
     let mut state = BTreeMap::new();
-    for m in graph.keys() {
-        visit(m, &graph, &mut state, &mut Vec::new());
+    graph
+        .keys()
+        .find_map(|m| visit(m, graph, &mut state, &mut Vec::new()))
+}
+
+/// Every crate of `crates/`.
+fn crate_dirs() -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(workspace_root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("Cargo.toml").is_file())
+        .collect();
+    dirs.sort();
+    dirs
+}
+
+#[test]
+fn the_modules_of_every_crate_form_a_dag() {
+    let dirs = crate_dirs();
+    assert!(dirs.len() >= 9, "{dirs:?}");
+    for dir in &dirs {
+        let graph = module_graph(&dir.join("src"));
+        if let Some(c) = find_cycle(&graph) {
+            panic!("{}: import cycle {}", dir.display(), c.join(" -> "));
+        }
     }
-    // and the graph is not trivially empty: a scenario builds the runner (and the gait's
-    // phases), the runner does not know scenarios; the metrics use the sample
+    // the graphs are not trivially empty: in the simulator the runner uses the sample and the
+    // gait runs phases with the runner, not the other way round; in the log the writer uses
+    // the scenes, which write through `out`; the core's faults name the limit
+    let sim = module_graph(&workspace_root().join("crates/skinbot-sim/src"));
     assert!(
-        graph["scenario"].contains("run")
-            && graph["gait"].contains("run")
-            && !graph["run"].contains("scenario")
-            && graph["metrics"].contains("sample"),
-        "{graph:?}"
+        sim["gait"].contains("run")
+            && !sim["run"].contains("gait")
+            && sim["metrics"].contains("sample"),
+        "{sim:?}"
     );
+    let log = module_graph(&workspace_root().join("crates/skinbot-log/src"));
+    assert!(
+        log["writer"].contains("scene")
+            && log["scene"].contains("out")
+            && !log["scene"].contains("writer"),
+        "{log:?}"
+    );
+    let core = module_graph(&workspace_root().join("crates/skinbot-core/src"));
+    assert!(
+        core["fault"].contains("limit") && core["adhesion"].contains("fault"),
+        "{core:?}"
+    );
+}
+
+#[test]
+fn a_planted_cycle_is_found() {
+    let g = |edges: &[(&str, &str)]| {
+        let mut g: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for (a, b) in edges {
+            g.entry(a.to_string()).or_default().insert(b.to_string());
+            g.entry(b.to_string()).or_default();
+        }
+        g
+    };
+    assert_eq!(find_cycle(&g(&[("a", "b"), ("b", "c"), ("a", "c")])), None);
+    let c = find_cycle(&g(&[("a", "b"), ("b", "c"), ("c", "a"), ("c", "d")])).unwrap();
+    assert_eq!(c.first(), c.last());
+    assert_eq!(c.len(), 4, "{c:?}");
+    // and the graph of real files: a module naming the crate root's re-export of another
+    // module, which names it back, is a cycle
+    let dir = std::env::temp_dir().join(format!("skinbot-rules-{}", std::process::id()));
+    let src = dir.join("src");
+    std::fs::create_dir_all(src.join("d")).unwrap();
+    std::fs::write(
+        src.join("lib.rs"),
+        "mod a;\nmod b;\nmod d;\npub use b::Thing;\n",
+    )
+    .unwrap();
+    std::fs::write(src.join("a.rs"), "use crate::Thing;\n").unwrap();
+    std::fs::write(
+        src.join("b.rs"),
+        "pub struct Thing;\nfn f() { super::d::g() }\n",
+    )
+    .unwrap();
+    std::fs::write(src.join("d/mod.rs"), "mod e;\n").unwrap();
+    std::fs::write(src.join("d/e.rs"), "use crate::a;\nuse super::e;\n").unwrap();
+    let graph = module_graph(&src);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(graph["a"], ["b".to_string()].into(), "{graph:?}");
+    assert_eq!(graph["b"], ["d".to_string()].into(), "{graph:?}");
+    assert_eq!(graph["d"], ["a".to_string()].into(), "{graph:?}");
+    let c = find_cycle(&graph).expect("a -> b -> d -> a");
+    assert_eq!(c.len(), 4, "{c:?}");
+}
+
+/// The skinbot crates each crate may depend on (normal dependencies): the layers point down,
+/// and the command line is the only crate on top.
+const ALLOWED: &[(&str, &[&str])] = &[
+    ("skinbot-core", &[]),
+    ("skinbot-files", &[]),
+    ("skinbot-sim", &["skinbot-core"]),
+    (
+        "skinbot-scenario",
+        &["skinbot-core", "skinbot-sim", "skinbot-files"],
+    ),
+    ("skinbot-sweep", &["skinbot-scenario", "skinbot-files"]),
+    (
+        "skinbot-log",
+        &[
+            "skinbot-core",
+            "skinbot-sim",
+            "skinbot-scenario",
+            "skinbot-files",
+        ],
+    ),
+    ("skinbot-live", &["skinbot-log"]),
+    (
+        "skinbot-plot",
+        &[
+            "skinbot-core",
+            "skinbot-sim",
+            "skinbot-scenario",
+            "skinbot-sweep",
+            "skinbot-log",
+            "skinbot-files",
+        ],
+    ),
+    (
+        "skinbot-cli",
+        &[
+            "skinbot-core",
+            "skinbot-files",
+            "skinbot-sim",
+            "skinbot-scenario",
+            "skinbot-sweep",
+            "skinbot-log",
+            "skinbot-live",
+            "skinbot-plot",
+        ],
+    ),
+];
+
+/// Crates only the command line may use: argument parsing and terminal progress.
+const CLI_ONLY: &[&str] = &["clap", "indicatif"];
+
+/// The normal dependencies of each workspace member, from `cargo metadata`'s JSON.
+fn normal_deps(metadata: &serde_json::Value) -> BTreeMap<String, BTreeSet<String>> {
+    let mut out = BTreeMap::new();
+    for p in metadata["packages"].as_array().unwrap() {
+        let deps = p["dependencies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|d| d["kind"].is_null())
+            .map(|d| d["name"].as_str().unwrap().to_string())
+            .collect();
+        out.insert(p["name"].as_str().unwrap().to_string(), deps);
+    }
+    out
+}
+
+/// Every dependency that breaks the layering: a skinbot crate a crate may not use, a crate
+/// that is not in [`ALLOWED`], or a command-line crate below the command line.
+fn forbidden_edges(deps: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
+    let mut bad = Vec::new();
+    for (krate, uses) in deps {
+        if !krate.starts_with("skinbot-")
+            || krate == "skinbot-bench"
+            || krate == "skinbot-workspace"
+        {
+            continue;
+        }
+        let Some((_, allowed)) = ALLOWED.iter().find(|(k, _)| k == krate) else {
+            bad.push(format!("{krate} is not in the layering"));
+            continue;
+        };
+        for d in uses {
+            if d.starts_with("skinbot-") && !allowed.contains(&d.as_str()) {
+                bad.push(format!("{krate} -> {d}"));
+            }
+            if krate != "skinbot-cli" && CLI_ONLY.contains(&d.as_str()) {
+                bad.push(format!(
+                    "{krate} -> {d} (only the command line parses arguments and draws progress)"
+                ));
+            }
+        }
+    }
+    bad
+}
+
+#[test]
+fn crate_dependencies_point_down() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
+        .current_dir(workspace_root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let deps = normal_deps(&meta);
+    for (krate, _) in ALLOWED {
+        assert!(
+            deps.contains_key(*krate),
+            "{krate} is not a workspace member"
+        );
+    }
+    assert_eq!(forbidden_edges(&deps), Vec::<String>::new());
+    // the table itself is a layering: no crate may use one that may use it
+    for (k, allowed) in ALLOWED {
+        for a in *allowed {
+            let (_, below) = ALLOWED.iter().find(|(x, _)| x == a).unwrap();
+            assert!(!below.contains(k), "{k} and {a} may use each other");
+        }
+    }
+    // a planted upward edge, and clap below the command line, are refused
+    let mut planted = deps.clone();
+    planted
+        .get_mut("skinbot-sim")
+        .unwrap()
+        .insert("skinbot-log".into());
+    planted
+        .get_mut("skinbot-log")
+        .unwrap()
+        .insert("clap".into());
+    let bad = forbidden_edges(&planted);
+    assert!(
+        bad.contains(&"skinbot-sim -> skinbot-log".to_string()),
+        "{bad:?}"
+    );
+    assert!(
+        bad.iter().any(|b| b.starts_with("skinbot-log -> clap")),
+        "{bad:?}"
+    );
+}
+
+/// What writes to the terminal (libraries return values and take callbacks instead).
+const PRINTS: &[&str] = &[
+    "println!",
+    "print!(",
+    "eprintln!",
+    "eprint!(",
+    "dbg!",
+    "stdout()",
+    "stderr()",
+];
+
+#[test]
+fn no_library_writes_to_stdout_or_stderr() {
+    let mut found = Vec::new();
+    for dir in crate_dirs() {
+        if dir.ends_with("skinbot-cli") {
+            continue;
+        }
+        let mut files = Vec::new();
+        rust_files(&dir.join("src"), &mut files);
+        for f in files {
+            for (i, line) in std::fs::read_to_string(&f).unwrap().lines().enumerate() {
+                let code = line.trim_start();
+                if code.starts_with("//") {
+                    continue; // documentation (an example's println! is the caller's)
+                }
+                if PRINTS.iter().any(|p| code.contains(p)) {
+                    found.push(format!("{}:{}: {code}", f.display(), i + 1));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "{found:#?}");
 }
 
 /// The README's gallery: every file it links or shows exists, and every committed figure is

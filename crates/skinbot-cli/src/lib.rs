@@ -1,5 +1,9 @@
-//! The library behind the `skinbot` binary: one module per subcommand, the MCAP logger and
-//! the figures. `main.rs` only parses arguments and maps [`CliError`] to exit codes.
+//! The `skinbot` command line, a shell over the libraries: one module per subcommand (its
+//! arguments, its terminal output), the terminal streams (`console`) and the exit codes
+//! ([`CliError`]). What a command computes (a run and its log, a sweep, the figures) is
+//! the libraries'; `main.rs` only parses arguments and maps [`CliError`] to exit codes.
+
+#![deny(missing_docs)]
 
 pub mod compare;
 pub mod console;

@@ -8,11 +8,10 @@
 //! section 9): eq. (1)'s inertia and eq. (4)'s centre of mass are not one rigid body; it uses
 //! both, as the plant does.
 
-use core::fmt;
-
 use nalgebra::Vector3;
 
 use crate::fault::Fault;
+pub use crate::limit::AdhesionLimit;
 use crate::params::Model;
 use crate::validate::{check, Limit, ParamError};
 use crate::{c, Real};
@@ -123,37 +122,6 @@ impl<T: Real> SuctionCups<T> {
     /// Preload P = n Δp A_c, N: what presses the holder onto the skin.
     pub fn preload(&self) -> T {
         c::<T>(f64::from(self.count)) * self.vacuum * self.cup_area
-    }
-}
-
-/// Which limit the adhesion margin comes from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AdhesionLimit {
-    /// The holder is pulled off the skin (N → 0).
-    Detach,
-    /// The holder slides along the skin (the shear margin, sliding the larger share).
-    Slip,
-    /// The centre of pressure leaves the cup polygon: the holder tips over an edge.
-    Tip,
-    /// The holder spins about the normal (the shear margin, spinning the larger share).
-    Twist,
-}
-
-impl AdhesionLimit {
-    /// `detach`, `slip`, `tip` or `twist`.
-    pub fn name(self) -> &'static str {
-        match self {
-            AdhesionLimit::Detach => "detach",
-            AdhesionLimit::Slip => "slip",
-            AdhesionLimit::Tip => "tip",
-            AdhesionLimit::Twist => "twist",
-        }
-    }
-}
-
-impl fmt::Display for AdhesionLimit {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
     }
 }
 

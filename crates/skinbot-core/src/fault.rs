@@ -7,7 +7,7 @@
 
 use core::fmt;
 
-use crate::adhesion::AdhesionLimit;
+use crate::limit::AdhesionLimit;
 
 /// A Cartesian axis, for faults that concern one component.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -28,6 +28,7 @@ pub mod fault;
 pub mod fuselage;
 pub mod fuzzy;
 pub mod kinematics;
+pub mod limit;
 pub mod params;
 pub mod reference;
 pub mod smc;

@@ -10,6 +10,28 @@
 //!   typed values, from either encoding.
 //! - Running: [`record`] runs a scenario (or walks a mission) with its log.
 //!
+//! The paper's run with its log, in a dozen lines:
+//!
+//! ```
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
+//! # let tmp = tempfile::tempdir()?;
+//! # let log_path = tmp.path().join("paper.mcap");
+//! use std::path::Path;
+//! use skinbot_log::{record, Encoding, LogSpec};
+//! use skinbot_scenario::Scenario;
+//!
+//! let scenario = Scenario::load(Path::new("scenarios/paper.toml"))?;
+//! let spec = LogSpec { path: Some(&log_path), every: 1, encoding: Encoding::Protobuf };
+//! let (result, summary, log) =
+//!     record::run(&scenario, scenario.kind(), Some(spec), None, |_sample| true)?;
+//! assert!(result.completed && log.is_some());
+//! println!("{}", summary.one_line()); // completed blf-fuzzy: ok after 20000 steps; ...
+//! # assert_eq!(result.steps, 20_000);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! The modules form a DAG: `topics`, `messages` ← `wire`, `encoding` ← `out` ← `scene` ←
 //! `walk_scene` ← `writer` ← `walk` ← `record`; `reader` beside them. This crate depends on
 //! skinbot-core, -sim and -scenario (what a log holds), and skinbot-files (how it is

@@ -2,14 +2,31 @@
 //! reader (never read whole, so a log of any length takes bounded memory), its messages
 //! decoded from either encoding into skinbot's types, and checked to be a skinbot log.
 //!
-//! ```no_run
-//! # fn main() -> skinbot_log::Result<()> {
+//! e1's range of a run, read back from its log:
+//!
+//! ```
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
+//! # let tmp = tempfile::tempdir()?;
+//! # let log_path = tmp.path().join("paper.mcap");
+//! # let s = skinbot_scenario::Scenario::load(std::path::Path::new("scenarios/paper.toml"))?;
+//! # let spec = skinbot_log::LogSpec { path: Some(&log_path), every: 1, encoding: Default::default() };
+//! # let (_, summary, _) = skinbot_log::record::run(&s, s.kind(), Some(spec), None, |_| true)?;
 //! use skinbot_log::reader::{Item, Reader};
-//! for item in Reader::open(std::path::Path::new("paper-blf-fuzzy.mcap"))? {
-//!     if let Item::Sample(s) = item? {
-//!         println!("{} ns: x = {:?}", s.time_ns, s.cartesian.x);
+//!
+//! let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+//! for item in Reader::open(&log_path)? {
+//!     if let Item::Sample(sample) = item? {
+//!         for (i, e) in sample.cartesian.e1.f64s().into_iter().enumerate() {
+//!             (lo[i], hi[i]) = (lo[i].min(e), hi[i].max(e));
+//!         }
 //!     }
 //! }
+//! println!("e1 x in ({:.5}, {:.5}) m", lo[0], hi[0]);
+//! // the log holds f32s: the run's own range, rounded
+//! # for i in 0..3 {
+//! #     assert_eq!((lo[i], hi[i]), ((summary.error_min[i] as f32).into(), (summary.error_max[i] as f32).into()));
+//! # }
 //! # Ok(())
 //! # }
 //! ```

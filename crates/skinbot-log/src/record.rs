@@ -1,21 +1,7 @@
 //! A run, or a walk, with its log: the scenario run (or its mission walked) with the
 //! [`Logger`] taking every sample, the start and the end on `/log` and `/events`, and the
 //! log finished. What `skinbot run` and `compare` do, for any caller.
-//!
-//! ```no_run
-//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! use std::path::Path;
-//! use skinbot_log::{record, Encoding, LogSpec};
-//! use skinbot_scenario::Scenario;
-//!
-//! let s = Scenario::load(Path::new("scenarios/paper.toml"))?;
-//! let spec = LogSpec { path: Some(Path::new("paper.mcap")), every: 1, encoding: Encoding::Protobuf };
-//! let (result, summary, log) = record::run(&s, s.kind(), Some(spec), None, |_| true)?;
-//! assert!(result.completed && log.is_some());
-//! println!("{}", summary.one_line());
-//! # Ok(())
-//! # }
-//! ```
+//! (An example is in the crate's documentation.)
 
 use std::path::PathBuf;
 

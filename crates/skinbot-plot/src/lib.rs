@@ -10,15 +10,22 @@
 //! plotters and outlined for the rasteriser (`glyphs`), so figures are the same on a machine
 //! with no fonts installed.
 //!
-//! Fig. 5 from a log, in four lines:
+//! Fig. 5 from a log:
 //!
-//! ```no_run
-//! # fn main() -> Result<(), skinbot_plot::Error> {
-//! use std::path::Path;
-//! let s = skinbot_plot::Series::from_mcap(Path::new("paper-blf-fuzzy.mcap"))?;
-//! for f in skinbot_plot::paper::fig5(Path::new("figures"), &s)? {
-//!     println!("{}", f.display()); // figures/fig5_errors.svg, .png
+//! ```
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
+//! # let tmp = tempfile::tempdir()?;
+//! # let log_path = tmp.path().join("paper-blf-fuzzy.mcap");
+//! # let s = skinbot_scenario::Scenario::load(std::path::Path::new("scenarios/paper.toml"))?;
+//! # let spec = skinbot_log::LogSpec { path: Some(&log_path), every: 1, encoding: Default::default() };
+//! # skinbot_log::record::run(&s, s.kind(), Some(spec), None, |_| true)?;
+//! # let figures = tmp.path().join("figures");
+//! let s = skinbot_plot::Series::from_mcap(&log_path)?;
+//! for f in skinbot_plot::paper::fig5(&figures, &s)? {
+//!     println!("{}", f.display()); // figures/fig5_errors.svg, figures/fig5_errors.png
 //! }
+//! # assert!(figures.join("fig5_errors.png").is_file() && figures.join("fig5_errors.svg").is_file());
 //! # Ok(())
 //! # }
 //! ```

@@ -11,6 +11,8 @@
 //! nothing to stdout or stderr. Everything here is `f64`; the controllers come from
 //! `skinbot-core` unchanged, so what runs here is what runs in firmware.
 
+#![deny(missing_docs)]
+
 pub mod controller;
 pub mod environment;
 pub mod gait;
