@@ -493,7 +493,8 @@ fn cluster_indexes_and_names_are_checked() {
 }
 
 /// A part stopped by a signal is refused by `sweep-merge` unless `--allow-incomplete`, which
-/// merges what finished.
+/// merges what finished. (Its cases are 100 s runs, some 0.2 s each in the release build, so
+/// that the signal 0.8 s in falls in the middle of the part's 30.)
 #[cfg(unix)]
 #[test]
 fn an_incomplete_part_is_merged_only_when_asked() {
@@ -502,7 +503,7 @@ fn an_incomplete_part_is_merged_only_when_asked() {
     std::fs::write(
         dir.join("long.toml"),
         format!(
-            "scenario = {paper:?}\nsamples = 60\nseed = 3\nset = [\"simulation.duration_s=20\"]\n\
+            "scenario = {paper:?}\nsamples = 60\nseed = 3\nset = [\"simulation.duration_s=100\"]\n\
              [[parameter]]\nkey = \"robot.m1\"\nuniform = {{ low = 5.0, high = 7.0 }}\n"
         ),
     )

@@ -50,7 +50,7 @@ MISSION = {"/gait": "skinbot.Gait", "/gait/phase": "skinbot.PhaseEnd"}
 HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait",
              "/scene", "/scene/path"}
 SCHEMA_ENCODING = {"protobuf": "protobuf", "json": "jsonschema"}
-SCHEMAS = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "skinbot-cli", "schemas")
+SCHEMAS = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "skinbot-log", "schemas")
 
 
 def json_schema_file(name):
