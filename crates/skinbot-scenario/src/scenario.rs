@@ -111,4 +111,3 @@ impl Scenario {
         &self.simulation
     }
 }
-
