@@ -79,6 +79,12 @@ fn arr(v: &Vector3<f64>) -> serde_json::Value {
     json!([v.x, v.y, v.z])
 }
 
+/// The parameters under `gravity` (refused only for a slope beyond the paper potential's 90°).
+fn with_gravity(p: RobotParams<f64>, gravity: Gravity) -> Result<RobotParams<f64>, CliError> {
+    p.with_gravity(gravity)
+        .map_err(|e| CliError::Input(format!("--gravity {}: {e}", gravity.name())))
+}
+
 /// Runs `skinbot inspect`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let (mut params, cups) = match &a.robot {
@@ -86,8 +92,8 @@ pub fn main(a: Args) -> Result<(), CliError> {
         None => (RobotParams::paper(), SuctionCups::paper()),
     };
     match a.gravity {
-        Some(GravityArg::Paper) => params = params.with_gravity(Gravity::Paper),
-        Some(GravityArg::Exact) => params = params.with_gravity(Gravity::Exact),
+        Some(GravityArg::Paper) => params = with_gravity(params, Gravity::Paper)?,
+        Some(GravityArg::Exact) => params = with_gravity(params, Gravity::Exact)?,
         None => {}
     }
     if let Some(deg) = a.alpha_deg {
@@ -121,7 +127,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let c = model.coriolis(&q, &qd);
     let cq = model.coriolis_qd(&q, &qd);
     let g = model.gravity(&q);
-    let exact = Model::try_new(params.with_gravity(Gravity::Exact), Guards::paper())
+    let exact = Model::try_new(with_gravity(params, Gravity::Exact)?, Guards::paper())
         .map_err(|e| CliError::Input(e.to_string()))?;
     let g_exact = exact.gravity(&q);
     // every number reported must be a number: JSON would say null, the text inf

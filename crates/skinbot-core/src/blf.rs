@@ -172,6 +172,22 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         }
     }
 
+    /// A state whose estimate starts at `phi0`, Φ(0) = φ0 (θ's row i all φ0_i: ξ sums to 1):
+    /// the known load at the start, as a frame about to release its cups pre-loads its
+    /// actuators with it (at rest, f = −Gx). Non-finite entries start at 0.
+    pub fn init_state_with(&self, phi0: &Vector3<T>) -> BlfState<T, R> {
+        let mut theta = SMatrix::<T, 3, R>::zeros();
+        for (i, v) in phi0.iter().enumerate() {
+            if v.is_finite() {
+                theta.row_mut(i).fill(*v);
+            }
+        }
+        BlfState {
+            theta,
+            last_tau: Vector3::zeros(),
+        }
+    }
+
     /// One sample of eq. (35) and the adaptive law (37). On `Err` the state is unchanged.
     pub fn step(
         &self,

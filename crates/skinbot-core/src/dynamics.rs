@@ -254,6 +254,8 @@ mod tests {
     use super::*;
     use crate::testutil::*;
 
+    mod belly;
+
     fn mass_is_spd<T: Real>() {
         for m in models::<T>() {
             for q in sample_q::<T>() {
@@ -310,8 +312,10 @@ mod tests {
     fn exact_gravity_is_the_weight_of_the_centre_of_mass<T: Real>(tol: f64) {
         for m in models::<T>() {
             let p = *m.params();
-            let exact = Model::try_new(p.with_gravity(Gravity::Exact), *m.guards()).unwrap();
-            let paper = Model::try_new(p.with_gravity(Gravity::Paper), *m.guards()).unwrap();
+            let exact =
+                Model::try_new(p.with_gravity(Gravity::Exact).unwrap(), *m.guards()).unwrap();
+            let paper =
+                Model::try_new(p.with_gravity(Gravity::Paper).unwrap(), *m.guards()).unwrap();
             let g_vec = Vector3::new(p.alpha().sin(), T::zero(), p.alpha().cos()) * -p.g();
             for q in sample_q::<T>() {
                 let r = p.k() * q.y;

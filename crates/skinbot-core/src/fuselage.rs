@@ -6,8 +6,10 @@
 //!   and the plane frame takes x = +X (along the fuselage).
 //! - 0 < |φ| < 90°: the upper side, inclined by α = |φ|; x points up the slope (towards the
 //!   crown), so the world's gravity is −g (sinα, 0, cosα) in the plane frame (section 8).
-//! - |φ| = 90°: a vertical side. |φ| > 90°: under the belly (the plane frame is defined, but
-//!   the joint model refuses |α| > 90°).
+//! - |φ| = 90°: a vertical side. |φ| > 90°: the lower side and the belly (MODEL.md section
+//!   12): x still points towards the crown, (0, 1, 0) at φ = 180°, and gravity gains a normal
+//!   component that pulls the holder off the skin; only the exact gravity potential holds
+//!   there (the joint model refuses |α| > 90° with the paper's).
 //!
 //! No heap, no panics; generic over f32/f64.
 
@@ -210,6 +212,37 @@ mod tests {
             Vector3::x(),
             "+X at the crown"
         );
+    }
+
+    /// MODEL.md section 12: the plane-frame gravity on the whole ring against the world's
+    /// (0, 0, −g), pinned at the side, under the lower side and under the belly; and the plane
+    /// frame's x at φ = 180° is +Y.
+    #[test]
+    fn gravity_in_the_plane_frame_round_the_ring() {
+        let f = Fuselage::<f64>::paper();
+        let g = 9.81;
+        let h = g * 0.5f64.sqrt();
+        for (deg, want) in [
+            (90.0, [-g, 0.0, 0.0]),
+            (-90.0, [-g, 0.0, 0.0]),
+            (135.0, [-h, 0.0, h]),
+            (-135.0, [-h, 0.0, h]),
+            (180.0, [0.0, 0.0, g]),
+        ] {
+            let fr = f.frame(&SkinPoint {
+                s: 0.4,
+                phi: f64::to_radians(deg),
+            });
+            let got = fr.axes.tr_mul(&Vector3::new(0.0, 0.0, -g));
+            let want = Vector3::new(want[0], want[1], want[2]);
+            assert!((got - want).norm() < 1e-12, "φ = {deg}°: {got} vs {want}");
+        }
+        let belly = f.frame(&SkinPoint {
+            s: 0.0,
+            phi: core::f64::consts::PI,
+        });
+        assert!((belly.axes.column(0).into_owned() - Vector3::y()).norm() < 1e-12);
+        assert!((belly.origin - Vector3::new(0.0, 0.0, -1.98)).norm() < 1e-12);
     }
 
     /// The skin below the tangent plane, against the cylinder itself: the point found is on

@@ -21,10 +21,29 @@ pub const PITCH_MAX: Limit = Limit::Within {
     hi_open: true,
 };
 
+/// The limit on an inclination α under exact gravity: |α| ≤ 180° (MODEL.md section 12: the
+/// skin under a fuselage's belly, where gravity pulls the holder off the skin).
+pub const INCLINATION_EXACT: Limit = Limit::Within {
+    lo: -core::f64::consts::PI,
+    hi: core::f64::consts::PI,
+    lo_open: false,
+    hi_open: false,
+};
+
 /// Checks an inclination α (rad) of the plane: finite, |α| ≤ 90°. The rule used by
-/// [`RobotParams`] and by every slope built from it.
+/// [`RobotParams`] under the paper's potential and by every plane scenario's slope.
 pub fn check_inclination<T: Real>(alpha: T) -> Result<T, ParamError> {
     check("alpha", alpha, INCLINATION).map_err(ParamError::in_radians)
+}
+
+/// Checks an inclination α (rad) for a model with `gravity`: |α| ≤ 90° for the paper's
+/// potential (eq. 4 belongs to the plane of section 3), |α| ≤ 180° for the exact one.
+pub fn check_inclination_for<T: Real>(alpha: T, gravity: Gravity) -> Result<T, ParamError> {
+    let limit = match gravity {
+        Gravity::Paper => INCLINATION,
+        Gravity::Exact => INCLINATION_EXACT,
+    };
+    check("alpha", alpha, limit).map_err(ParamError::in_radians)
 }
 
 /// Which gravity potential the joint-space model uses (MODEL.md section 8, E12).
@@ -91,11 +110,13 @@ impl<T: Real> RobotParams<T> {
         })
     }
 
-    /// The same parameters with the gravity potential `gravity`.
-    #[must_use]
-    pub fn with_gravity(mut self, gravity: Gravity) -> Self {
+    /// The same parameters with the gravity potential `gravity`; refused when α is beyond
+    /// what that potential allows (|α| > 90° for the paper's, see
+    /// [`check_inclination_for`]).
+    pub fn with_gravity(mut self, gravity: Gravity) -> Result<Self, ParamError> {
+        check_inclination_for(self.alpha, gravity)?;
         self.gravity = gravity;
-        self
+        Ok(self)
     }
 
     /// The gravity potential the model uses.
@@ -146,11 +167,12 @@ impl<T: Real> RobotParams<T> {
         self.m1 / self.length
     }
 
-    /// The same robot on a plane of inclination `alpha` (rad), checked like
-    /// [`RobotParams::try_new`] checks it; used for a changing slope.
+    /// The same robot on a plane of inclination `alpha` (rad), checked for the potential in
+    /// use ([`check_inclination_for`]: |α| ≤ 90°, or 180° with exact gravity); used for a
+    /// changing slope and for the skin of a fuselage.
     #[inline]
     pub fn with_alpha(mut self, alpha: T) -> Result<Self, ParamError> {
-        self.alpha = check_inclination(alpha)?;
+        self.alpha = check_inclination_for(alpha, self.gravity)?;
         Ok(self)
     }
 }
@@ -339,6 +361,23 @@ mod tests {
         assert!(e.param == "alpha" && e.angle);
         assert_eq!(p.with_alpha(c(-1.58)).unwrap_err().param, "alpha");
         assert_eq!(p.with_alpha(c(0.25)).unwrap().alpha(), c(0.25));
+        // exact gravity widens the inclination to the whole ring (MODEL.md section 12), and
+        // the paper's potential cannot be put back on a plane beyond 90°
+        let exact = p.with_gravity(Gravity::Exact).unwrap();
+        let under = exact.with_alpha(T::pi()).unwrap();
+        assert_eq!(under.alpha(), T::pi());
+        assert_eq!(exact.with_alpha(c(-3.0)).unwrap().alpha(), c(-3.0));
+        assert_eq!(exact.with_alpha(c(3.15)).unwrap_err().param, "alpha");
+        assert_eq!(p.with_alpha(c(2.0)).unwrap_err().param, "alpha");
+        assert_eq!(
+            under.with_gravity(Gravity::Paper).unwrap_err().param,
+            "alpha"
+        );
+        assert!(exact
+            .with_alpha(c(1.5))
+            .unwrap()
+            .with_gravity(Gravity::Paper)
+            .is_ok());
         assert_eq!(RobotParams::try_new(m1, r1, l, k, g, a), Ok(p));
         let pitch = |v: f64| Guards::<T>::try_new(c(v), c(1e-3), None).map_err(|e| e.param);
         assert_eq!(pitch(1.6), Err("pitch_max"));

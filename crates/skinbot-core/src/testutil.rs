@@ -98,7 +98,7 @@ pub fn models<T: Real>() -> [crate::Model<T>; 4] {
         .unwrap_or(paper.params);
     // both again with MODEL.md section 8's exact gravity
     let (mut paper_exact, mut other_exact) = (paper, other);
-    paper_exact.params = paper.params.with_gravity(crate::Gravity::Exact);
-    other_exact.params = other.params.with_gravity(crate::Gravity::Exact);
+    paper_exact.params = paper.params.with_gravity(crate::Gravity::Exact).unwrap();
+    other_exact.params = other.params.with_gravity(crate::Gravity::Exact).unwrap();
     [paper, other, paper_exact, other_exact]
 }

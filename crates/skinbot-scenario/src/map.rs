@@ -32,7 +32,7 @@ impl RawRobot {
             RawGravity::Exact => skinbot_core::Gravity::Exact,
         };
         RobotParams::try_new(r.m1, r.r1, r.length, r.k, r.g, r.alpha_deg.to_radians())
-            .map(|p| p.with_gravity(gravity))
+            .and_then(|p| p.with_gravity(gravity))
             .map_err(|e| At { file }.angle(table, e, |_| Some(r.alpha_deg)))
     }
 }
@@ -297,12 +297,20 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
     let initial = initial(&raw.initial, &model, &reference, &blf.bounds(), at)?;
     let a = &raw.adhesion;
     let cups = cups(a, at)?;
+    // an [inspection] is a mission whose path is planned: [mission] gives its frames, or
+    // its defaults when left out
+    let default_mission = raw
+        .inspection
+        .as_ref()
+        .map(|_| crate::raw::RawMission::default());
     let mission = raw
         .mission
         .as_ref()
+        .or(default_mission.as_ref())
         .map(|m| {
             crate::mission::mission(
                 m,
+                raw.inspection.as_ref(),
                 crate::mission::Shared {
                     robot: &params,
                     guards: &guards,

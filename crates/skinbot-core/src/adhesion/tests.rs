@@ -102,7 +102,7 @@ fn moment_and_force_are_the_rates_of_momentum() {
 fn the_wrench_does_not_depend_on_the_joint_models_gravity_option() {
     let paper = Model::<f64>::paper();
     let mut exact = paper;
-    exact.params = paper.params.with_gravity(Gravity::Exact);
+    exact.params = paper.params.with_gravity(Gravity::Exact).unwrap();
     let q = Vector3::new(0.8, 1.1, 0.3);
     let (qd, qdd, f) = (
         Vector3::new(0.2, 0.1, -0.3),

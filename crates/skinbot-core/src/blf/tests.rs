@@ -358,6 +358,28 @@ fn bad_inputs_are_faults() {
     ));
 }
 
+/// A state started at Φ(0) = φ0 gives Φ = φ0 at the first step wherever the state is (ξ sums
+/// to 1), and Fx differs from a fresh state's by −φ0; a non-finite φ0 entry starts at 0.
+fn an_estimate_started_at_phi0<T: Real>(tol: f64) {
+    let model = Model::<T>::paper();
+    let ctl = BlfConfig::paper(model).unwrap();
+    let phi0 = Vector3::new(c::<T>(3.5), c(-20.0), c(41.0));
+    for offset in [Vector3::zeros(), Vector3::new(c(1e-3), c(-2e-3), c(5e-4))] {
+        let inp = input_at(&model, offset);
+        let out = ctl.step(&mut ctl.init_state_with(&phi0), &inp).unwrap();
+        let cold = ctl.step(&mut ctl.init_state(), &inp).unwrap();
+        for i in 0..3 {
+            assert_close(out.phi[i], phi0[i], tol, "Φ(0) = φ0");
+            assert_close(out.fx[i] - cold.fx[i], -phi0[i], tol, "Fx shifts by −φ0");
+        }
+    }
+    let nan = Vector3::new(c::<T>(1.0), T::from_subset(&f64::NAN), c(2.0));
+    let st = ctl.init_state_with(&nan);
+    assert!(st.theta.row(1).iter().all(|v| *v == T::zero()));
+    assert!(st.theta.row(2).iter().all(|v| *v == c(2.0)));
+}
+
+gen_tests!(an_estimate_started_at_phi0, 1e-4, 1e-12);
 gen_tests!(barrier_term_sign_and_growth, 1e-4, 1e-9);
 gen_tests!(leakage_drives_theta_to_zero, 1e-3, 1e-9);
 gen_tests!(adaptation_direction);

@@ -1,7 +1,7 @@
 //! Link-time proof that the controller step cannot panic: the panic handler calls a symbol
 //! that is defined nowhere, so if any panic path in `BlfConfig::step`, `SmcConfig::step`,
 //! the configuration constructors, the reference sampling, the guarded kinematics or the
-//! Cartesian dynamics, the exact gravity or the adhesion monitor survives optimisation, this binary fails to link
+//! Cartesian dynamics, the exact gravity, the adhesion monitor or the static margin map survives optimisation, this binary fails to link
 //! (`undefined symbol: skinbot_core_can_panic`). Inputs come from volatile reads, so
 //! the optimiser cannot specialise the code to known values. It is built, never run.
 #![no_std]
@@ -10,8 +10,8 @@
 use cortex_m_rt::entry;
 use nalgebra::Vector3;
 use skinbot_core::{
-    adhesion, BlfConfig, BlfGains, ControlInput, FuzzyBasis, Gravity, Model, Period, RefSample,
-    Sinusoid, SmcConfig, SuctionCups, Time, Trajectory,
+    adhesion, BlfConfig, BlfGains, ControlInput, FuzzyBasis, Gravity, MarginMap, Model, Period,
+    RefSample, Sinusoid, SmcConfig, SuctionCups, Time, Trajectory,
 };
 
 static mut INPUT: [f32; 16] = [0.0; 16];
@@ -82,10 +82,17 @@ fn main() -> ! {
             let lost = a.check().is_err();
             write(6, a.margin + a.normal_force + f32::from(u8::from(lost)));
         }
-        let mut exact = *model.params();
-        exact = exact.with_gravity(Gravity::Exact);
-        if let Ok(m) = Model::try_new(exact, *model.guards()) {
+        let exact = model.params().with_gravity(Gravity::Exact);
+        if let Ok(m) = exact.and_then(|p| Model::try_new(p, *model.guards())) {
             write(7, m.gravity(&input.q).y);
+        }
+        // the static margin map (MODEL.md section 12) at an angle and a reach the optimiser
+        // cannot know, on any φ of the ring
+        if let Ok(map) = MarginMap::try_new(model, cups, model, cups, read(8)) {
+            match map.at(read(9)) {
+                Ok(m) => write(1, m.margin + m.heading as f32),
+                Err(f) => write(1, f.kind().len() as f32),
+            }
         }
     }
 }
