@@ -368,8 +368,10 @@ fn compare_walks_a_mission_with_both_controllers() {
         assert!(dir.join(format!("figs/{name}.png")).is_file());
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no logs");
-    // with MODEL.md's 40 kPa the sliding-mode walk slips before its first travel, the
-    // BLF-fuzzy one at phase 27: both faults (exit 3), and the figures still drawn
+    // with MODEL.md's 40 kPa the sliding-mode walk slips before its first travel (a fault,
+    // exit 3, and the figures still drawn); the BLF-fuzzy one, whose estimate starts at the
+    // static load of each start (Φ(0) = −Gx: the frame pre-loads its actuators before its
+    // cups release), holds all the way down the side
     let o = skinbot(
         &dir,
         &[
@@ -386,7 +388,11 @@ fn compare_walks_a_mission_with_both_controllers() {
     assert_eq!(o.code, 3, "{}", o.stderr);
     let v: Value = serde_json::from_str(&o.stdout).unwrap();
     for r in v["runs"].as_array().unwrap() {
-        assert_eq!(r["completed"], false, "{r}");
+        let blf = r["controller"] == "blf-fuzzy";
+        assert_eq!(r["completed"], blf, "{r}");
+        if blf {
+            assert!(r["adhesion_margin_min"].as_f64().unwrap() > 0.0, "{r}");
+        }
         for p in r["phases"].as_array().unwrap() {
             for k in ["clearance_min", "adhesion_margin_min", "duration_s"] {
                 assert!(p[k].as_f64().is_some_and(f64::is_finite), "{k}: {p}");

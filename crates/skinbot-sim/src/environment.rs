@@ -3,8 +3,9 @@
 //! the core's rule book.
 
 use nalgebra::Vector3;
-use skinbot_core::params::check_inclination;
+use skinbot_core::params::{check_inclination, check_inclination_for};
 use skinbot_core::validate::{check, check_count, check_each, Limit};
+use skinbot_core::Gravity;
 use skinbot_core::ParamError;
 
 /// Coulomb friction F_f(q̇) = c ⊙ sign(q̇), N (paper: c = 0.3 on each axis), validated.
@@ -234,6 +235,15 @@ impl Slope {
     pub fn constant(alpha: f64) -> Result<Self, ParamError> {
         Ok(Self {
             knots: vec![(0.0, check_inclination(alpha)?)],
+        })
+    }
+
+    /// α constant on the skin of a fuselage, rad: |α| ≤ 180° (MODEL.md section 12), for a
+    /// plant whose model has exact gravity (a model with the paper's potential refuses α
+    /// beyond 90° itself, and the plant then keeps the model's own α).
+    pub fn on_skin(alpha: f64) -> Result<Self, ParamError> {
+        Ok(Self {
+            knots: vec![(0.0, check_inclination_for(alpha, Gravity::Exact)?)],
         })
     }
 

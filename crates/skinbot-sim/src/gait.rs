@@ -16,8 +16,8 @@
 
 use nalgebra::Vector3;
 use skinbot_core::{
-    AdhesionLimit, BlfGains, Fuselage, FuzzyBasis, ParamError, PlaneFrame, SkinPoint, SmcGains,
-    SuctionCups,
+    AdhesionLimit, BlfGains, Fuselage, FuzzyBasis, MarginMap, ParamError, PlaneFrame, SkinPoint,
+    SmcGains, SuctionCups,
 };
 
 use crate::plant::{Disturbance, Friction};
@@ -355,11 +355,30 @@ pub trait WalkObserver {
 /// Watches nothing.
 impl WalkObserver for () {}
 
+/// The walk's static margin map m_s(φ) (MODEL.md section 12): each frame as the mover with
+/// exact gravity and the stroke as its slide guard, each as the holder with its own cups and
+/// mass, the mover's foot out at the far end of the stroke the gait uses.
+pub fn margin_map(w: &Walk) -> Result<MarginMap<f64>, ParamError> {
+    let inner = phase_model(w, &w.inner, 0.0)?;
+    let outer = phase_model(w, &w.outer, 0.0)?;
+    let inner_cups = w.inner.cups.with_holder_mass(w.inner.m)?;
+    let outer_cups = w.outer.cups.with_holder_mass(w.outer.m)?;
+    MarginMap::try_new(
+        inner,
+        inner_cups,
+        outer,
+        outer_cups,
+        w.stroke.1 - STROKE_MARGIN,
+    )
+}
+
 mod phase;
 mod plan;
 use phase::phase_model;
 pub use phase::{phase_timing, run_phase, LIFT_OFF};
-pub use plan::{max_step, plan, run_walk, WalkReport, MAX_PHASES, STROKE_MARGIN};
+pub use plan::{
+    max_step, plan, plan_segments, run_walk, wrap, WalkReport, MAX_PHASES, STROKE_MARGIN,
+};
 
 #[cfg(test)]
 mod tests;

@@ -83,6 +83,16 @@ impl Simulation {
         }
     }
 
+    /// The same run with the BLF-fuzzy estimate starting at Φ(0) = `phi0` (see
+    /// [`BlfConfig::init_state_with`]); the sliding mode has no estimate and is unchanged.
+    #[must_use]
+    pub fn with_initial_estimate(mut self, phi0: &nalgebra::Vector3<f64>) -> Self {
+        if let AnyController::Blf(c, s) = &mut self.ctl {
+            *s = c.init_state_with(phi0);
+        }
+        self
+    }
+
     /// The control period, ns.
     pub fn period_ns(&self) -> u64 {
         self.timing.period_ns()

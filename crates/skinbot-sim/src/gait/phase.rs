@@ -27,8 +27,11 @@ pub(super) fn phase_model(
     mover: &FrameSpec,
     alpha: f64,
 ) -> Result<Model<f64>, ParamError> {
-    let params = RobotParams::try_new(mover.m, mover.r1, mover.length, w.k, w.g, alpha)?
-        .with_gravity(Gravity::Exact);
+    // on the level first, then on the skin's slope: beyond 90° (under the belly) only the
+    // exact potential holds (MODEL.md section 12)
+    let params = RobotParams::try_new(mover.m, mover.r1, mover.length, w.k, w.g, 0.0)?
+        .with_gravity(Gravity::Exact)?
+        .with_alpha(alpha)?;
     let guards = Guards::try_new(
         w.pitch_max,
         1e-3,
@@ -103,9 +106,15 @@ pub fn run_phase(
         model,
         w.friction,
         w.disturbance.delayed(start_ns as f64 * 1e-9)?,
-        Slope::constant(frame.alpha)?,
+        Slope::on_skin(frame.alpha)?,
     );
     let cups = holder.cups.with_holder_mass(holder.m)?;
+    // the mover pre-loads its actuators with its static load before its cups release
+    // (MODEL.md section 12): the estimate starts at f = −Gx of the start, as at rest
+    let preload = model
+        .cartesian(&q0, &Vector3::zeros())
+        .map(|cd| -cd.gravity)
+        .map_err(|f| reach(format!("the start is out of reach: {f}")))?;
     let sim = Simulation::from_parts(
         plant,
         reference,
@@ -116,7 +125,8 @@ pub fn run_phase(
         timing,
         cups,
         w.stop_on_adhesion_loss,
-    );
+    )
+    .with_initial_estimate(&preload);
     let mut clearance_min = f64::INFINITY;
     // (before the travel: for a phase that stops before it)
     let mut clearance_early = f64::INFINITY;

@@ -55,19 +55,33 @@ impl Unrolled {
         (
             SkinPoint {
                 s: u.x,
-                phi: u.y / self.radius,
+                phi: wrap(u.y / self.radius),
             },
             i,
         )
     }
 }
 
-/// Plans the phases of a walk along `path` with steps of at most `step` m. Refused, naming
-/// the waypoint: a point off the walkable skin (|φ| > 90°: the joint model's inclination is
-/// at most 90°), a repeated point, a path of fewer than two points; and naming the value: a
-/// step longer than the stroke allows. Every planned foothold is checked reachable (inverse
-/// kinematics and the guards) from its holder.
+/// Plans the phases of a walk along `path` with steps of at most `step` m. φ may lie anywhere
+/// on the ring (MODEL.md section 12: under the belly too); between two waypoints the path
+/// takes the shorter way round, so a path may cross φ = ±180°. Refused, naming the waypoint:
+/// a non-finite point, a repeated point, a path of fewer than two points, a path the feet
+/// cannot follow to its end (where they got stuck); and naming the value: a step longer than
+/// the stroke allows. Every planned foothold is checked reachable (inverse kinematics and the
+/// guards) from its holder.
 pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, GaitError> {
+    plan_segments(w, path, step).map(|(phases, _)| phases)
+}
+
+/// [`plan`], and for each phase the path segment (i: from waypoint i to i + 1) of the inner
+/// frame's next foothold: its own for a phase the inner frame moves in, the next inner
+/// phase's for one the outer frame moves in. The inner frame lands on every waypoint: no
+/// corner of the path is cut.
+pub fn plan_segments(
+    w: &Walk,
+    path: &[SkinPoint<f64>],
+    step: f64,
+) -> Result<(Vec<Phase>, Vec<usize>), GaitError> {
     let usable = max_step(w);
     if !(step.is_finite() && step > 0.0 && step <= usable + 1e-12) {
         return Err(GaitError::Step { step, max: usable });
@@ -88,16 +102,18 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
                 reason: format!("s = {}: must be finite (m along the fuselage)", p.s),
             });
         }
-        if !p.phi.is_finite() || p.phi.abs() > std::f64::consts::FRAC_PI_2 {
+        if !p.phi.is_finite() {
             return Err(GaitError::Reach {
                 waypoint: i,
-                reason: format!(
-                    "φ = {}° is off the walkable skin (|φ| ≤ 90°: beyond, the robot would hang under the belly, which the joint model does not cover)",
-                    degrees(p.phi)
-                ),
+                reason: format!("φ = {}: must be finite (degrees from the crown)", p.phi),
             });
         }
-        let u = Vector2::new(p.s, radius * p.phi);
+        // unrolled continuously: each waypoint's angle from the last, the shorter way round
+        let c = match pts.last() {
+            Some(prev) => prev.y + radius * wrap(p.phi - prev.y / radius),
+            None => radius * wrap(p.phi),
+        };
+        let u = Vector2::new(p.s, c);
         let a = match (pts.last(), at.last()) {
             (Some(prev), Some(a)) => {
                 let d = (u - *prev).norm();
@@ -121,6 +137,7 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
     let (mut a_inner, mut a_outer) = (near, 0.0);
     let mut mover = Which::Inner;
     let mut phases = Vec::new();
+    let mut segments: Vec<usize> = Vec::new();
     loop {
         let (from, holder) = match mover {
             Which::Inner => (a_inner, a_outer),
@@ -131,25 +148,61 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
         // the arm's length to a point of the path: at a corner of the path it is shorter than
         // the distance along it
         let r_to = |a: f64| frame.to_local(&w.fuselage.point(&path.point(a).0)).norm();
+        // the arm's shortest length on the travel from `from` to a point of the path: the
+        // travel is a straight line in the holder's plane, and may pass the holder nearer
+        // than either end (where the path turns back past it)
+        let start = frame.to_local(&w.fuselage.point(&path.point(from).0)).xy();
+        let passes = |a: f64| {
+            let end = frame.to_local(&w.fuselage.point(&path.point(a).0)).xy();
+            let d = end - start;
+            let t = if d.norm_squared() > 0.0 {
+                (-start.dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (start + d * t).norm()
+        };
         let mut to = match mover {
-            Which::Inner => (from + step).min(total),
+            // never past the next waypoint: the inner frame lands on every corner
+            Which::Inner => {
+                let corner = path.at[path.at.partition_point(|x| *x <= from + 1e-9)..]
+                    .first()
+                    .copied()
+                    .unwrap_or(total);
+                (from + step).min(corner).min(total)
+            }
             Which::Outer => (from + step).min(holder - near),
         };
         let far = w.stroke.1 - STROKE_MARGIN;
+        // passing the holder, the arm may come within half the margin of the stroke's end
+        let pass = w.stroke.0 + 0.5 * STROKE_MARGIN;
         if mover == Which::Outer {
             // close up behind the holder, but no nearer than the stroke's near end allows
-            while to > from && r_to(to) < near {
+            while to > from && (r_to(to) < near || passes(to) < pass) {
                 to -= 1e-3;
             }
         } else {
             // ahead of the holder, no farther than its far end (the skin falling away from
             // the plane lengthens the arm)
-            while to > from && r_to(to) > far {
+            while to > from && (r_to(to) > far || passes(to) < pass) {
                 to -= 1e-3;
             }
         }
         if to <= from + 1e-9 {
-            break;
+            if a_inner >= total - 1e-9 {
+                break;
+            }
+            // neither frame can move on before the inner one reaches the path's end: refused,
+            // never a walk that stops short
+            let (at_point, waypoint) = path.point(a_inner);
+            return Err(GaitError::Reach {
+                waypoint,
+                reason: format!(
+                    "the walk gets stuck {a_inner:.3} m along the path of {total:.3} m, at s = {:.3} m, φ = {:.1}° (no foothold within the stroke for the frame whose turn it is): the path turns too sharply there for the gait",
+                    at_point.s,
+                    at_point.phi.to_degrees()
+                ),
+            });
         }
         let (f, _) = path.point(from);
         let (t, waypoint) = path.point(to);
@@ -161,6 +214,7 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
         };
         reachable(w, &phase, waypoint)?;
         phases.push(phase);
+        segments.push(waypoint - 1);
         match mover {
             Which::Inner => a_inner = to,
             Which::Outer => a_outer = to,
@@ -173,7 +227,10 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
             // refused rather than cut short: a walk that silently stops is worse than none
             return Err(GaitError::Reach {
                 waypoint: path.pts.len() - 1,
-                reason: format!("the path needs more than {MAX_PHASES} phases"),
+                reason: format!(
+                    "the path of {total:.1} m needs more than {MAX_PHASES} phases (about {} at two a step of {step} m): at most {MAX_PHASES}",
+                    2.0 * (total / step).ceil()
+                ),
             });
         }
     }
@@ -185,14 +242,32 @@ pub fn plan(w: &Walk, path: &[SkinPoint<f64>], step: f64) -> Result<Vec<Phase>, 
             ),
         });
     }
-    Ok(phases)
+    // each phase's inner next foothold: an outer phase takes the next inner phase's
+    let mut next = phases
+        .iter()
+        .zip(&segments)
+        .rev()
+        .find(|(p, _)| p.mover == Which::Inner)
+        .map_or(0, |(_, seg)| *seg);
+    for (p, seg) in phases.iter().zip(segments.iter_mut()).rev() {
+        if p.mover == Which::Inner {
+            next = *seg;
+        } else {
+            *seg = next;
+        }
+    }
+    Ok((phases, segments))
 }
 
-/// An angle in degrees as written: to 9 decimals, without trailing zeros (120, 90.0000001).
-fn degrees(rad: f64) -> String {
-    let t = format!("{:.9}", rad.to_degrees());
-    let t = t.trim_end_matches('0').trim_end_matches('.');
-    t.to_string()
+/// An angle wrapped to (-π, π], rad.
+pub fn wrap(phi: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let w = phi - tau * (phi / tau).round();
+    if w <= -std::f64::consts::PI {
+        w + tau
+    } else {
+        w
+    }
 }
 
 /// The phase's start and foothold are inside the mover's reach from its holder.
@@ -265,10 +340,6 @@ pub fn run_walk(
             // the last mover is the new holder, where it really ended; the last holder moves
             // from its foothold
             p.holder = w.fuselage.skin_point_of(&last.end);
-            // a foot that ended within the tolerance past the vertical side holds there as
-            // on it: the joint model's inclination stops at 90°
-            let right = std::f64::consts::FRAC_PI_2;
-            p.holder.phi = p.holder.phi.clamp(-right, right);
             p.from = w.fuselage.point(&last.phase.holder);
         }
         let start_ns = phase_ns.saturating_mul(i as u64);

@@ -137,10 +137,10 @@ fn a_walk_along_a_rivet_line_and_down_the_side() {
 #[test]
 fn paths_out_of_reach_are_refused_naming_the_waypoint() {
     let w = Walk::paper();
-    let e = plan(&w, &[on(0.0, 45.0), on(1.0, 45.0), on(1.0, 120.0)], 0.1).unwrap_err();
+    let e = plan(&w, &[on(0.0, 45.0), on(1.0, f64::NAN)], 0.1).unwrap_err();
     assert!(
         e.to_string()
-            .starts_with("waypoint 2: φ = 120° is off the walkable skin"),
+            .starts_with("waypoint 1: φ = NaN: must be finite"),
         "{e}"
     );
     let e = plan(&w, &[on(0.0, 45.0), on(1.0, 45.0)], 0.5).unwrap_err();
@@ -295,4 +295,68 @@ fn a_walks_observer_sees_mission_time() {
     assert_eq!(partial.failure, Some(e));
     assert_eq!(partial.phase.mover, phases[1].mover);
     assert_eq!(seen.ends.len(), 2, "the interrupted phase ends too");
+}
+
+/// MODEL.md section 12: the whole ring is walkable. Down the lower side, across the belly at
+/// φ = ±180° (the shorter way round, not back over the crown), one step along the axis and
+/// back up: every phase ends on its foothold with the cups holding and the foot clear of the
+/// skin, and the walk's feet really pass under the belly (world z near −R).
+#[test]
+fn a_walk_under_the_belly_and_back() {
+    let mut w = Walk::paper();
+    for f in [&mut w.inner, &mut w.outer] {
+        f.cups = SuctionCups::try_new(4, 0.06, 60e3, 0.5, 0.15, f.m).unwrap();
+    }
+    let path = [
+        on(0.0, 160.0),
+        on(0.0, -170.0),
+        on(0.2, -170.0),
+        on(0.2, 160.0),
+    ];
+    let phases = plan(&w, &path, 0.18).expect("the plan");
+    // 30° each way round the belly (about 1.04 m each) and 0.2 m along: about 2.3 m, so at
+    // least 2.3 / 0.18 inner steps and as many outer ones
+    assert!(phases.len() >= 26, "{}", phases.len());
+    assert!(
+        phases
+            .iter()
+            .all(|p| p.holder.phi.abs() >= 155f64.to_radians()),
+        "never back over the crown"
+    );
+    let walk = run_walk(&w, &phases, BLF, &mut ()).expect("the walk");
+    assert_eq!(walk.phases.len(), phases.len());
+    let mut lowest = f64::INFINITY;
+    for p in &walk.phases {
+        assert_eq!(p.failure, None);
+        assert!(p.alpha > 150f64.to_radians(), "{}", p.alpha.to_degrees());
+        assert!(p.adhesion_margin_min > 0.0, "{p:?}");
+        assert!(p.clearance_min > 0.0, "{p:?}");
+        assert!(p.end_error <= w.tolerance, "{p:?}");
+        lowest = lowest.min(p.end.z);
+    }
+    assert!(lowest < -0.999 * w.fuselage.radius(), "{lowest}");
+    let inner = walk
+        .phases
+        .iter()
+        .rev()
+        .find(|p| p.phase.mover == Which::Inner);
+    let end = w.fuselage.skin_point_of(&inner.unwrap().end);
+    assert!(
+        (end.s - 0.2).abs() < 0.01 && (end.phi.to_degrees() - 160.0).abs() < 0.5,
+        "{end:?}"
+    );
+}
+
+/// A U-turn 1.5° (5 cm) wide at the end of 0.7 m: the frames cannot pass each other at the
+/// turn (the travel would bring the arm nearer than the stroke's near end). Refused, naming
+/// where (the planner used to stop placing footholds 0.62 m along the way back, and walk part
+/// of the path without an error).
+#[test]
+fn a_path_the_gait_cannot_follow_is_refused_where_it_sticks() {
+    let w = Walk::paper();
+    let path = [on(0.0, 45.0), on(0.7, 45.0), on(0.7, 46.5), on(0.0, 46.5)];
+    let e = plan(&w, &path, 0.18).unwrap_err().to_string();
+    assert!(e.starts_with("waypoint 3: the walk gets stuck"), "{e}");
+    let total = 1.4 + 1.98 * 1.5f64.to_radians();
+    assert!(e.contains(&format!("of {total:.3} m")), "{e}");
 }
