@@ -12,6 +12,7 @@ mod cli_smoke;
 mod closed_loop;
 mod foxglove_view;
 mod hostile;
+mod inspection;
 mod layout;
 mod live;
 mod mcap_log;

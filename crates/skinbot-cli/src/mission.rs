@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Context;
 use skinbot_log::record::walk;
 use skinbot_log::{LogSpec, Sink};
-use skinbot_scenario::{Mission, Scenario, WalkSummary};
+use skinbot_scenario::{InspectionSummary, Mission, Scenario, WalkSummary};
 use skinbot_sim::gait::GaitError;
 use skinbot_sim::ControllerKind;
 
@@ -70,6 +70,57 @@ fn print_table(w: &WalkSummary) {
     }
 }
 
+/// Prints an inspection's stripe table and what the sensor saw.
+fn print_inspection(i: &InspectionSummary) {
+    crate::say!(
+        "  stripe  φ (°)   s from (m)  s to (m)  phases  adhesion margin min  clearance min (mm)"
+    );
+    for (k, st) in i.stripes.iter().enumerate() {
+        crate::say!(
+            "  {k:>6} {:>7.2} {:>11.3} {:>9.3} {:>7} {:>20.3} {:>19.1}",
+            st.phi_deg,
+            st.s[0],
+            st.s[1],
+            st.phases,
+            st.adhesion_margin_min,
+            nonneg_zero(st.clearance_min * 1e3, 1)
+        );
+    }
+    let reachable = i.target_area_m2 - i.unreachable_area_m2 - i.owed_area_m2;
+    crate::say!(
+        "  coverage {:.2} % of the target ({:.3} of {:.3} m²), {:.2} % of the reachable skin ({reachable:.3} m²); overlap {:.1} %",
+        100.0 * i.coverage,
+        i.covered_area_m2,
+        i.target_area_m2,
+        100.0 * i.reachable_coverage,
+        100.0 * i.overlap
+    );
+    crate::say!(
+        "  unreachable {:.3} m², owed to a person {:.3} m², keep-outs {:.3} m²; {} missed regions{}",
+        i.unreachable_area_m2,
+        i.owed_area_m2,
+        i.keep_out_area_m2,
+        i.missed_regions.len(),
+        i.missed_regions
+            .first()
+            .map(|m| format!(
+                " (the largest: {} cells, s {:.2} to {:.2} m, φ {:.1}° to {:.1}°)",
+                m.cells, m.s[0], m.s[1], m.phi_deg[0], m.phi_deg[1]
+            ))
+            .unwrap_or_default()
+    );
+    if let Some(at) = &i.adhesion_margin_min_at {
+        crate::say!(
+            "  smallest adhesion margin in phase {}, the holder at s = {:.3} m, φ = {:.1}°; path {:.1} m, wall time {:.1} s",
+            at.phase,
+            at.s,
+            at.phi_deg,
+            i.path_m,
+            i.wall_s
+        );
+    }
+}
+
 /// The exit of a walk: 0 when it completed, else the error its failure is.
 fn outcome(failure: Option<GaitError>, what: &str) -> Result<(), CliError> {
     match failure {
@@ -111,7 +162,11 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
     );
     let walked = walk(s, m, s.kind(), spec.log, spec.live, &keep_going)?;
     let sum = &walked.summary;
-    print_table(sum);
+    match &sum.inspection {
+        // an inspection's thousand phases are in the JSON summary; its stripes are the table
+        Some(i) => print_inspection(i),
+        None => print_table(sum),
+    }
     crate::say!(
         "  walked {:.3} m in {} phases, {:.1} s{}",
         sum.distance_m,

@@ -1,5 +1,6 @@
 //! `skinbot check` and `skinbot run`.
 
+use skinbot_sim::inspection::InspectionPlan;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -99,18 +100,24 @@ pub struct RunArgs {
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
     if let Some(m) = s.mission() {
-        let samples = m.log_samples(1);
+        let every = decimation(&s, None)?;
+        let samples = m.log_samples(every);
+        let rate = u64::from(m.walk.rate_hz) / every;
         crate::say!(
             "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach; \
-             {} control steps at {} Hz; a full-rate log holds {samples} samples, about {:.1} MB)",
+             {} control steps at {} Hz; the default log at {rate} Hz holds {samples} samples, about {:.1} MB)",
             a.scenario.display(),
             s.name(),
             m.path.len(),
             m.phases.len(),
-            samples,
+            m.log_samples(1),
             m.walk.rate_hz,
             (samples * WALK_BYTES_PER_SAMPLE) as f64 / 1e6
         );
+        print_margin_map(m);
+        if let Some(plan) = &m.inspection {
+            print_inspection_plan(plan, m.phases.len(), m.phase_ns());
+        }
         return Ok(());
     }
     let sim = &s.simulation();
@@ -128,6 +135,58 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
         (sim.steps() * PLANE_BYTES_PER_SAMPLE) as f64 / 1e6
     );
     Ok(())
+}
+
+/// An inspection's plan: its stripes and phases, the target's areas by kind, and the
+/// coverage the route would give with the foot exactly on it.
+fn print_inspection_plan(plan: &InspectionPlan, phases: usize, phase_ns: u64) {
+    let r = &plan.route;
+    let p = plan.planned();
+    let hours = phases as f64 * phase_ns as f64 * 1e-9 / 3600.0;
+    crate::say!(
+        "inspection plan: {} stripes planned ({:.4} m apart), {} intervals walked, a path of {:.1} m in {phases} phases (about {hours:.2} h of robot time)",
+        r.stripes_planned,
+        r.spacing,
+        r.stripes.len(),
+        r.length
+    );
+    let reachable = p.target_area_m2 - p.unreachable_area_m2 - p.owed_area_m2;
+    crate::say!(
+        "  target {:.3} m² (keep-outs {:.3} m² excluded): reachable {reachable:.3} m², unreachable {:.3} m², owed to a person {:.3} m² (too near a keep-out for any foothold to see)",
+        p.target_area_m2,
+        p.keep_out_area_m2,
+        p.unreachable_area_m2,
+        p.owed_area_m2
+    );
+    crate::say!(
+        "  planned coverage {:.2} % of the target, {:.2} % of the reachable skin, overlap {:.1} %",
+        100.0 * p.coverage,
+        100.0 * p.reachable_coverage,
+        100.0 * p.overlap
+    );
+}
+
+/// The mission's static margin map (MODEL.md section 12) every 15°, and its minimum.
+fn print_margin_map(m: &skinbot_scenario::Mission) {
+    let rows = m.static_margin(15.0);
+    if rows.is_empty() {
+        return;
+    }
+    crate::say!(
+        "static margin m_s(φ) at rest, the worst stance of either frame holding (±φ alike):"
+    );
+    crate::say!("  {:>6}  {:>9}  limit", "φ (°)", "m_s");
+    for r in &rows {
+        crate::say!("  {:>6.0}  {:>9.6}  {}", r.phi_deg, r.margin, r.limit);
+    }
+    if let Some(min) = m.static_margin_min() {
+        crate::say!(
+            "  minimum {:.6} ({}) at φ = {:.1}°",
+            min.margin,
+            min.limit,
+            min.phi_deg
+        );
+    }
 }
 
 /// Refuses a log of `n` samples, more than [`MAX_LOG_SAMPLES`] (`what` says of what).
@@ -152,10 +211,23 @@ pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliEr
     })
 }
 
-/// The log decimation for `--log-rate`, or a one-line input error.
+/// An inspection's default log rate, Hz (or the largest divisor of the control rate below
+/// it): a two-hour walk at 1 kHz would log 7 million samples, 3 GB.
+pub const INSPECTION_LOG_HZ: u32 = 20;
+
+/// The log decimation for `--log-rate` (the default: every sample, an inspection's at
+/// [`INSPECTION_LOG_HZ`]), or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
     let control = s.simulation().control_rate_hz();
     match log_rate {
+        // an inspection runs for hours: its log defaults to INSPECTION_LOG_HZ
+        None if s.mission().is_some_and(|m| m.inspection.is_some()) => Ok(u64::from(
+            control
+                / (1..=INSPECTION_LOG_HZ.min(control))
+                    .rev()
+                    .find(|d| control.is_multiple_of(*d))
+                    .unwrap_or(1),
+        )),
         None => Ok(1),
         Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
         Some(r) => Err(CliError::Input(format!(

@@ -5,8 +5,11 @@
 
 use std::path::PathBuf;
 
+use skinbot_core::Fuselage;
+use skinbot_scenario::InspectionSummary;
 use skinbot_scenario::{Mission, Scenario, Summary, WalkSummary};
-use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample};
+use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample, Which};
+use skinbot_sim::inspection::{Coverage, InspectionPlan};
 use skinbot_sim::{ControllerKind, RunResult, Sample};
 
 use crate::error::Result;
@@ -106,12 +109,23 @@ pub struct Walked {
 struct Observer<'a> {
     logger: Option<&'a mut Logger>,
     keep_going: &'a dyn Fn() -> bool,
+    /// An inspection's coverage, measured at every sample.
+    coverage: Option<(&'a InspectionPlan, Coverage)>,
+    fuselage: Fuselage<f64>,
 }
 
 impl WalkObserver for Observer<'_> {
     fn sample(&mut self, s: &WalkSample<'_>) -> bool {
         if let Some(lg) = self.logger.as_deref_mut() {
             lg.walk_sample(s);
+        }
+        if let Some((plan, cov)) = self.coverage.as_mut() {
+            // the sensor rides on the inner frame's foot: moving, or holding at the origin
+            let inner = match s.phase.mover {
+                Which::Inner => s.foot,
+                Which::Outer => s.frame.origin,
+            };
+            cov.sample(&plan.grid, &self.fuselage, s.index, inner);
         }
         (self.keep_going)()
     }
@@ -156,15 +170,23 @@ pub fn walk(
             ),
         )?;
     }
+    let started = std::time::Instant::now();
     let mut obs = Observer {
         logger: logger.as_mut(),
         keep_going,
+        coverage: m.inspection.as_ref().map(|p| (p, p.coverage())),
+        fuselage: m.walk.fuselage,
     };
     let (report, failure) = match run_walk(&m.walk, &m.phases, kind, &mut obs) {
         Ok(r) => (r, None),
         Err((r, e)) => (r, Some(e)),
     };
-    let summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
+    let mut summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
+    if let Some((plan, cov)) = &mut obs.coverage {
+        cov.finish(&plan.grid, &m.walk.fuselage);
+        let wall = started.elapsed().as_secs_f64();
+        summary.inspection = Some(InspectionSummary::new(plan, cov, &report, wall));
+    }
     let log = match logger {
         Some(mut lg) => {
             let end_ns = (summary.duration_s * 1e9).round() as u64;

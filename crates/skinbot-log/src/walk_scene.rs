@@ -43,6 +43,10 @@ pub(crate) struct Now {
 /// A walk's 3D view and its state between samples.
 pub(crate) struct WalkScene {
     pub(crate) period_ns: u64,
+    /// How often `/scene/path` is sent, ns: every second ([`PATH_RATE_HZ`]), an inspection's
+    /// once a phase (its hours of trails and a thousand footholds, resent every second, would
+    /// be most of the log).
+    pub(crate) path_period_ns: u64,
     /// The cups' ring radius, m (the discs of the view).
     pub(crate) ring: f64,
     pub(crate) fuselage: Fuselage<f64>,
@@ -76,6 +80,11 @@ impl WalkScene {
         }
         WalkScene {
             period_ns: 1_000_000_000 / u64::from(w.rate_hz.max(1)),
+            path_period_ns: if mission.inspection.is_some() {
+                mission.phase_ns().max(1_000_000_000 / PATH_RATE_HZ)
+            } else {
+                1_000_000_000 / PATH_RATE_HZ
+            },
             ring: w.inner.cups.ring_radius().max(w.outer.cups.ring_radius()),
             fuselage: w.fuselage,
             feet,
@@ -285,7 +294,7 @@ impl WalkScene {
             out.write(ch, ns, &js)?;
         }
         let trails = &mut self.trails;
-        if due(&mut scene3d.last_path_ns, ns, 1_000_000_000 / PATH_RATE_HZ) {
+        if due(&mut scene3d.last_path_ns, ns, self.path_period_ns) {
             let mut entities = Vec::new();
             for (w, trail) in [Which::Inner, Which::Outer].into_iter().zip(trails.iter()) {
                 let mut pts: Vec<_> = trail.path.iter().copied().map(point).collect();

@@ -19,8 +19,12 @@
 
 #![deny(missing_docs)]
 
+mod arr;
 mod error;
+mod inspection;
+mod inspection_summary;
 mod map;
+mod margin;
 mod mission;
 mod overrides;
 pub mod raw;
@@ -33,6 +37,8 @@ mod walk_summary;
 pub(crate) use error::parse as parse_text;
 pub(crate) use error::read as read_file;
 pub use error::ScenarioError;
+pub use inspection_summary::{InspectionSummary, MarginAt, MissedRow, StripeRow};
+pub use margin::MarginRow;
 pub use mission::Mission;
 pub(crate) use overrides::apply as apply_overrides;
 pub use overrides::{value_of, Override};

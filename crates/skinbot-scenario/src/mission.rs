@@ -7,8 +7,10 @@ use skinbot_core::{
 };
 
 use crate::error::{At, ScenarioError};
+use crate::inspection::RawInspection;
 use crate::raw::{RawFrame, RawMission};
 use skinbot_sim::gait::{plan, FrameSpec, GaitError, Phase, Walk};
+use skinbot_sim::inspection::InspectionPlan;
 use skinbot_sim::plant::{Disturbance, Friction};
 
 /// A mission: the walk's parameters, its path and the planned phases.
@@ -22,6 +24,8 @@ pub struct Mission {
     pub step: f64,
     /// The planned phases.
     pub phases: Vec<Phase>,
+    /// The inspection (`[inspection]`) whose route the path is, when it is one.
+    pub inspection: Option<InspectionPlan>,
 }
 
 impl Mission {
@@ -91,6 +95,7 @@ pub(crate) struct Shared<'a> {
 /// The mission of `raw` with what it shares with the rest of the scenario.
 pub(crate) fn mission(
     raw: &RawMission,
+    inspection: Option<&RawInspection>,
     shared: Shared<'_>,
     at: &At<'_>,
 ) -> Result<Mission, ScenarioError> {
@@ -129,7 +134,16 @@ pub(crate) fn mission(
             ),
         ));
     }
-    if raw.path.len() < 2 {
+    if inspection.is_some() && !raw.path.is_empty() {
+        return Err(bad(
+            "path",
+            format!(
+                "{} point(s): an [inspection] plans the path itself; leave mission.path out",
+                raw.path.len()
+            ),
+        ));
+    }
+    if inspection.is_none() && raw.path.len() < 2 {
         return Err(bad(
             "path",
             format!(
@@ -202,14 +216,16 @@ pub(crate) fn mission(
     let step = raw
         .step
         .unwrap_or_else(|| skinbot_sim::gait::max_step(&walk));
-    let phases = plan(&walk, &path, step).map_err(|e| match e {
-        GaitError::Reach { waypoint, reason } => bad(&format!("path[{waypoint}]"), reason),
-        GaitError::Step { step, max } => bad(
-            "step",
-            format!("{step}: must be > 0 and at most {max} m (the stroke less 1 cm at each end)"),
-        ),
-        other => bad("path", other.to_string()),
-    })?;
+    let (path, phases, inspection) = match inspection {
+        Some(raw_insp) => {
+            let (p, phases) = crate::inspection::plan(raw_insp, &walk, &cups, step, at)?;
+            (p.route.path.clone(), phases, Some(p))
+        }
+        None => {
+            let phases = drawn(&walk, &path, step, &bad)?;
+            (path, phases, None)
+        }
+    };
     let rk4 = (phases.len() as u64)
         .saturating_mul(timing.steps())
         .saturating_mul(u64::from(substeps));
@@ -224,10 +240,38 @@ pub(crate) fn mission(
             ),
         ));
     }
+    if phases.len() > skinbot_sim::gait::MAX_PHASES {
+        return Err(bad(
+            "path",
+            format!(
+                "{} phases planned: at most {}",
+                phases.len(),
+                skinbot_sim::gait::MAX_PHASES
+            ),
+        ));
+    }
     Ok(Mission {
         walk,
         path,
         step,
         phases,
+        inspection,
+    })
+}
+
+/// The phases of a drawn path, its errors naming the waypoint.
+fn drawn(
+    walk: &Walk,
+    path: &[SkinPoint<f64>],
+    step: f64,
+    bad: &dyn Fn(&str, String) -> ScenarioError,
+) -> Result<Vec<Phase>, ScenarioError> {
+    plan(walk, path, step).map_err(|e| match e {
+        GaitError::Reach { waypoint, reason } => bad(&format!("path[{waypoint}]"), reason),
+        GaitError::Step { step, max } => bad(
+            "step",
+            format!("{step}: must be > 0 and at most {max} m (the stroke less 1 cm at each end)"),
+        ),
+        other => bad("path", other.to_string()),
     })
 }

@@ -142,10 +142,16 @@ pub struct WalkSummary {
     pub error_max_abs_m: f64,
     /// Every touch of the skin before a lowering (a fault when `stop_on_skin_contact`).
     pub skin_contact: Vec<SkinContact>,
+    /// The static margin map m_s(φ) of MODEL.md section 12, every 5° from 0° to 180°.
+    pub static_margin: Vec<crate::MarginRow>,
     /// The phases that ran.
     pub phases: Vec<PhaseRow>,
     /// Why the walk stopped early (none: null).
     pub fault: Option<String>,
+    /// An inspection's coverage and stripes (its keys beside the others; none for a drawn
+    /// path).
+    #[serde(flatten)]
+    pub inspection: Option<crate::InspectionSummary>,
 }
 
 impl WalkSummary {
@@ -204,8 +210,10 @@ impl WalkSummary {
                 .map(PhaseRow::error_max_abs)
                 .fold(0.0, f64::max),
             skin_contact,
+            static_margin: m.static_margin(5.0),
             phases,
             fault: failure.map(|e| e.to_string()),
+            inspection: None,
         }
     }
 }

@@ -17,6 +17,7 @@ pub mod controller;
 pub mod environment;
 pub mod gait;
 pub mod initial;
+pub mod inspection;
 pub mod metrics;
 pub mod plant;
 pub mod reference;

@@ -1,0 +1,198 @@
+//! Inspecting a barrel (MODEL.md section 12) through the built binary: the margin map and the
+//! plan `check` prints, and a run of a small inspection under the belly, its summary against
+//! its own definitions and against the worked values of MODEL.md.
+
+use serde_json::Value;
+use skinbot_workspace::{scratch, skinbot, workspace_root};
+
+/// MODEL.md section 12's worked values at 60 kPa.
+const WORKED: [(f64, f64, &str); 4] = [
+    (0.0, 0.758061, "tip"),
+    (90.0, 0.398801, "slip"),
+    (120.0, 0.416030, "slip"),
+    (180.0, 0.624079, "tip"),
+];
+
+#[test]
+fn check_prints_the_margin_map_and_the_plan() {
+    let o = skinbot(
+        &workspace_root(),
+        &["check", "scenarios/barrel-inspection.toml"],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    for (deg, m, limit) in WORKED.iter().filter(|w| w.0 != 120.0) {
+        let row = format!("{deg:>6.0}  {m:>9.6}  {limit}");
+        assert!(o.stdout.contains(&row), "{row:?} in {}", o.stdout);
+    }
+    assert!(
+        o.stdout.contains("minimum 0.384147 (slip) at φ = 102.5°"),
+        "{}",
+        o.stdout
+    );
+    // the plan: the stripes' spacing is at most w(1 − o) = 0.108 m, and the areas add up to
+    // the barrel's
+    let plan = o
+        .stdout
+        .lines()
+        .find(|l| l.starts_with("inspection plan:"))
+        .expect("the plan line");
+    let spacing: f64 = between(plan, "(", " m apart)").parse().unwrap();
+    assert!(spacing <= 0.108 && spacing > 0.1, "{plan}");
+    let target = o.stdout.lines().find(|l| l.contains("target ")).unwrap();
+    let nums: Vec<f64> = target
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .filter_map(|t| t.parse().ok())
+        .collect();
+    // target, keep-outs, reachable, unreachable, owed
+    let (t, k, r, u, w) = (nums[0], nums[1], nums[2], nums[3], nums[4]);
+    assert!((r + u + w - t).abs() < 2e-3, "{target}");
+    // the keep-outs: four windows of 0.25 m by 10° on R = 1.98 m
+    let windows = 4.0 * 0.25 * 1.98 * 10f64.to_radians();
+    assert!((k - windows).abs() < 0.02, "{k} vs {windows}");
+    // the barrel: 1 m by 2πR, less the windows
+    let barrel = std::f64::consts::TAU * 1.98;
+    assert!((t + k - barrel).abs() < 0.01, "{t} + {k} vs {barrel}");
+    assert_eq!(u, 0.0, "all reachable at 60 kPa");
+}
+
+fn between<'a>(s: &'a str, a: &str, b: &str) -> &'a str {
+    let i = s.find(a).unwrap() + a.len();
+    let j = s[i..].find(b).unwrap() + i;
+    &s[i..j]
+}
+
+/// A strip under the belly, φ from 160° over the bottom to -160°, s from 0 to 1 m, with a
+/// keep-out under the belly: the walk completes, the stripes at |φ| ≥ 170° are walked, and
+/// the summary's numbers agree with each other and with MODEL.md.
+#[test]
+fn an_inspection_under_the_belly() {
+    let dir = scratch("inspection-belly");
+    let scenario = dir.join("belly.toml");
+    std::fs::write(
+        &scenario,
+        r#"name = "belly"
+[robot]
+gravity = "exact"
+[adhesion]
+vacuum = 60000
+[inspection]
+s = [0.0, 1.0]
+phi_deg = [160.0, 200.0]
+keep_out = [[0.45, 0.55, 178.0, 182.0]]
+"#,
+    )
+    .unwrap();
+    let o = skinbot(
+        &dir,
+        &["run", "belly.toml", "--no-log", "--summary", "belly.json"],
+    );
+    assert_eq!(o.code, 0, "{}\n{}", o.stdout, o.stderr);
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("belly.json")).unwrap()).unwrap();
+    for key in [
+        "coverage",
+        "reachable_coverage",
+        "overlap",
+        "target_area_m2",
+        "covered_area_m2",
+        "unreachable_area_m2",
+        "keep_out_area_m2",
+        "owed_area_m2",
+        "missed_regions",
+        "stripes",
+        "phases",
+        "distance_m",
+        "duration_s",
+        "wall_s",
+        "adhesion_margin_min",
+        "adhesion_margin_min_at",
+        "clearance_min",
+        "completed",
+        "static_margin",
+    ] {
+        assert!(v.get(key).is_some(), "{key} missing");
+    }
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert_eq!(v["completed"], true);
+    assert!(f("adhesion_margin_min") > 0.0);
+    let target = f("target_area_m2");
+    // 1 m by 40° on R = 1.98 m, less the keep-out (0.1 m by 4°), to a cell's rounding
+    let want = 1.98 * 40f64.to_radians() - 0.1 * 1.98 * 4f64.to_radians();
+    assert!((target - want).abs() < 0.01, "{target} vs {want}");
+    assert!((f("covered_area_m2") - f("coverage") * target).abs() < 1e-9);
+    // a small target: the corners the stripes' end caps leave, and the overlap where the
+    // keep-out cuts the stripes, weigh more than on a barrel (the shipped one is below)
+    assert!(
+        f("reachable_coverage") >= 0.98,
+        "{}",
+        f("reachable_coverage")
+    );
+    assert!(f("overlap") <= 0.2, "{}", f("overlap"));
+    let stripes = v["stripes"].as_array().unwrap();
+    let under: Vec<&Value> = stripes
+        .iter()
+        .filter(|s| s["phi_deg"].as_f64().unwrap().abs() >= 170.0)
+        .collect();
+    assert!(under.len() >= 4, "{stripes:?}");
+    for s in &under {
+        assert!(s["phases"].as_u64().unwrap() > 0, "{s}");
+        assert!(s["adhesion_margin_min"].as_f64().unwrap() > 0.0, "{s}");
+    }
+    // the keep-out cuts the stripes over it in two: some stripe is walked in two intervals
+    let mut phis: Vec<f64> = stripes
+        .iter()
+        .map(|s| s["phi_deg"].as_f64().unwrap())
+        .collect();
+    phis.dedup();
+    assert!(phis.len() < stripes.len(), "{phis:?}");
+    // the static margin map, every 5° from 0 to 180, at MODEL.md's worked values
+    let map = v["static_margin"].as_array().unwrap();
+    assert_eq!(map.len(), 37);
+    for (deg, m, limit) in WORKED {
+        let row = &map[(deg / 5.0) as usize];
+        assert_eq!(row["phi_deg"].as_f64().unwrap(), deg);
+        assert!((row["margin"].as_f64().unwrap() - m).abs() < 1e-6, "{row}");
+        assert_eq!(row["limit"], limit);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The shipped barrel (issue 23's acceptance): the whole ring, stripes at |φ| ≥ 170°
+/// included, no adhesion lost, reachable coverage ≥ 99 %, overlap ≤ 15 %, and the areas
+/// consistent.
+#[test]
+fn the_shipped_barrel_is_inspected() {
+    let dir = scratch("inspection-barrel");
+    let scenario = workspace_root().join("scenarios/barrel-inspection.toml");
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            scenario.to_str().unwrap(),
+            "--no-log",
+            "--summary",
+            "barrel.json",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}\n{}", o.stdout, o.stderr);
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("barrel.json")).unwrap()).unwrap();
+    let f = |k: &str| v[k].as_f64().unwrap();
+    assert_eq!(v["completed"], true);
+    assert!(f("adhesion_margin_min") > 0.0);
+    assert!(
+        f("reachable_coverage") >= 0.99,
+        "{}",
+        f("reachable_coverage")
+    );
+    assert!(f("overlap") <= 0.15, "{}", f("overlap"));
+    assert!((f("covered_area_m2") - f("coverage") * f("target_area_m2")).abs() < 1e-9);
+    let stripes = v["stripes"].as_array().unwrap();
+    let belly = stripes
+        .iter()
+        .filter(|s| s["phi_deg"].as_f64().unwrap().abs() >= 170.0)
+        .count();
+    assert!(belly >= 6, "{belly} stripes at |φ| ≥ 170°");
+    assert!(stripes.iter().all(|s| s["phases"].as_u64().unwrap() > 0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
