@@ -176,6 +176,11 @@ impl<T: Real> Adhesion<T> {
 ///
 /// with p = (r − r1) û the centre of mass and x = r û point A. A fault, never a non-finite
 /// number: the guards on q, and non-finite inputs or results.
+///
+/// Always inlined: in the closed loop it shares its trigonometry of q with the model's
+/// (194 M instructions for the paper run against 202 M when the static margin map made it a
+/// call of its own).
+#[inline(always)]
 pub fn adhesion<T: Real>(
     model: &Model<T>,
     cups: &SuctionCups<T>,
