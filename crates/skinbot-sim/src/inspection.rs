@@ -158,8 +158,9 @@ pub enum InspectionError {
         /// Keep-outs.
         keep_outs: usize,
     },
-    /// No stripe has a walkable interval of one step.
-    #[error("no stripe has a walkable interval of one step ({step} m): every foothold is too near a keep-out or below margin_min")]
+    /// No covering route: no stripe has a walkable interval of one step, or a transit cannot
+    /// reach the next one.
+    #[error("no covering route: no stripe has a walkable interval of one step ({step} m), or the next one cannot be reached over footholds (too near a keep-out or below margin_min)")]
     NoRoute {
         /// The step, m.
         step: f64,

@@ -334,6 +334,9 @@ fn transit(
     if cost[goal].is_infinite() {
         return None;
     }
+    if start == goal {
+        return Some(Vec::new());
+    }
     let mut cells = vec![goal];
     while let Some(&x) = cells.last() {
         if x == start {
