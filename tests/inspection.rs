@@ -84,9 +84,27 @@ keep_out = [[0.45, 0.55, 178.0, 182.0]]
     .unwrap();
     let o = skinbot(
         &dir,
-        &["run", "belly.toml", "--no-log", "--summary", "belly.json"],
+        &[
+            "run",
+            "belly.toml",
+            "-o",
+            "belly.mcap",
+            "--summary",
+            "belly.json",
+        ],
     );
     assert_eq!(o.code, 0, "{}\n{}", o.stdout, o.stderr);
+    // its log at an inspection's default 20 Hz, and the margin map drawn from it with the
+    // inspection's margin_min
+    assert!(o.stdout.contains("belly.mcap"), "{}", o.stdout);
+    let o = skinbot(&dir, &["plot", "belly.mcap", "-o", "figs"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let svg = std::fs::read_to_string(dir.join("figs/fig_static_margin.svg")).unwrap();
+    assert!(
+        svg.contains("margin_min = 0.2"),
+        "the inspection's margin_min"
+    );
+    assert!(dir.join("figs/fig_static_margin.png").is_file());
     let v: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("belly.json")).unwrap()).unwrap();
     for key in [

@@ -249,6 +249,18 @@ fn a_mission_log_is_in_world_coordinates() {
         Kind::ThreeD,
     );
     assert!(svg.contains("skin, R = 1.98 m"), "the scenario's radius");
+    // the static margin map, from the scenario the log attaches
+    let svg = check_figure(
+        &dir.join("figs"),
+        "fig_static_margin",
+        "fuselage-walk",
+        Kind::Charts,
+    );
+    assert!(svg.contains("angle from the crown |φ| (°)"));
+    assert!(
+        !svg.contains("margin_min"),
+        "a drawn path has no margin_min"
+    );
     let svg = std::fs::read_to_string(dir.join("figs/fig_walk_footholds.svg")).unwrap();
     assert!(svg.contains("axial station s (m)") && svg.contains("R φ (m)"));
     // one dot per foothold of each frame: every landing, and the first holder's foothold

@@ -291,3 +291,38 @@ pub fn scenario_name(path: &Path) -> Option<String> {
     }
     None
 }
+
+/// The scenario the log at `path` was run from: its TOML attachment (the effective scenario,
+/// `--set` overrides included; written at the start). `None` when the log has none
+/// or cannot be read.
+pub fn scenario_source(path: &Path) -> Option<String> {
+    let mut file = BufReader::new(skinbot_files::open_regular(path).ok()?);
+    let options = LinearReaderOptions::default()
+        .with_emit_chunks(true)
+        .with_record_length_limit(MAX_RECORD);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    while let Some(event) = reader.next_event() {
+        match event.ok()? {
+            mcap::sans_io::LinearReadEvent::ReadRequest(n) => {
+                let got = file.read(reader.insert(n.min(1 << 24))).ok()?;
+                reader.notify_read(got);
+                if got == 0 {
+                    return None;
+                }
+            }
+            mcap::sans_io::LinearReadEvent::Record { opcode, data } => {
+                match mcap::parse_record(opcode, data) {
+                    Ok(mcap::records::Record::Attachment { header, data, .. })
+                        if header.media_type == "application/toml" =>
+                    {
+                        return String::from_utf8(data.into_owned()).ok();
+                    }
+                    // chunks are skipped whole, undecompressed: the scenario is attached
+                    // near the start, after the chunk of the channels
+                    _ => {}
+                }
+            }
+        }
+    }
+    None
+}

@@ -47,6 +47,7 @@ mod draw;
 mod error;
 mod font;
 mod glyphs;
+mod margin;
 pub mod paper;
 mod rows;
 mod series;
@@ -56,11 +57,20 @@ mod view3d;
 pub mod walk;
 
 pub use error::{Error, Result};
+pub use margin::{margin_figure, MARGIN_FIGURE};
 pub use paper::{compare_figures, figures, COMPARE_FIGURES, FIGURES};
 pub use rows::{WalkRow, WalkRows};
 pub use series::{Series, Q};
 pub use sweep::{sweep_figures, SWEEP_FIGURES};
 pub use walk::{walk_figures, WALK_FIGURES};
+
+/// A walk log's figures: the walk's, and its static margin map.
+pub const LOG_WALK_FIGURES: [&str; 4] = [
+    WALK_FIGURES[0],
+    WALK_FIGURES[1],
+    WALK_FIGURES[2],
+    MARGIN_FIGURE,
+];
 
 /// Checks the figure files `names` in `dir` (given by `flag`) as outputs of `plan`, before
 /// anything runs: `dir` must be a directory or not exist, and every figure must be a file
@@ -85,7 +95,7 @@ pub fn log_figure_names(s: &Series) -> &'static [&'static str] {
     if s.phases.is_empty() {
         &FIGURES
     } else {
-        &WALK_FIGURES
+        &LOG_WALK_FIGURES
     }
 }
 
@@ -105,5 +115,23 @@ pub fn log_figures(dir: &Path, log: &Path, s: &Series) -> Result<Vec<PathBuf>> {
             rows.radius
         ))
     })?;
-    walk_figures(dir, &[rows], &s.phases[0].scenario)
+    let mut files = walk_figures(dir, &[rows], &s.phases[0].scenario)?;
+    // the margin map from the scenario the log attaches (the effective one, overrides
+    // included): re-read with the scenario's own rules, so a crafted one is refused
+    let source = skinbot_log::reader::scenario_source(log).ok_or_else(|| {
+        Error::Input(format!(
+            "{}: no scenario attached (a walk's log carries its scenario)",
+            log.display()
+        ))
+    })?;
+    let scenario = skinbot_scenario::Scenario::from_toml(&source, &log.display().to_string())
+        .map_err(|e| Error::Input(format!("the scenario attached to {e}")))?;
+    let m = scenario.mission().ok_or_else(|| {
+        Error::Input(format!(
+            "{}: the attached scenario has no [mission] though the log is a walk's",
+            log.display()
+        ))
+    })?;
+    files.extend(margin_figure(dir, m, &s.phases[0].scenario)?);
+    Ok(files)
 }
