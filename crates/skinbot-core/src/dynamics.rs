@@ -306,6 +306,25 @@ mod tests {
         }
     }
 
+    /// −J_cᵀ m1 g⃗ at q for the plane-frame gravity `g_vec`, with J_c = ∂p/∂q the Jacobian of
+    /// the centre of mass p = (r − r1) û: J with its rotation and pitch columns scaled by
+    /// (r − r1)/r.
+    fn weight_of_the_centre_of_mass<T: Real>(
+        m: &Model<T>,
+        q: &Vector3<T>,
+        g_vec: &Vector3<T>,
+    ) -> Vector3<T> {
+        let p = m.params();
+        let r = p.k() * q.y;
+        let mut jc = m.jacobian(q);
+        let s = (r - p.r1()) / r;
+        for row in 0..3 {
+            jc[(row, 0)] *= s;
+            jc[(row, 2)] *= s;
+        }
+        -(jc.transpose() * g_vec) * p.m1()
+    }
+
     /// MODEL.md section 8: G_exact = −J_cᵀ m1 g⃗, with J_c = ∂p/∂q the Jacobian of the centre
     /// of mass p = (r − r1) û (J with its rotation and pitch columns scaled by (r − r1)/r)
     /// and g⃗ = −g (sinα, 0, cosα) in the plane frame; and the printed G equals it at θr = 0.
@@ -318,14 +337,7 @@ mod tests {
                 Model::try_new(p.with_gravity(Gravity::Paper).unwrap(), *m.guards()).unwrap();
             let g_vec = Vector3::new(p.alpha().sin(), T::zero(), p.alpha().cos()) * -p.g();
             for q in sample_q::<T>() {
-                let r = p.k() * q.y;
-                let mut jc = m.jacobian(&q);
-                let s = (r - p.r1()) / r;
-                for row in 0..3 {
-                    jc[(row, 0)] *= s;
-                    jc[(row, 2)] *= s;
-                }
-                let want = -(jc.transpose() * g_vec) * p.m1();
+                let want = weight_of_the_centre_of_mass(&m, &q, &g_vec);
                 let got = exact.gravity(&q);
                 for i in 0..3 {
                     assert_close(

@@ -256,10 +256,12 @@ where
     }
 }
 
-/// The scenario named by the `skinbot` metadata record of the log at `path` (written before
-/// the first chunk, so the scan skips chunks whole and stops there), printable and bounded;
-/// `None` when the log has no such record or cannot be read.
-pub fn scenario_name(path: &Path) -> Option<String> {
+/// The first top-level record of the log at `path` that `pick` takes (chunks are skipped
+/// whole, undecompressed); `None` when no record is taken or the log cannot be read.
+fn first_record<T>(
+    path: &Path,
+    mut pick: impl FnMut(mcap::records::Record<'_>) -> Option<T>,
+) -> Option<T> {
     let mut file = BufReader::new(skinbot_files::open_regular(path).ok()?);
     let options = LinearReaderOptions::default()
         .with_emit_chunks(true)
@@ -275,16 +277,8 @@ pub fn scenario_name(path: &Path) -> Option<String> {
                 }
             }
             mcap::sans_io::LinearReadEvent::Record { opcode, data } => {
-                if let Ok(mcap::records::Record::Metadata(m)) = mcap::parse_record(opcode, data) {
-                    if m.name == "skinbot" {
-                        let name = m.metadata.get("scenario")?;
-                        return Some(
-                            name.chars()
-                                .filter(|c| !c.is_control())
-                                .take(MAX_NAME)
-                                .collect(),
-                        );
-                    }
+                if let Some(v) = mcap::parse_record(opcode, data).ok().and_then(&mut pick) {
+                    return Some(v);
                 }
             }
         }
@@ -292,37 +286,34 @@ pub fn scenario_name(path: &Path) -> Option<String> {
     None
 }
 
-/// The scenario the log at `path` was run from: its TOML attachment (the effective scenario,
-/// `--set` overrides included; written at the start). `None` when the log has none
-/// or cannot be read.
-pub fn scenario_source(path: &Path) -> Option<String> {
-    let mut file = BufReader::new(skinbot_files::open_regular(path).ok()?);
-    let options = LinearReaderOptions::default()
-        .with_emit_chunks(true)
-        .with_record_length_limit(MAX_RECORD);
-    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
-    while let Some(event) = reader.next_event() {
-        match event.ok()? {
-            mcap::sans_io::LinearReadEvent::ReadRequest(n) => {
-                let got = file.read(reader.insert(n.min(1 << 24))).ok()?;
-                reader.notify_read(got);
-                if got == 0 {
-                    return None;
-                }
-            }
-            mcap::sans_io::LinearReadEvent::Record { opcode, data } => {
-                match mcap::parse_record(opcode, data) {
-                    Ok(mcap::records::Record::Attachment { header, data, .. })
-                        if header.media_type == "application/toml" =>
-                    {
-                        return String::from_utf8(data.into_owned()).ok();
-                    }
-                    // chunks are skipped whole, undecompressed: the scenario is attached
-                    // near the start, after the chunk of the channels
-                    _ => {}
-                }
-            }
+/// The scenario named by the `skinbot` metadata record of the log at `path` (written before
+/// the first chunk), printable and bounded; `None` when the log has no such record or cannot
+/// be read.
+pub fn scenario_name(path: &Path) -> Option<String> {
+    first_record(path, |r| match r {
+        mcap::records::Record::Metadata(m) if m.name == "skinbot" => {
+            let name = m.metadata.get("scenario")?;
+            Some(
+                name.chars()
+                    .filter(|c| !c.is_control())
+                    .take(MAX_NAME)
+                    .collect(),
+            )
         }
-    }
-    None
+        _ => None,
+    })
+}
+
+/// The scenario the log at `path` was run from: its TOML attachment (the effective scenario,
+/// `--set` overrides included; written at the start, after the chunk of the channels).
+/// `None` when the log has none or cannot be read.
+pub fn scenario_source(path: &Path) -> Option<String> {
+    first_record(path, |r| match r {
+        mcap::records::Record::Attachment { header, data, .. }
+            if header.media_type == "application/toml" =>
+        {
+            String::from_utf8(data.into_owned()).ok()
+        }
+        _ => None,
+    })
 }

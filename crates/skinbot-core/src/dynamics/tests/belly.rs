@@ -21,16 +21,8 @@ fn exact_gravity_under_the_belly<T: Real>(tol: f64) {
     ] {
         let m = exact.with_alpha(c(alpha)).unwrap();
         let g_vec = Vector3::new(c::<T>(g_vec[0]), c(g_vec[1]), c(g_vec[2]));
-        let p = *m.params();
         for q in sample_q::<T>() {
-            let r = p.k() * q.y;
-            let mut jc = m.jacobian(&q);
-            let s = (r - p.r1()) / r;
-            for row in 0..3 {
-                jc[(row, 0)] *= s;
-                jc[(row, 2)] *= s;
-            }
-            let want = -(jc.transpose() * g_vec) * p.m1();
+            let want = weight_of_the_centre_of_mass(&m, &q, &g_vec);
             let got = m.gravity(&q);
             let h = step_for::<T>();
             for i in 0..3 {
