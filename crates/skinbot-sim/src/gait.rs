@@ -377,7 +377,8 @@ mod plan;
 use phase::phase_model;
 pub use phase::{phase_timing, run_phase, LIFT_OFF};
 pub use plan::{
-    max_step, plan, plan_segments, run_walk, wrap, WalkReport, MAX_PHASES, STROKE_MARGIN,
+    max_step, passing_gap, plan, plan_segments, run_walk, wrap, WalkReport, MAX_PHASES,
+    STROKE_MARGIN,
 };
 
 #[cfg(test)]

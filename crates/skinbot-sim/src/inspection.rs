@@ -180,7 +180,10 @@ impl InspectionPlan {
     ) -> Result<(Self, Vec<Phase>), InspectionError> {
         let map = margin_map(w)?;
         let grid = Grid::new(&insp, w.fuselage.radius(), &map, step)?;
-        let route = plan_route(&grid, &insp, step).ok_or(InspectionError::NoRoute { step })?;
+        // the frames pass each other at a stripe's end no nearer than the gait lets them (and
+        // 2 mm for the skin's curve and where the holder stands)
+        let gap = crate::gait::passing_gap(w) + 0.002;
+        let route = plan_route(&grid, &insp, step, gap).ok_or(InspectionError::NoRoute { step })?;
         let (phases, segments) = plan_segments(w, &route.path, step)?;
         let phase_stripe = segments
             .iter()

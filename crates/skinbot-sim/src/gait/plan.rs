@@ -22,6 +22,12 @@ pub const STROKE_MARGIN: f64 = 0.01;
 /// Most phases a walk may plan (at 0.18 m a step, about 9 km).
 pub const MAX_PHASES: usize = 100_000;
 
+/// How near the moving foot's travel may pass the holder's foothold: the stroke's near end
+/// less half [`STROKE_MARGIN`].
+pub fn passing_gap(w: &Walk) -> f64 {
+    w.stroke.0 + 0.5 * STROKE_MARGIN
+}
+
 /// The longest step the stroke allows: its length less [`STROKE_MARGIN`] at each end.
 pub fn max_step(w: &Walk) -> f64 {
     w.stroke.1 - w.stroke.0 - 2.0 * STROKE_MARGIN
@@ -175,7 +181,7 @@ pub fn plan_segments(
         };
         let far = w.stroke.1 - STROKE_MARGIN;
         // passing the holder, the arm may come within half the margin of the stroke's end
-        let pass = w.stroke.0 + 0.5 * STROKE_MARGIN;
+        let pass = passing_gap(w);
         if mover == Which::Outer {
             // close up behind the holder, but no nearer than the stroke's near end allows
             while to > from && (r_to(to) < near || passes(to) < pass) {

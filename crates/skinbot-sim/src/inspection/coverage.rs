@@ -20,8 +20,17 @@ const SWEEP: f64 = 2e-3;
 /// Marks what the sensor sees.
 #[derive(Clone, Debug)]
 pub struct Coverage {
-    /// Times each target cell was marked (saturating).
+    /// Times each target cell was marked (saturating): a pass marks a cell once for each
+    /// 2 mm the footprint sweeps over it.
     pub seen: Vec<u16>,
+    /// Passes of the footprint over each target cell (saturating): runs of consecutive
+    /// marks (a foot that stops, or lifts out of the standoffs and lands where it left off,
+    /// is still on the same pass).
+    pub passes: Vec<u16>,
+    /// The mark that last saw each cell (from 1; 0: none).
+    last_mark: Vec<u32>,
+    /// Marks made so far.
+    marks: u32,
     /// The first stripe that saw each cell (u32::MAX: none yet).
     first_stripe: Vec<u32>,
     /// Seen during two stripes or more.
@@ -44,6 +53,9 @@ impl Coverage {
         let n = grid.ns * grid.nc;
         Self {
             seen: vec![0; n],
+            passes: vec![0; n],
+            last_mark: vec![0; n],
+            marks: 0,
             first_stripe: vec![u32::MAX; n],
             multi: vec![false; n],
             phase_stripe,
@@ -53,6 +65,11 @@ impl Coverage {
             anchor_world: None,
             pending_world: None,
         }
+    }
+
+    /// Target cell `x` (row-major, `i × nc + j`) was seen during two stripes or more.
+    pub fn multi(&self, x: usize) -> bool {
+        self.multi[x]
     }
 
     /// A control sample of phase `index`: `inner` is the inner foot's world position (its
@@ -124,6 +141,8 @@ impl Coverage {
         let Some((ci, cj)) = grid.cell_of(a.0, crate::gait::wrap(a.1 / grid.radius)) else {
             return;
         };
+        self.marks = self.marks.saturating_add(1);
+        let mark = self.marks;
         for di in -ri..=ri {
             let i = ci as isize + di - grid.ext as isize;
             if i < 0 || i as usize >= grid.ns {
@@ -153,6 +172,10 @@ impl Coverage {
                 }
                 let x = i * grid.nc + j;
                 self.seen[x] = self.seen[x].saturating_add(1);
+                if self.last_mark[x] == 0 || self.last_mark[x] + 1 != mark {
+                    self.passes[x] = self.passes[x].saturating_add(1);
+                }
+                self.last_mark[x] = mark;
                 if let Some(k) = stripe {
                     match self.first_stripe[x] {
                         u32::MAX => self.first_stripe[x] = k,

@@ -42,16 +42,16 @@ pub struct Route {
     pub length: f64,
 }
 
-/// The route over `grid` for `insp`, with intervals of at least `step` m. None when no
-/// stripe has an interval that long.
-pub fn plan_route(grid: &Grid, insp: &Inspection, step: f64) -> Option<Route> {
+/// The route over `grid` for `insp`, with intervals of at least `step` m and stripes at
+/// least `gap` m apart where the sensor allows (the gait's frames pass each other at a
+/// stripe's end no nearer than that). None when no stripe has an interval that long.
+pub fn plan_route(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Option<Route> {
     let w = insp.sensor_width;
     let r = grid.radius;
-    let pitch = w * (1.0 - insp.overlap);
-    let layout = layout(grid, insp, step);
+    let layout = layout(grid, insp, step, gap);
     let n = layout.len();
     let d = layout.iter().map(|x| x.1).fold(0.0, f64::max);
-    let e = (0.25 * w * w - 0.25 * d.min(pitch).powi(2)).max(0.0).sqrt();
+    let e = (0.25 * w * w - 0.25 * d.min(w).powi(2)).max(0.0).sqrt();
     let c_of = |k: usize| layout[k].0;
     // the order: from the stripe nearest the crown, round the ring (or across the range)
     let order: Vec<usize> = if grid.ring {
@@ -119,8 +119,11 @@ pub fn plan_route(grid: &Grid, insp: &Inspection, step: f64) -> Option<Route> {
 /// its neighbours. Evenly over the range (MODEL.md section 12) when every column has a
 /// walkable interval; else over each run of columns that has one (the skin between keep-outs
 /// that span the axis), the first and last stripe of a run on its edges, so that the skin
-/// beside an impassable belt is seen from its edge.
-fn layout(grid: &Grid, insp: &Inspection, step: f64) -> Vec<(f64, f64)> {
+/// beside an impassable belt is seen from its edge. Where MODEL.md's count puts them nearer
+/// than `gap` (the frames could not pass at a stripe's end), one stripe fewer, at most the
+/// sensor's width w apart (the footprints still meet; the overlap is then below the one
+/// asked for), centred on the run.
+fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)> {
     let w = insp.sensor_width;
     let pitch = w * (1.0 - insp.overlap);
     let span = grid.nc as f64 * grid.dc;
@@ -136,16 +139,29 @@ fn layout(grid: &Grid, insp: &Inspection, step: f64) -> Vec<(f64, f64)> {
         })
         .unzip();
     let even = |c0: f64, len: f64, ring: bool| -> Vec<(f64, f64)> {
+        // MODEL.md's count of spacings over `len`
+        let n = ((len / pitch).ceil() as usize).max(1);
+        let fewer = n > 1 && len / (n as f64) < gap;
         if ring {
-            let n = (len / pitch).ceil().max(1.0) as usize;
+            // one fewer round the ring only while the footprints still meet
+            let n = if fewer && len / ((n - 1) as f64) < w {
+                n - 1
+            } else {
+                n
+            };
             let d = len / n as f64;
             (0..n).map(|k| (c0 + (k as f64 + 0.5) * d, d)).collect()
         } else if len <= 0.5 * pitch {
             vec![(c0 + 0.5 * len, pitch)]
+        } else if fewer {
+            // one fewer, at most w apart, centred: the edge stripes then stand a little
+            // inside the run's edges, their footprints still reaching beyond them
+            let d = (len / ((n - 1) as f64)).min(w);
+            let start = c0 + 0.5 * (len - (n - 1) as f64 * d);
+            (0..n).map(|k| (start + k as f64 * d, d)).collect()
         } else {
-            let n = (len / pitch).ceil() as usize + 1;
-            let d = len / (n - 1) as f64;
-            (0..n).map(|k| (c0 + k as f64 * d, d)).collect()
+            let d = len / n as f64;
+            (0..=n).map(|k| (c0 + k as f64 * d, d)).collect()
         }
     };
     if walkable.iter().all(|x| *x) || walkable.iter().all(|x| !*x) {

@@ -157,7 +157,7 @@ fn the_cells_kinds() {
 fn the_route_on_the_whole_ring() {
     let insp = ring(1.0, vec![]);
     let g = Grid::new(&insp, 1.98, &margin_map(&walk(60e3)).unwrap(), 0.18).unwrap();
-    let route = plan_route(&g, &insp, 0.18).unwrap();
+    let route = plan_route(&g, &insp, 0.18, 0.105).unwrap();
     assert_eq!(route.stripes_planned, 116);
     assert_eq!(route.stripes.len(), 116);
     let d = std::f64::consts::TAU * 1.98 / 116.0;
@@ -217,7 +217,7 @@ fn transits_go_round_keep_outs() {
     .unwrap();
     assert!(!insp.full_ring() && insp.phi.1 < pi);
     let g = Grid::new(&insp, 1.98, &margin_map(&walk(60e3)).unwrap(), 0.18).unwrap();
-    let route = plan_route(&g, &insp, 0.18).unwrap();
+    let route = plan_route(&g, &insp, 0.18, 0.105).unwrap();
     // every point of the path keeps the cups clear of the keep-out (to the diagonal of a
     // cell: the path joins cell centres)
     let dist = |s: f64, phi: f64| {
@@ -244,4 +244,101 @@ fn transits_go_round_keep_outs() {
     let cut = numbers.windows(2).filter(|w| w[0] == w[1]).count();
     assert!(cut >= 2, "{:?}", route.stripes);
     assert!(detours >= cut, "{detours} detours for {cut} cut stripes");
+}
+
+/// Passes: a foot that sweeps along the axis at φ = 0 (stopping half-way for 100 samples)
+/// and comes back along c = 6 cm makes, at mid-stripe, one pass over a cell only one of the
+/// two lines sees and two over a cell both see (a cell's centre within w/2 = 6 cm of a
+/// line: the footprint's disc swept along it); standing still adds none, and a mark is made
+/// every 2 mm of travel, about w / 2 mm of them over a cell on a line.
+#[test]
+fn passes_count_the_footprint_s_visits() {
+    let insp = ring(1.0, vec![]);
+    let g = Grid::new(&insp, 1.98, &margin_map(&walk(60e3)).unwrap(), 0.18).unwrap();
+    let f = skinbot_core::Fuselage::try_new(1.98).unwrap();
+    let at = |s: f64, c: f64| f.point(&skinbot_core::SkinPoint { s, phi: c / 1.98 });
+    let mut cov = Coverage::new(&g, &insp, vec![Some(0), Some(1)]);
+    for k in 0..=600 {
+        let s = 0.2 + f64::from(k) * 1e-3;
+        cov.sample(&g, &f, 0, at(s, 0.0));
+        if k == 300 {
+            for _ in 0..100 {
+                cov.sample(&g, &f, 0, at(s, 0.0));
+            }
+        }
+    }
+    for k in (0..=600).rev() {
+        cov.sample(&g, &f, 1, at(0.2 + f64::from(k) * 1e-3, 0.06));
+    }
+    cov.finish(&g, &f);
+    let i = ((0.5 - g.s0) / g.ds) as usize;
+    let (mut ones, mut twos) = (0, 0);
+    for j in 0..g.nc {
+        let c = g.c(j);
+        let near = |line: f64| g.dc_between(c, line).abs() <= 0.06;
+        let want = u16::from(near(0.0)) + u16::from(near(0.06));
+        let x = i * g.nc + j;
+        assert_eq!(cov.passes[x], want, "c = {c}");
+        ones += usize::from(want == 1);
+        twos += usize::from(want == 2);
+        if g.dc_between(c, 0.0).abs() < 0.005 {
+            assert!((55..=65).contains(&cov.seen[x]), "{}", cov.seen[x]);
+        }
+    }
+    assert_eq!(
+        (ones, twos),
+        (12, 6),
+        "6 cm apart, 12 cm wide: 6 cells each side, 6 shared"
+    );
+    // a cell seen is on a pass, from the first mark on
+    for (x, (seen, passes)) in cov.seen.iter().zip(&cov.passes).enumerate() {
+        assert_eq!(
+            *seen > 0,
+            *passes > 0,
+            "cell {x}: seen {seen}, passes {passes}"
+        );
+    }
+}
+
+/// Stripes the frames can pass between: on a strip of the side 20° wide, MODEL.md's count
+/// (⌈(0.691 − 0.12)/0.108⌉ + 1 = 7) puts the stripes 0.095 m apart, nearer than the gait's
+/// frames pass each other at a stripe's end (the stroke's near end 0.10 m + 5 mm), and the
+/// walk gets stuck at the first stripe's end; one stripe fewer, 0.114 m apart (still under
+/// w = 0.12 m, so the footprints meet), is walked.
+#[test]
+fn stripes_are_as_far_apart_as_the_gait_needs() {
+    let pi = std::f64::consts::PI;
+    let insp = Inspection::try_new(
+        (0.0, 0.4),
+        (80f64.to_radians(), 100f64.to_radians()),
+        vec![],
+        0.12,
+        (-0.005, 0.045),
+        0.1,
+        0.01,
+        0.2,
+        4.0,
+        0.18,
+    )
+    .unwrap();
+    assert!(insp.phi.1 < pi);
+    let w = walk(60e3);
+    let g = Grid::new(&insp, 1.98, &margin_map(&w).unwrap(), 0.18).unwrap();
+    let spec = plan_route(&g, &insp, 0.18, 0.0).unwrap();
+    let width = 1.98 * 20f64.to_radians() - 0.12;
+    assert!(
+        (spec.spacing - width / 6.0).abs() < 0.01 * g.dc,
+        "{}",
+        spec.spacing
+    );
+    let e = crate::gait::plan_segments(&w, &spec.path, 0.18).unwrap_err();
+    assert!(e.to_string().contains("gets stuck"), "{e}");
+    let gap = crate::gait::passing_gap(&w) + 0.002;
+    let fewer = plan_route(&g, &insp, 0.18, gap).unwrap();
+    assert_eq!(fewer.stripes.len(), 6);
+    assert!((gap..0.12).contains(&fewer.spacing), "{}", fewer.spacing);
+    crate::gait::plan_segments(&w, &fewer.path, 0.18).expect("walked");
+    let (plan, _) = InspectionPlan::new(&w, insp, 0.18).unwrap();
+    assert_eq!(plan.route.stripes.len(), 6);
+    assert!(plan.planned().reachable_coverage > 0.97);
 }
