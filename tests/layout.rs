@@ -14,7 +14,10 @@ fn schema_for(topic: &str) -> Value {
         "/controller" => "skinbot.Controller.json",
         "/adhesion" => "skinbot.Adhesion.json",
         "/log" => "foxglove/Log.json",
-        "/scene" | "/scene/static" | "/scene/path" => "foxglove/SceneUpdate.json",
+        "/scene" | "/scene/static" | "/scene/path" | "/scene/coverage" => {
+            "foxglove/SceneUpdate.json"
+        }
+        "/inspection/coverage" => "foxglove/Grid.json",
         "/tf" => "foxglove/FrameTransforms.json",
         "/joint_states" => "foxglove/JointStates.json",
         "/robot_description" => "skinbot.RobotDescription.json",
@@ -196,13 +199,26 @@ fn check_layout(file: &str, follow: &str) -> (Vec<String>, usize) {
             );
             assert_eq!(c["followTf"], follow);
             let shown: Vec<&String> = c["topics"].as_object().unwrap().keys().collect();
+            let mut scenes = 0;
             for t in &shown {
-                assert_eq!(schema_for(t)["title"], "foxglove.SceneUpdate");
+                let settings = &c["topics"][t.as_str()];
+                match schema_for(t)["title"].as_str().unwrap() {
+                    "foxglove.SceneUpdate" => {
+                        only_keys(t, settings, &["visible"]);
+                        scenes += 1;
+                    }
+                    // the 3D panel colours a grid by its red, green, blue and alpha fields
+                    "foxglove.Grid" => {
+                        only_keys(t, settings, &["visible", "colorMode"]);
+                        // (the Python reader checks that the log's grid has them)
+                        assert_eq!(settings["colorMode"], "rgba-fields");
+                    }
+                    other => panic!("{t}: the 3D panel shows no {other}"),
+                }
             }
-            assert_eq!(
-                shown.len(),
-                3,
-                "the static, path and moving scenes: {shown:?}"
+            assert!(
+                scenes >= 3,
+                "the static, path and moving scenes at least: {shown:?}"
             );
             for (name, layer) in c["layers"].as_object().unwrap() {
                 assert_eq!(

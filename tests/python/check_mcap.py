@@ -8,11 +8,18 @@ its type: the one stored in the file (JSON logs) or the repository's copy
 (crates/skinbot-log/schemas: Foxglove's published schemas and skinbot's own).
 
 Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
+                    [--inspection SUMMARY.json]
   --every N       validate every N-th message of the high-rate channels (all of the others)
   --mission       the log of a walk on a fuselage: /gait and /gait/phase too, and the walk's
                   geometry checked from the messages alone (the foot's clearance is its
                   distance to the fuselage's axis less R; /tf places the moving frame's foot
-                  where /gait says; the fuselage is a CylinderPrimitive of radius R)
+                  where /gait says; the fuselage is a CylinderPrimitive of radius R; /scene/path
+                  sends each piece of the feet's paths once)
+  --inspection S  an inspection's log (implies --mission): its /inspection/coverage grid,
+                  decoded cell by cell from its fields, gives the coverage, the reachable
+                  coverage, the overlap and the areas the run's summary S reports; the
+                  /scene/coverage mesh lies on the skin and is sent in tiles, each again
+                  only when it changed
   --same-as OTHER every message of LOG equals the message of OTHER at the same place (the
                   same run written in the other encoding)
 Exit code 0 when every message decodes and validates; prints 'N passed, N failed'.
@@ -45,6 +52,9 @@ EXPECTED = {
     "/log": "foxglove.Log",
 }
 MISSION = {"/gait": "skinbot.Gait", "/gait/phase": "skinbot.PhaseEnd"}
+INSPECTION = {"/scene/coverage": "foxglove.SceneUpdate", "/inspection/coverage": "foxglove.Grid"}
+# foxglove.PackedElementField's numeric types: struct format
+NUMERIC = {1: "B", 2: "b", 3: "H", 4: "h", 5: "I", 6: "i", 7: "f", 8: "d"}
 # the channels that --every thins out (every other one is validated whole)
 # (and the scene updates: the path ones hold up to 2000 points, the costliest to validate)
 HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait",
@@ -116,6 +126,7 @@ class Walk:
         self.cylinder = None
         self.tf_checked = 0
         self.gait_seen = 0
+        self.path_ids = Counter()
 
     def see(self, topic, t, m):
         if topic == "/gait":
@@ -145,6 +156,10 @@ class Walk:
                     self.cylinder = e["cylinders"][0]["size"]
         elif topic == "/gait/phase":
             self.phases.append(m)
+        elif topic == "/scene/path":
+            # incremental: each piece of the paths, and each batch of footholds, sent once
+            for e in m["entities"]:
+                self.path_ids[e["id"]] += 1
 
     def finish(self):
         if self.cylinder is None:
@@ -159,15 +174,111 @@ class Walk:
         movers = [p["mover"] for p in self.phases]
         if any(a == b for a, b in zip(movers, movers[1:])):
             yield "the frames do not alternate"
-        print(f"walk: {len(self.phases)} phases, {self.gait_seen} /gait samples, {self.tf_checked} feet in /tf checked")
+        resent = [i for i, n in self.path_ids.items() if n > 1]
+        if resent:
+            yield f"/scene/path sends {resent[0]} {self.path_ids[resent[0]]} times"
+        if not self.path_ids:
+            yield "/scene/path sends nothing"
+        print(f"walk: {len(self.phases)} phases, {self.gait_seen} /gait samples, {self.tf_checked} feet in /tf checked, "
+              f"{len(self.path_ids)} path pieces")
+
+
+class Inspection:
+    """An inspection's coverage in its log, against the run's summary."""
+
+    def __init__(self, summary):
+        with open(summary) as f:
+            self.summary = json.load(f)
+        self.grid = None
+        self.tiles = {}  # id -> its latest entity
+        self.tile_sends = Counter()
+        self.radius = float("nan")
+
+    def see(self, topic, t, m):
+        if topic == "/inspection/coverage":
+            if self.grid is not None:
+                yield "a second /inspection/coverage"
+            self.grid = m
+        elif topic == "/scene/coverage":
+            for e in m["entities"]:
+                previous = self.tiles.get(e["id"])
+                if previous is not None and previous["triangles"][0]["colors"] == e["triangles"][0]["colors"]:
+                    yield f"tile {e['id']} resent unchanged"
+                self.tiles[e["id"]] = e
+                self.tile_sends[e["id"]] += 1
+
+    def finish(self):
+        g = self.grid
+        if g is None:
+            yield "no /inspection/coverage"
+            return
+        data = g["data"]
+        data = base64.b64decode(data) if isinstance(data, str) else data
+        fields = {f["name"]: (f["offset"], NUMERIC[f["type"]]) for f in g["fields"]}
+        # the 3D panel's "RGBA (separate fields)" colour mode needs all four, as UINT8
+        for name in ("red", "green", "blue", "alpha"):
+            if fields.get(name, (0, ""))[1] != "B":
+                yield f"the grid has no UINT8 field {name}"
+        nx, stride, row = g["column_count"], g["cell_stride"], g["row_stride"]
+        if row != nx * stride or len(data) % row:
+            yield f"grid of {len(data)} bytes, rows of {row}, {nx} columns of {stride}"
+            return
+        ny = len(data) // row
+
+        def value(name, x, y):
+            off, fmt = fields[name]
+            return struct.unpack_from("<" + fmt, data, y * row + x * stride + off)[0]
+
+        # kinds: 0 kept out, 1 unreachable, 2 owed, 3 reachable
+        kinds = Counter()
+        covered = covered_reachable = multi = 0
+        for y in range(ny):
+            for x in range(nx):
+                k = value("kind", x, y)
+                kinds[k] += 1
+                if k == 0 or value("passes", x, y) == 0:
+                    continue
+                covered += 1
+                covered_reachable += k == 3
+                multi += value("overlap", x, y)
+        area = g["cell_size"]["x"] * g["cell_size"]["y"]
+        target = kinds[1] + kinds[2] + kinds[3]
+        s = self.summary
+        mine = {
+            "coverage": covered / target,
+            "reachable_coverage": covered_reachable / kinds[3] if kinds[3] else 0.0,
+            "overlap": multi / covered if covered else 0.0,
+            "target_area_m2": target * area,
+            "covered_area_m2": covered * area,
+            "unreachable_area_m2": kinds[1] * area,
+            "owed_area_m2": kinds[2] * area,
+            "keep_out_area_m2": kinds[0] * area,
+        }
+        for key, v in mine.items():
+            if abs(v - s[key]) > 1e-9 * max(1.0, abs(v)):
+                yield f"{key}: the grid gives {v}, the summary {s[key]}"
+        # the mesh: every vertex 3 mm above the skin, and tiles sent again only when changed
+        r = self.radius + 3e-3
+        worst = 0.0
+        for e in self.tiles.values():
+            for tri in e["triangles"]:
+                for p in tri["points"]:
+                    worst = max(worst, abs(math.hypot(p["y"], p["z"]) - r))
+        if not self.tiles or worst > 1e-9:
+            yield f"{len(self.tiles)} tiles, a vertex {worst} m off the skin"
+        print(f"inspection: {nx} x {ny} cells, coverage {mine['coverage']:.4f}, {len(self.tiles)} tiles sent "
+              f"{sum(self.tile_sends.values())} times")
 
 
 def main() -> int:
     path = sys.argv[1]
     every = int(sys.argv[sys.argv.index("--every") + 1]) if "--every" in sys.argv else 1
     other = sys.argv[sys.argv.index("--same-as") + 1] if "--same-as" in sys.argv else None
-    mission = "--mission" in sys.argv
+    inspection = Inspection(sys.argv[sys.argv.index("--inspection") + 1]) if "--inspection" in sys.argv else None
+    mission = "--mission" in sys.argv or inspection is not None
     expected = dict(EXPECTED, **MISSION) if mission else EXPECTED
+    if inspection is not None:
+        expected.update(INSPECTION)
     walk = Walk() if mission else None
     failed = 0
     passed = 0
@@ -194,6 +305,8 @@ def main() -> int:
                 print(f"{path}: the metadata does not say mission = true")
                 failed += 1
             walk.radius = float(meta.get("fuselage_radius_m", "nan"))
+            if inspection is not None:
+                inspection.radius = walk.radius
         for topic, name in expected.items():
             schema = topics.get(topic)
             if schema is None or schema.name != name or schema.encoding != SCHEMA_ENCODING[encoding]:
@@ -219,8 +332,10 @@ def main() -> int:
                 failed += 1
             if other is not None:
                 decoded.append((channel.topic, message.log_time, data))
-            if walk is not None:
-                for problem in walk.see(channel.topic, message.log_time, data):
+            for watcher in (walk, inspection):
+                if watcher is None:
+                    continue
+                for problem in watcher.see(channel.topic, message.log_time, data):
                     print(f"{channel.topic} at {message.log_time} ns: {problem}")
                     failed += 1
             if counts[channel.topic] % every and channel.topic in HIGH_RATE:
@@ -246,9 +361,11 @@ def main() -> int:
         if not any(a.name.endswith(".toml") for a in reader.iter_attachments()):
             print("no scenario attachment")
             failed += 1
-    if walk is not None:
-        for problem in walk.finish():
-            print(f"walk: {problem}")
+    for name, watcher in (("walk", walk), ("inspection", inspection)):
+        if watcher is None:
+            continue
+        for problem in watcher.finish():
+            print(f"{name}: {problem}")
             failed += 1
     if other is not None:
         failed += compare(decoded, other)
@@ -269,7 +386,7 @@ def compare(decoded, other):
         return 1
     for mine, them in zip(decoded, theirs):
         # skinbot's own values are f32; Foxglove's (/tf, the scenes, ...) are f64, exact
-        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION)[mine[0]].startswith("skinbot.")):
+        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION, **INSPECTION)[mine[0]].startswith("skinbot.")):
             print(f"differs from {other} at {mine[0]} t = {mine[1]} ns:\n  {mine[2]}\n  {them[2]}")
             return 1
     print(f"all {len(decoded)} messages equal those of {other}")

@@ -211,24 +211,13 @@ pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliEr
     })
 }
 
-/// An inspection's default log rate, Hz (or the largest divisor of the control rate below
-/// it): a two-hour walk at 1 kHz would log 7 million samples, 3 GB.
-pub const INSPECTION_LOG_HZ: u32 = 20;
-
 /// The log decimation for `--log-rate` (the default: every sample, an inspection's at
-/// [`INSPECTION_LOG_HZ`]), or a one-line input error.
+/// [`skinbot_log::INSPECTION_LOG_HZ`]), or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
     let control = s.simulation().control_rate_hz();
     match log_rate {
-        // an inspection runs for hours: its log defaults to INSPECTION_LOG_HZ
-        None if s.mission().is_some_and(|m| m.inspection.is_some()) => Ok(u64::from(
-            control
-                / (1..=INSPECTION_LOG_HZ.min(control))
-                    .rev()
-                    .find(|d| control.is_multiple_of(*d))
-                    .unwrap_or(1),
-        )),
-        None => Ok(1),
+        // an inspection runs for hours: its log defaults to a rate of its own
+        None => Ok(skinbot_log::default_every(s)),
         Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
         Some(r) => Err(CliError::Input(format!(
             "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",

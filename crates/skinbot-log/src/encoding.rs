@@ -9,8 +9,8 @@
 use std::borrow::Cow;
 
 use foxglove::messages::{
-    line_primitive, log, scene_entity_deletion, Event, FrameTransforms, JointStates, Log,
-    SceneUpdate,
+    line_primitive, log, packed_element_field, scene_entity_deletion, Event, FrameTransforms, Grid,
+    JointStates, Log, SceneUpdate,
 };
 use serde_json::Value;
 
@@ -130,6 +130,7 @@ foxglove_message!(
     "FrameTransforms.json"
 );
 foxglove_message!(SceneUpdate, "foxglove.SceneUpdate", "SceneUpdate.json");
+foxglove_message!(Grid, "foxglove.Grid", "Grid.json");
 foxglove_message!(Log, "foxglove.Log", "Log.json");
 foxglove_message!(JointStates, "foxglove.JointStates", "JointStates.json");
 foxglove_message!(Event, "foxglove.Event", "Event.json");
@@ -137,8 +138,8 @@ foxglove_message!(Event, "foxglove.Event", "Event.json");
 /// The `foxglove` crate's JSON in Foxglove's JSON conventions. It writes an enum by its name
 /// (`"LINE_STRIP"`) and an unset optional field as `null`; Foxglove's JSON schemas, and the
 /// app, take an enum's number and leave an unset field out. The enums of the messages skinbot
-/// writes are `type` (a line primitive's, a deletion's) and `level` (a log's); their names
-/// are distinct.
+/// writes are `type` (a line primitive's, a deletion's, a grid field's) and `level` (a
+/// log's); their names are distinct.
 fn foxglove_json(v: &mut Value) {
     match v {
         Value::Object(map) => {
@@ -150,7 +151,10 @@ fn foxglove_json(v: &mut Value) {
                         .or_else(|| {
                             scene_entity_deletion::Type::from_str_name(name).map(|t| t as i32)
                         })
-                        .or_else(|| log::Level::from_str_name(name).map(|t| t as i32));
+                        .or_else(|| log::Level::from_str_name(name).map(|t| t as i32))
+                        .or_else(|| {
+                            packed_element_field::NumericType::from_str_name(name).map(|t| t as i32)
+                        });
                     if let Some(n) = number {
                         *value = Value::from(n);
                     }

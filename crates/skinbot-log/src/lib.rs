@@ -39,9 +39,11 @@
 
 #![deny(missing_docs)]
 
+pub mod coverage_scene;
 pub mod encoding;
 mod error;
 mod file;
+mod logged_coverage;
 pub mod messages;
 mod out;
 pub mod reader;
@@ -59,7 +61,7 @@ pub use encoding::Encoding;
 pub use error::{Error, Result};
 pub use messages::Level;
 pub use sink::{Schema, Sink};
-pub use spec::LogSpec;
+pub use spec::{default_every, LogSpec, INSPECTION_LOG_HZ};
 pub use topics::TOPICS;
 pub use writer::Logger;
 

@@ -30,6 +30,8 @@ pub(crate) struct Channels {
     pub(crate) log: u16,
     /// `/gait` and `/gait/phase`, for a walk.
     pub(crate) gait: Option<(u16, u16)>,
+    /// `/scene/coverage` and `/inspection/coverage`, for an inspection.
+    pub(crate) coverage: Option<(u16, u16)>,
 }
 
 /// Where the encoded messages go.

@@ -38,6 +38,7 @@ use std::path::Path;
 use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 
 use crate::error::{Context, Error, Result};
+pub use crate::logged_coverage::LoggedCoverage;
 use crate::messages::{Cartesian, Controller, JointState, PhaseEnd};
 use crate::topics;
 
@@ -71,6 +72,8 @@ pub enum Item {
     Sample(LoggedSample),
     /// The end of a walk's phase (`/gait/phase`).
     PhaseEnd(PhaseEnd),
+    /// An inspection's every target cell at its end (`/inspection/coverage`).
+    Coverage(Box<LoggedCoverage>),
 }
 
 /// The messages of one sample, gathered as they stream in.
@@ -93,6 +96,7 @@ pub struct Reader {
     /// Messages of /robot/cartesian, /robot/joint_state and /controller.
     counts: [u64; 3],
     phases: usize,
+    coverage_seen: bool,
     done: bool,
 }
 
@@ -111,6 +115,7 @@ impl Reader {
             pending: Pending::default(),
             counts: [0; 3],
             phases: 0,
+            coverage_seen: false,
             done: false,
         })
     }
@@ -145,6 +150,7 @@ impl Reader {
             let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());
             let at = format!("{}: {topic} at t = {} ns", self.shown, m.log_time);
             let expected = match topic {
+                topics::INSPECTION_COVERAGE => "foxglove.Grid",
                 topics::GAIT_PHASE => "skinbot.PhaseEnd",
                 topics::CARTESIAN => "skinbot.Cartesian",
                 topics::JOINT_STATE => "skinbot.JointState",
@@ -152,6 +158,17 @@ impl Reader {
                 _ => continue,
             };
             let wrong_schema = schema != Some(expected);
+            if topic == topics::INSPECTION_COVERAGE {
+                if wrong_schema || self.coverage_seen {
+                    return Err(self.bad(format!(
+                        "channel {topic}: one message of schema {expected} (not a skinbot log)"
+                    )));
+                }
+                self.coverage_seen = true;
+                let c =
+                    crate::logged_coverage::decode(&encoding, &m.data, m.log_time).context(&at)?;
+                return Ok(Some(Item::Coverage(Box::new(c))));
+            }
             if topic == topics::GAIT_PHASE {
                 if wrong_schema {
                     return Err(self.bad(format!(

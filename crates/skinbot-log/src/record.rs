@@ -5,11 +5,9 @@
 
 use std::path::PathBuf;
 
-use skinbot_core::Fuselage;
-use skinbot_scenario::InspectionSummary;
-use skinbot_scenario::{Mission, Scenario, Summary, WalkSummary};
-use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, WalkSample, Which};
-use skinbot_sim::inspection::{Coverage, InspectionPlan};
+use skinbot_scenario::{Mission, MissionObserver, Scenario, Summary, WalkOutcome, WalkSummary};
+use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
+use skinbot_sim::inspection::{Coverage, Grid};
 use skinbot_sim::{ControllerKind, RunResult, Sample};
 
 use crate::error::Result;
@@ -109,23 +107,12 @@ pub struct Walked {
 struct Observer<'a> {
     logger: Option<&'a mut Logger>,
     keep_going: &'a dyn Fn() -> bool,
-    /// An inspection's coverage, measured at every sample.
-    coverage: Option<(&'a InspectionPlan, Coverage)>,
-    fuselage: Fuselage<f64>,
 }
 
-impl WalkObserver for Observer<'_> {
+impl MissionObserver for Observer<'_> {
     fn sample(&mut self, s: &WalkSample<'_>) -> bool {
         if let Some(lg) = self.logger.as_deref_mut() {
             lg.walk_sample(s);
-        }
-        if let Some((plan, cov)) = self.coverage.as_mut() {
-            // the sensor rides on the inner frame's foot: moving, or holding at the origin
-            let inner = match s.phase.mover {
-                Which::Inner => s.foot,
-                Which::Outer => s.frame.origin,
-            };
-            cov.sample(&plan.grid, &self.fuselage, s.index, inner);
         }
         (self.keep_going)()
     }
@@ -135,9 +122,10 @@ impl WalkObserver for Observer<'_> {
         index: usize,
         start_ns: u64,
         r: std::result::Result<&PhaseReport, &GaitError>,
+        coverage: Option<(&Grid, &Coverage)>,
     ) {
         if let Some(lg) = self.logger.as_deref_mut() {
-            lg.walk_phase_end(index, start_ns, r);
+            lg.walk_phase_end(index, start_ns, r, coverage);
         }
     }
 }
@@ -170,26 +158,21 @@ pub fn walk(
             ),
         )?;
     }
-    let started = std::time::Instant::now();
     let mut obs = Observer {
         logger: logger.as_mut(),
         keep_going,
-        coverage: m.inspection.as_ref().map(|p| (p, p.coverage())),
-        fuselage: m.walk.fuselage,
     };
-    let (report, failure) = match run_walk(&m.walk, &m.phases, kind, &mut obs) {
-        Ok(r) => (r, None),
-        Err((r, e)) => (r, Some(e)),
-    };
-    let mut summary = WalkSummary::new(s, m, kind, &report, failure.as_ref());
-    if let Some((plan, cov)) = &mut obs.coverage {
-        cov.finish(&plan.grid, &m.walk.fuselage);
-        let wall = started.elapsed().as_secs_f64();
-        summary.inspection = Some(InspectionSummary::new(plan, cov, &report, wall));
-    }
+    let WalkOutcome {
+        summary,
+        failure,
+        coverage,
+    } = skinbot_scenario::walk(s, m, kind, &mut obs);
     let log = match logger {
         Some(mut lg) => {
             let end_ns = (summary.duration_s * 1e9).round() as u64;
+            if let (Some(plan), Some(cov)) = (&m.inspection, &coverage) {
+                lg.walk_coverage_end(end_ns, &plan.grid, cov)?;
+            }
             let end = format!(
                 "walked {:.3} m in {} of {} phases{}",
                 summary.distance_m,

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use skinbot_scenario::Mission;
+use skinbot_scenario::{Mission, Scenario};
 
 use crate::encoding::Encoding;
 
@@ -16,6 +16,24 @@ pub struct LogSpec<'a> {
     pub every: u64,
     /// The message encoding.
     pub encoding: Encoding,
+}
+
+/// An inspection's default log rate, Hz (or the largest divisor of the control rate below
+/// it): a two-hour walk at 1 kHz would log 7 million samples, 3 GB.
+pub const INSPECTION_LOG_HZ: u32 = 20;
+
+/// The default decimation of `s`'s log: every control tick, an inspection's at
+/// [`INSPECTION_LOG_HZ`].
+pub fn default_every(s: &Scenario) -> u64 {
+    let control = s.simulation().control_rate_hz();
+    if s.mission().is_none_or(|m| m.inspection.is_none()) {
+        return 1;
+    }
+    let rate = (1..=INSPECTION_LOG_HZ.min(control))
+        .rev()
+        .find(|d| control.is_multiple_of(*d))
+        .unwrap_or(1);
+    u64::from(control / rate)
 }
 
 /// What a log holds: a run on the plane, or a walk on a fuselage.

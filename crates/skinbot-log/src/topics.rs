@@ -33,6 +33,13 @@ pub const GAIT: &str = "/gait";
 /// A walk's phases, one message at each phase's end (`skinbot.PhaseEnd`; missions only).
 pub const GAIT_PHASE: &str = "/gait/phase";
 
+/// An inspection's target skin as a mesh coloured by coverage, the tiles that changed at
+/// each phase's end (`foxglove.SceneUpdate`; inspections only).
+pub const SCENE_COVERAGE: &str = "/scene/coverage";
+/// An inspection's every target cell at its end: colour, passes, kind, overlap
+/// (`foxglove.Grid`; inspections only).
+pub const INSPECTION_COVERAGE: &str = "/inspection/coverage";
+
 /// Every topic of a run's log, in channel order (a mission's log adds [`GAIT`] and
 /// [`GAIT_PHASE`]).
 pub const TOPICS: [&str; 12] = [

@@ -15,6 +15,7 @@
 
 use skinbot_scenario::{Mission, Scenario};
 use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
+use skinbot_sim::inspection::{Coverage, Grid};
 
 use crate::error::Result;
 use crate::messages::{time, PhaseEnd};
@@ -66,15 +67,41 @@ impl Logger {
     }
 
     /// A phase of the walk ended: its row on `/gait/phase`, a line on `/log` and its time
-    /// range on `/events`.
+    /// range on `/events`; an inspection's `coverage` so far updates `/scene/coverage`.
     pub fn walk_phase_end(
         &mut self,
         index: usize,
         start_ns: u64,
         r: std::result::Result<&PhaseReport, &GaitError>,
+        coverage: Option<(&Grid, &Coverage)>,
     ) {
         let r = self.walk_phase_end_inner(index, start_ns, r);
         self.keep(r);
+        if let Some((grid, cov)) = coverage {
+            let r = self.coverage_update(grid, Some(cov));
+            self.keep(r);
+        }
+    }
+
+    /// An inspection's end at `ns`: the last `/scene/coverage` update and every target cell
+    /// on `/inspection/coverage`.
+    pub fn walk_coverage_end(&mut self, ns: u64, grid: &Grid, cov: &Coverage) -> Result<()> {
+        self.coverage_update(grid, Some(cov))?;
+        if let Some((_, grid_ch)) = self.out.ch.coverage {
+            let msg = crate::coverage_scene::coverage_grid(ns, grid, cov);
+            self.write(grid_ch, ns, &msg)?;
+        }
+        Ok(())
+    }
+
+    fn coverage_update(&mut self, grid: &Grid, cov: Option<&Coverage>) -> Result<()> {
+        let (Some(walk), Some((ch, _))) = (self.walk.as_mut(), self.out.ch.coverage) else {
+            return Ok(());
+        };
+        let Some(scene) = walk.coverage.as_mut() else {
+            return Ok(());
+        };
+        scene.update(&mut self.out, ch, walk.last_ns, grid, cov)
     }
 
     fn walk_phase_end_inner(

@@ -15,6 +15,7 @@ use foxglove::messages::{SceneEntity, SpherePrimitive};
 use nalgebra::{Matrix3, Rotation3};
 use skinbot_core::{Fuselage, PlaneFrame};
 
+use crate::coverage_scene::CoverageScene;
 use crate::error::Result;
 use crate::messages::{time, Gait};
 use crate::out::Out;
@@ -56,6 +57,10 @@ pub(crate) struct WalkScene {
     pub(crate) trails: [Scene3d; 2],
     /// Footholds landed on, in order.
     pub(crate) landed: Vec<(Which, Vector3<f64>)>,
+    /// How many of them `/scene/path` has sent.
+    landed_sent: usize,
+    /// `/scene/path` messages sent (their entities' numbers).
+    path_updates: u64,
     pub(crate) now: Option<Now>,
     /// Mission time of the last sample seen, ns.
     pub(crate) last_ns: u64,
@@ -63,6 +68,8 @@ pub(crate) struct WalkScene {
     pub(crate) planned: Vec<skinbot_sim::gait::Phase>,
     /// The scenario's name.
     pub(crate) scenario: String,
+    /// An inspection's coverage mesh.
+    pub(crate) coverage: Option<CoverageScene>,
 }
 
 impl WalkScene {
@@ -90,10 +97,16 @@ impl WalkScene {
             feet,
             trails: Default::default(),
             landed: Vec::new(),
+            landed_sent: 0,
+            path_updates: 0,
             now: None,
             last_ns: 0,
             planned: mission.phases.clone(),
             scenario: scenario.to_string(),
+            coverage: mission
+                .inspection
+                .as_ref()
+                .map(|p| CoverageScene::new(&p.grid, w.fuselage)),
         }
     }
 }
@@ -223,7 +236,16 @@ impl WalkScene {
             entities: vec![fuselage, path, footholds],
         };
         let ch = out.ch.scene_static;
-        out.write(ch, 0, &upd)
+        out.write(ch, 0, &upd)?;
+        // an inspection's target, nothing seen yet
+        if let (Some(scene), Some(plan), Some((ch, _))) = (
+            self.coverage.as_mut(),
+            mission.inspection.as_ref(),
+            out.ch.coverage,
+        ) {
+            scene.update(out, ch, 0, &plan.grid, None)?;
+        }
+        Ok(())
     }
 
     /// A walk's share of a sample: `/gait`, `/tf` and `/joint_states` (50 Hz), the feet's
@@ -293,36 +315,8 @@ impl WalkScene {
             let ch = out.ch.joint_states;
             out.write(ch, ns, &js)?;
         }
-        let trails = &mut self.trails;
         if due(&mut scene3d.last_path_ns, ns, self.path_period_ns) {
-            let mut entities = Vec::new();
-            for (w, trail) in [Which::Inner, Which::Outer].into_iter().zip(trails.iter()) {
-                let mut pts: Vec<_> = trail.path.iter().copied().map(point).collect();
-                if w == mover {
-                    pts.push(point(foot));
-                }
-                entities.push(line_entity(
-                    ns,
-                    "fuselage",
-                    &format!("{}_path", w.name()),
-                    pts,
-                    2.0,
-                    rgb(frame_colour(w), 1.0),
-                ));
-            }
-            for trail in trails.iter_mut() {
-                trail.recent.clear();
-            }
-            trails[slot(mover)].recent.push(foot);
-            let mut e = spheres(ns, "footholds_landed", &self.landed, 0.03);
-            what(&mut e, "the footholds landed on so far".to_string());
-            entities.push(e);
-            let upd = SceneUpdate {
-                deletions: Vec::new(),
-                entities,
-            };
-            let ch = out.ch.scene_path;
-            out.write(ch, ns, &upd)?;
+            self.path_update(out, ns, mover, foot)?;
         }
         if due(
             &mut scene3d.last_scene_ns,
@@ -390,6 +384,64 @@ impl WalkScene {
             out.write(ch, ns, &upd)?;
         }
         Ok(())
+    }
+}
+
+impl WalkScene {
+    /// `/scene/path`: what is new since the last one, as entities of their own (Foxglove
+    /// keeps the earlier ones): each foot's path since then (`inner_path/K`,
+    /// `outer_path/K`, from the last point sent, so the pieces join) and the footholds
+    /// landed on since (`footholds_landed/K`).
+    fn path_update(
+        &mut self,
+        out: &mut Out,
+        ns: u64,
+        mover: Which,
+        foot: Vector3<f64>,
+    ) -> Result<()> {
+        let k = self.path_updates;
+        self.path_updates += 1;
+        let mut entities = Vec::new();
+        for w in [Which::Inner, Which::Outer] {
+            let trail = &mut self.trails[slot(w)];
+            if w == mover {
+                trail.recent.push(foot);
+            }
+            if trail.recent.len() >= 2 {
+                let pts: Vec<_> = trail.recent.iter().copied().map(point).collect();
+                let mut e = line_entity(
+                    ns,
+                    "fuselage",
+                    &format!("{}_path/{k}", w.name()),
+                    pts,
+                    2.0,
+                    rgb(frame_colour(w), 1.0),
+                );
+                what(&mut e, format!("the {} frame's foot: its path", w.name()));
+                entities.push(e);
+            }
+            // the next piece starts where this one ends
+            if let Some(last) = trail.recent.last().copied() {
+                trail.recent.clear();
+                trail.recent.push(last);
+            }
+        }
+        if self.landed.len() > self.landed_sent {
+            let new = &self.landed[self.landed_sent..];
+            let mut e = spheres(ns, &format!("footholds_landed/{k}"), new, 0.03);
+            what(&mut e, "footholds landed on".to_string());
+            entities.push(e);
+            self.landed_sent = self.landed.len();
+        }
+        if entities.is_empty() {
+            return Ok(());
+        }
+        let upd = SceneUpdate {
+            deletions: Vec::new(),
+            entities,
+        };
+        let ch = out.ch.scene_path;
+        out.write(ch, ns, &upd)
     }
 }
 

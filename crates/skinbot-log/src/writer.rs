@@ -7,7 +7,9 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
 
-use foxglove::messages::{Event, FrameTransforms, JointStates, KeyValuePair, Log, SceneUpdate};
+use foxglove::messages::{
+    Event, FrameTransforms, Grid, JointStates, KeyValuePair, Log, SceneUpdate,
+};
 use mcap::WriteOptions;
 use skinbot_files::Output;
 use skinbot_scenario::Scenario;
@@ -153,6 +155,13 @@ impl Logger {
                 Subject::Walk(_) => {
                     Some((ch!(Gait, topics::GAIT), ch!(PhaseEnd, topics::GAIT_PHASE)))
                 }
+            },
+            coverage: match subject {
+                Subject::Walk(m) if m.inspection.is_some() => Some((
+                    ch!(SceneUpdate, topics::SCENE_COVERAGE),
+                    ch!(Grid, topics::INSPECTION_COVERAGE),
+                )),
+                _ => None,
             },
         };
         if let Some(w) = w.as_mut() {

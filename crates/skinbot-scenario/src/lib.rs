@@ -32,6 +32,7 @@ mod read;
 mod scenario;
 mod summary;
 pub mod sweep;
+mod walk;
 mod walk_summary;
 
 pub(crate) use error::parse as parse_text;
@@ -47,4 +48,5 @@ pub use read::load_robot;
 pub use scenario::Scenario;
 pub use skinbot_sim::reference::MAX_WAYPOINTS;
 pub use summary::{FaultEntry, Summary};
+pub use walk::{walk, MissionObserver, WalkOutcome, WalkSample};
 pub use walk_summary::{PhaseRow, SkinContact, WalkSummary};
