@@ -139,3 +139,103 @@ fn from_grid(g: &Grid, time_ns: u64) -> Result<LoggedCoverage> {
         overlap,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foxglove::messages::{PackedElementField, Pose, Vector2, Vector3};
+
+    /// A grid of 2 × 3 cells as the logger lays them out (cell stride 8): kinds, passes.
+    fn grid(kinds: [u8; 6], passes: [u16; 6]) -> Grid {
+        let mut data = Vec::new();
+        for (k, p) in kinds.iter().zip(passes) {
+            data.extend([0, 0, 0, 255]);
+            data.extend(p.to_le_bytes());
+            data.extend([*k, 0]);
+        }
+        let field = |name: &str, offset: u32, t: NumericType| PackedElementField {
+            name: name.into(),
+            offset,
+            r#type: t as i32,
+        };
+        Grid {
+            timestamp: None,
+            frame_id: "fuselage".into(),
+            pose: Some(Pose {
+                position: Some(Vector3 {
+                    x: 0.5,
+                    y: -1.0,
+                    z: -2.5,
+                }),
+                orientation: None,
+            }),
+            column_count: 2,
+            cell_size: Some(Vector2 { x: 0.01, y: 0.02 }),
+            row_stride: 16,
+            cell_stride: 8,
+            fields: vec![
+                field("passes", 4, NumericType::Uint16),
+                field("kind", 6, NumericType::Uint8),
+                field("overlap", 7, NumericType::Uint8),
+            ],
+            data: data.into(),
+        }
+    }
+
+    /// Cells are read by their fields' offsets, row by row; the JSON of the same grid (its
+    /// field types as numbers, as the log writes them) reads the same.
+    #[test]
+    fn a_grid_reads_back_by_its_fields() {
+        let g = grid([0, 1, 2, 3, 3, 3], [0, 0, 1, 2, 300, 0]);
+        let c = from_grid(&g, 7).unwrap();
+        assert_eq!(
+            (c.size, c.origin, c.cell),
+            ((2, 3), (0.5, -1.0), (0.01, 0.02))
+        );
+        assert_eq!(c.kind, vec![0, 1, 2, 3, 3, 3]);
+        assert_eq!(c.passes, vec![0, 0, 1, 2, 300, 0]);
+        let mut buf = Vec::new();
+        crate::encoding::LogMessage::encode_to(&g, crate::Encoding::Json, &mut buf).unwrap();
+        assert!(
+            String::from_utf8_lossy(&buf).contains("\"type\":3"),
+            "numbers"
+        );
+        assert_eq!(decode("json", &buf, 7).unwrap(), c);
+        let mut buf = Vec::new();
+        prost::Message::encode(&g, &mut buf).unwrap();
+        assert_eq!(decode("protobuf", &buf, 7).unwrap(), c);
+    }
+
+    /// A crafted grid is an error naming what is wrong, never a read out of bounds.
+    #[test]
+    fn crafted_grids_are_refused() {
+        let ok = || grid([3; 6], [1; 6]);
+        let bad = |g: Grid| from_grid(&g, 0).unwrap_err().to_string();
+        let mut g = ok();
+        g.fields[0].offset = 7;
+        assert!(bad(g).contains("does not fit a cell of 8 bytes"));
+        let mut g = ok();
+        g.fields.retain(|f| f.name != "kind");
+        assert!(bad(g).contains("no field kind"));
+        let mut g = ok();
+        g.fields[1].r#type = NumericType::Float32 as i32;
+        assert!(bad(g).contains("kind is not UINT8"));
+        let mut g = ok();
+        g.data = g.data.slice(..20);
+        assert!(bad(g).contains("not whole rows of 16"));
+        let mut g = ok();
+        g.row_stride = 12;
+        assert!(bad(g).contains("rows of 12"));
+        let mut g = ok();
+        g.cell_size = Some(Vector2 {
+            x: f64::NAN,
+            y: 0.02,
+        });
+        assert!(bad(g).contains("must be finite"));
+        assert!(bad(grid([3, 3, 9, 3, 3, 3], [0; 6])).contains("kind 9"));
+        assert!(decode("cbor", &[], 0)
+            .unwrap_err()
+            .to_string()
+            .contains("cbor"));
+    }
+}
