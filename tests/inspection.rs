@@ -3,7 +3,9 @@
 //! its own definitions and against the worked values of MODEL.md.
 
 use serde_json::Value;
-use skinbot_workspace::{scratch, skinbot, workspace_root};
+use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
+
+use crate::common::figure::{assert_legends_clear, check_figure, Kind};
 
 /// MODEL.md section 12's worked values at 60 kPa.
 const WORKED: [(f64, f64, &str); 4] = [
@@ -29,15 +31,17 @@ fn check_prints_the_margin_map_and_the_plan() {
         "{}",
         o.stdout
     );
-    // the plan: the stripes' spacing is at most w(1 − o) = 0.108 m, and the areas add up to
-    // the barrel's
+    // the plan: the stripes' spacing is at most w(1 − o) = 0.108 m, or with one stripe fewer
+    // (where that would bring them nearer than the frames can pass at a stripe's end: the
+    // stroke's near end 0.10 m + 5 mm + 2 mm) at most w = 0.12 m; the areas add up to the
+    // barrel's
     let plan = o
         .stdout
         .lines()
         .find(|l| l.starts_with("inspection plan:"))
         .expect("the plan line");
     let spacing: f64 = between(plan, "(", " m apart)").parse().unwrap();
-    assert!(spacing <= 0.108 && spacing > 0.1, "{plan}");
+    assert!((0.107..=0.12).contains(&spacing), "{plan}");
     let target = o.stdout.lines().find(|l| l.contains("target ")).unwrap();
     let nums: Vec<f64> = target
         .split(|c: char| !(c.is_ascii_digit() || c == '.'))
@@ -212,5 +216,186 @@ fn the_shipped_barrel_is_inspected() {
         .count();
     assert!(belly >= 6, "{belly} stripes at |φ| ≥ 170°");
     assert!(stripes.iter().all(|s| s["phases"].as_u64().unwrap() > 0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A strip of the side, s from 0 to 0.4 m and φ from 30° to 70°, with the shipped walk's
+/// frames: all of it reachable at 60 kPa, the part beyond the static margin's belt not at
+/// 20 kPa.
+const SIDE: &str = r#"name = "side"
+[robot]
+gravity = "exact"
+[mission.inner]
+m = 6.0
+r1 = 0.05
+length = 0.2
+[mission.outer]
+m = 9.0
+r1 = 0.05
+length = 0.2
+[adhesion]
+vacuum = 60000
+[inspection]
+s = [0.0, 0.4]
+phi_deg = [30.0, 70.0]
+"#;
+
+/// A sweep of an inspection is a table of walks: more vacuum reaches more of the strip,
+/// heavier frames leave the cups less margin, and a case's row is what `skinbot run` of the
+/// same overrides reports. `--plot` (a run sweep's figures) is refused by name.
+#[test]
+fn an_inspection_sweep_is_a_table_of_walks() {
+    let dir = scratch("inspection-sweep");
+    std::fs::write(dir.join("side.toml"), SIDE).unwrap();
+    std::fs::write(
+        dir.join("vac.toml"),
+        r#"scenario = "side.toml"
+controllers = ["blf-fuzzy"]
+[[parameter]]
+key = "adhesion.vacuum"
+values = [60000.0, 20000.0]
+[[parameter]]
+name = "frame_mass_scale"
+keys = ["mission.inner.m", "mission.outer.m"]
+values = [0.8, 1.2]
+scale = true
+"#,
+    )
+    .unwrap();
+    let o = skinbot(&dir, &["sweep", "vac.toml", "-o", "out", "--csv"]);
+    assert_eq!(o.code, 0, "{}\n{}", o.stdout, o.stderr);
+    assert!(o.stdout.contains("reachable"), "{}", o.stdout);
+    let csv = std::fs::read_to_string(dir.join("out/results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert!(
+        !header.contains(&"within_barrier"),
+        "a walk has no barrier column"
+    );
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name} in {header:?}"))
+    };
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    let get = |vac: f64, scale: f64, name: &str| -> f64 {
+        let r = rows
+            .iter()
+            .find(|r| {
+                r[col("adhesion.vacuum")].parse::<f64>().unwrap() == vac
+                    && r[col("frame_mass_scale")].parse::<f64>().unwrap() == scale
+            })
+            .unwrap();
+        r[col(name)].parse().unwrap()
+    };
+    for scale in [0.8, 1.2] {
+        assert!(get(60e3, scale, "coverage") > get(20e3, scale, "coverage") + 0.2);
+        assert_eq!(get(60e3, scale, "unreachable_area_m2"), 0.0);
+        assert!(get(20e3, scale, "unreachable_area_m2") > 0.05);
+        assert!(get(20e3, scale, "reachable_coverage") >= 0.9);
+    }
+    for vac in [60e3, 20e3] {
+        for m in ["adhesion_margin_min", "static_margin_min"] {
+            assert!(get(vac, 0.8, m) > get(vac, 1.2, m), "{m} at {vac} Pa");
+        }
+    }
+    // case 60 kPa, frames × 1.2, run on its own
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            "side.toml",
+            "--no-log",
+            "--summary",
+            "one.json",
+            "--set",
+            &format!("mission.inner.m={:?}", 6.0 * 1.2),
+            "--set",
+            &format!("mission.outer.m={:?}", 9.0 * 1.2),
+        ],
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("one.json")).unwrap()).unwrap();
+    for key in [
+        "coverage",
+        "reachable_coverage",
+        "overlap",
+        "adhesion_margin_min",
+        "clearance_min",
+        "distance_m",
+    ] {
+        // the CSV's shortest round-trip digits, the JSON's: the same f64 to an ulp or two
+        let (a, b) = (get(60e3, 1.2, key), v[key].as_f64().unwrap());
+        assert!((a - b).abs() <= 4e-16 * b.abs(), "{key}: {a} vs {b}");
+    }
+    assert_eq!(get(60e3, 1.2, "steps"), v["steps"].as_f64().unwrap());
+    let doc: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/sweep.json")).unwrap())
+            .unwrap();
+    let t = &doc["totals"]["blf-fuzzy"];
+    assert_eq!(t["completed"], 1.0);
+    let (min, row) = (
+        t["coverage"]["min"].as_f64().unwrap(),
+        get(20e3, 1.2, "coverage"),
+    );
+    assert!((min - row).abs() <= 4e-16 * row, "{min} vs {row}");
+    let o = skinbot(&dir, &["sweep", "vac.toml", "-o", "out2", "--plot", "f"]);
+    assert_ne!(o.code, 0);
+    assert!(
+        o.stderr.contains("--plot f") && o.stderr.contains("vac.toml"),
+        "{}",
+        o.stderr
+    );
+    assert!(!dir.join("out2").exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An inspection's log, read back: the independent Python reader recounts the coverage, the
+/// areas and the overlap from `/inspection/coverage` cell by cell and finds the summary's,
+/// checks the mesh of `/scene/coverage` on the skin and sent only where it changed, and the
+/// paths sent once each; `plot` draws the coverage figures from the log.
+#[test]
+fn an_inspection_log_read_back() {
+    let dir = scratch("inspection-log");
+    std::fs::write(dir.join("side.toml"), SIDE).unwrap();
+    let o = skinbot(
+        &dir,
+        &[
+            "run",
+            "side.toml",
+            "-o",
+            "side.mcap",
+            "--summary",
+            "side.json",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}\n{}", o.stdout, o.stderr);
+    if let Some(text) = python_reader(
+        &dir.join("side.mcap"),
+        &[
+            "--every".as_ref(),
+            "50".as_ref(),
+            "--inspection".as_ref(),
+            dir.join("side.json").as_os_str(),
+        ],
+    ) {
+        assert!(text.contains("inspection: 40 x "), "{text}");
+    }
+    let o = skinbot(&dir, &["plot", "side.mcap", "-o", "figs"]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let svg = check_figure(
+        &dir.join("figs"),
+        "fig_inspection_coverage",
+        "side",
+        Kind::Charts,
+    );
+    for label in ["seen in 1 pass", "kept out", "footholds ("] {
+        assert!(svg.contains(label), "{label}");
+    }
+    assert_legends_clear(&svg, "fig_inspection_coverage");
+    check_figure(&dir.join("figs"), "fig_inspection_3d", "side", Kind::ThreeD);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -43,6 +43,7 @@ use std::path::{Path, PathBuf};
 use skinbot_files::Plan;
 
 mod axes;
+mod coverage;
 mod draw;
 mod error;
 mod font;
@@ -56,6 +57,7 @@ pub mod sweep;
 mod view3d;
 pub mod walk;
 
+pub use coverage::{coverage_figures, COVERAGE_FIGURES};
 pub use error::{Error, Result};
 pub use margin::{margin_figure, MARGIN_FIGURE};
 pub use paper::{compare_figures, figures, COMPARE_FIGURES, FIGURES};
@@ -90,10 +92,23 @@ pub fn plan_figures(
     Ok(())
 }
 
-/// The figures a log read back gets: a walk's (it has `/gait/phase`) or a run's Figs. 4-7.
+/// An inspection log's figures: a walk's, and its coverage.
+pub const LOG_INSPECTION_FIGURES: [&str; 6] = [
+    WALK_FIGURES[0],
+    WALK_FIGURES[1],
+    WALK_FIGURES[2],
+    MARGIN_FIGURE,
+    COVERAGE_FIGURES[0],
+    COVERAGE_FIGURES[1],
+];
+
+/// The figures a log read back gets: an inspection's (it has `/inspection/coverage`), a
+/// walk's (it has `/gait/phase`) or a run's Figs. 4-7.
 pub fn log_figure_names(s: &Series) -> &'static [&'static str] {
     if s.phases.is_empty() {
         &FIGURES
+    } else if s.coverage.is_some() {
+        &LOG_INSPECTION_FIGURES
     } else {
         &LOG_WALK_FIGURES
     }
@@ -115,7 +130,8 @@ pub fn log_figures(dir: &Path, log: &Path, s: &Series) -> Result<Vec<PathBuf>> {
             rows.radius
         ))
     })?;
-    let mut files = walk_figures(dir, &[rows], &s.phases[0].scenario)?;
+    let name = &s.phases[0].scenario;
+    let mut files = walk_figures(dir, std::slice::from_ref(&rows), name)?;
     // the margin map from the scenario the log attaches (the effective one, overrides
     // included): re-read with the scenario's own rules, so a crafted one is refused
     let source = skinbot_log::reader::scenario_source(log).ok_or_else(|| {
@@ -132,6 +148,12 @@ pub fn log_figures(dir: &Path, log: &Path, s: &Series) -> Result<Vec<PathBuf>> {
             log.display()
         ))
     })?;
-    files.extend(margin_figure(dir, m, &s.phases[0].scenario)?);
+    files.extend(margin_figure(dir, m, name)?);
+    if let Some(c) = &s.coverage {
+        files.extend(
+            coverage_figures(dir, m, c, &rows, name)
+                .map_err(|e| Error::Input(format!("{}: {e}", log.display())))?,
+        );
+    }
     Ok(files)
 }

@@ -83,15 +83,6 @@ impl WalkRows {
         }
     }
 
-    /// The footholds of `frame` in order, on the skin unrolled (s, R φ): where it held, and
-    /// where it landed.
-    pub(crate) fn footholds(&self, frame: &str) -> Vec<(f64, f64)> {
-        self.footholds_deg(frame)
-            .into_iter()
-            .map(|(s, phi)| (s, self.radius * phi.to_radians()))
-            .collect()
-    }
-
     /// The footholds of `frame` in order as skin points (s m, φ °).
     pub(crate) fn footholds_deg(&self, frame: &str) -> Vec<(f64, f64)> {
         let mut pts: Vec<(f64, f64)> = Vec::new();

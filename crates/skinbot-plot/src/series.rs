@@ -100,6 +100,8 @@ pub struct Series {
     pub phases: Vec<PhaseEnd>,
     /// The scenario's name (the log's `skinbot` metadata; empty when it has none).
     pub scenario: String,
+    /// An inspection log's every target cell at its end (`/inspection/coverage`).
+    pub coverage: Option<Box<skinbot_log::reader::LoggedCoverage>>,
 }
 
 fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
@@ -213,6 +215,7 @@ impl Series {
         for item in Reader::open(path)? {
             match item? {
                 Item::PhaseEnd(e) => s.phases.push(e),
+                Item::Coverage(c) => s.coverage = Some(c),
                 Item::Sample(smp) => s.add_logged(&smp).map_err(|e| {
                     crate::error::error!("{shown}: the sample at t = {} ns: {e}", smp.time_ns)
                 })?,

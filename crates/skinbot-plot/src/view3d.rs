@@ -20,7 +20,10 @@ use crate::style::write_svg_png;
 use crate::style::{controller_colour, legend, printable, title_font, C_FRAMES, C_REF};
 use skinbot_core::fuselage::{Fuselage, SkinPoint};
 
-type Chart3<'a, DB> =
+/// The usual view: from above and aside (yaw, pitch in rad).
+pub(crate) const ASIDE: (f64, f64) = (-0.6, 0.35);
+
+pub(crate) type Chart3<'a, DB> =
     ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>;
 
 /// The skin's colour: the plane's fill, the fuselage's lines.
@@ -49,12 +52,14 @@ fn ranges(points: impl Iterator<Item = [f64; 3]>, cubic: bool) -> crate::Result<
     Ok([r(0)?, r(1)?, r(2)?])
 }
 
-/// A titled 3-D chart over `r` (plotters' x, vertical, depth), seen from above and aside, its
-/// axes drawn and named `names` at their far ends.
-fn chart_3d<'a, DB: DrawingBackend>(
+/// A titled 3-D chart over `r` (plotters' x, vertical, depth), seen from above and aside
+/// ([`ASIDE`]) or as `view` (yaw, pitch) says, its axes drawn and named `names` at their far
+/// ends.
+pub(crate) fn chart_3d<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     r: &[Range<f64>; 3],
     names: [&str; 3],
+    view: (f64, f64),
 ) -> crate::Result<Chart3<'a, DB>>
 where
     DB::ErrorType: 'static,
@@ -64,8 +69,8 @@ where
         .build_cartesian_3d(r[0].clone(), r[1].clone(), r[2].clone())
         .map_err(err)?;
     chart.with_projection(|mut p| {
-        p.yaw = -0.6;
-        p.pitch = 0.35;
+        p.yaw = view.0;
+        p.pitch = view.1;
         p.scale = 0.85;
         p.into_matrix()
     });
@@ -95,7 +100,7 @@ where
 }
 
 /// A black dot labelled "start" at `at`.
-fn mark_start<DB: DrawingBackend>(
+pub(crate) fn mark_start<DB: DrawingBackend>(
     chart: &mut Chart3<'_, DB>,
     at: (f64, f64, f64),
 ) -> crate::Result<()>
@@ -134,7 +139,7 @@ where
                 .map(|(x, _)| [x[0], 0.0, x[1]]),
         );
     let r = ranges(all, false)?;
-    let mut chart = chart_3d(&root, &r, ["x (m)", "z (m)", "y (m)"])?;
+    let mut chart = chart_3d(&root, &r, ["x (m)", "z (m)", "y (m)"], ASIDE)?;
     // the inclined plane (the skin), z = 0 of the plane frame, under the path
     let (xr, zr) = (r[0].clone(), r[2].clone());
     chart
@@ -249,7 +254,7 @@ where
         })
         .collect();
     let r = ranges(rings.iter().flatten().map(|p| [p.0, p.1, p.2]), true)?;
-    let mut chart = chart_3d(&root, &r, ["X (m)", "Z (m)", "Y (m)"])?;
+    let mut chart = chart_3d(&root, &r, ["X (m)", "Z (m)", "Y (m)"], ASIDE)?;
     let skin_style = ShapeStyle::from(&C_SKIN).stroke_width(1);
     chart
         .draw_series(

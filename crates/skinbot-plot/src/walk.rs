@@ -40,14 +40,25 @@ pub fn walk_figures(dir: &Path, runs: &[WalkRows], scenario: &str) -> crate::Res
     let mut traces = Vec::new();
     for (r, colours) in runs.iter().zip(C_FRAMES) {
         for (frame, colour) in ["inner", "outer"].into_iter().zip(colours) {
-            traces.push(Trace {
-                label: format!("{frame} frame's footholds{}", who(r)),
-                points: r.footholds(frame),
-                color: colour,
-                dashed: false,
-                marker: true,
-                clipped: false,
-            });
+            // a walk across ±180° is cut at the seam rather than drawn across the figure
+            let deg = r.footholds_deg(frame);
+            for (k, run) in crate::coverage::cut_at_seam(&deg).into_iter().enumerate() {
+                traces.push(Trace {
+                    label: if k == 0 {
+                        format!("{frame} frame's footholds{}", who(r))
+                    } else {
+                        String::new()
+                    },
+                    points: run
+                        .into_iter()
+                        .map(|(s, phi)| (s, r.radius * phi.to_radians()))
+                        .collect(),
+                    color: colour,
+                    dashed: false,
+                    marker: true,
+                    clipped: false,
+                });
+            }
         }
     }
     let footholds = Figure {

@@ -1,0 +1,412 @@
+//! An inspection's coverage figures, from its log's `/inspection/coverage` (every target
+//! cell) and the scenario it attaches (the planned path, the keep-outs): the barrel unrolled
+//! (s across, φ up) with the cells shaded by their passes, and the barrel in 3-D coloured the
+//! same way, seen from above and from below. The colours are the log's 3D view's
+//! (`skinbot_log::coverage_scene::colour`).
+
+use std::path::{Path, PathBuf};
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use skinbot_core::{Fuselage, SkinPoint};
+use skinbot_log::coverage_scene::{colour, shade, Shade, DISPLAY_CELL};
+use skinbot_log::reader::LoggedCoverage;
+use skinbot_scenario::Mission;
+use skinbot_sim::inspection::CellKind;
+
+use crate::font::{err, FONT};
+use crate::rows::WalkRows;
+use crate::style::{legend, printable, title_font, write_svg_png, C_FRAMES};
+use crate::view3d::{chart_3d, mark_start};
+
+/// The figures' file names (without extension).
+pub const COVERAGE_FIGURES: [&str; 2] = ["fig_inspection_coverage", "fig_inspection_3d"];
+
+/// The shades of the legend, in order, with their labels.
+const SHADES: [(Shade, &str); 7] = [
+    (Shade::Passes(1), "seen in 1 pass"),
+    (Shade::Passes(2), "seen in 2 passes"),
+    (Shade::Passes(3), "seen in 3 or more"),
+    (Shade::Unseen, "reachable, missed"),
+    (Shade::Owed, "owed to a person (no foothold sees it)"),
+    (Shade::Unreachable, "unreachable (m_s below margin_min)"),
+    (Shade::KeepOut, "kept out"),
+];
+
+fn rgb(s: Shade) -> RGBAColor {
+    let (r, g, b, a) = colour(s);
+    let byte = |v: f64| (v * 255.0).round() as u8;
+    RGBAColor(byte(r), byte(g), byte(b), a.max(0.75))
+}
+
+fn kind(k: u8) -> CellKind {
+    match k {
+        0 => CellKind::KeepOut,
+        1 => CellKind::Unreachable,
+        2 => CellKind::Owed,
+        _ => CellKind::Reachable,
+    }
+}
+
+/// The shade of cell (i, j) alone (i along s, j round the ring).
+fn cell_shade(c: &LoggedCoverage, i: usize, j: usize) -> Shade {
+    let x = j * c.size.0 + i;
+    shade(std::iter::once((kind(c.kind[x]), c.passes[x])))
+}
+
+/// `points` (s, φ °) cut where consecutive ones are more than half the ring apart (the seam
+/// at ±180°): each piece a line of its own.
+pub(crate) fn cut_at_seam(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+    for (k, p) in points.iter().enumerate() {
+        if k == 0 || (p.1 - points[k - 1].1).abs() > 180.0 {
+            runs.push(Vec::new());
+        }
+        if let Some(r) = runs.last_mut() {
+            r.push(*p);
+        }
+    }
+    runs
+}
+
+/// The two figures of the inspection `m` whose log held `c` and the phases `walk`.
+pub fn coverage_figures(
+    dir: &Path,
+    m: &Mission,
+    c: &LoggedCoverage,
+    walk: &WalkRows,
+    scenario: &str,
+) -> crate::Result<Vec<PathBuf>> {
+    let plan = m
+        .inspection
+        .as_ref()
+        .ok_or_else(|| crate::error::error!("the scenario is not an inspection"))?;
+    let g = &plan.grid;
+    if (g.ns, g.nc) != c.size {
+        crate::error::bail!(
+            "/inspection/coverage has {} × {} cells, the attached scenario's target {} × {}",
+            c.size.0,
+            c.size.1,
+            g.ns,
+            g.nc
+        );
+    }
+    let radius = m.walk.fuselage.radius();
+    let name = printable(scenario);
+    let mut files = write_svg_png(dir, COVERAGE_FIGURES[0], |a| {
+        draw_unrolled(a, &name, m, c, walk, radius)
+    })?;
+    files.extend(write_svg_png(dir, COVERAGE_FIGURES[1], |a| {
+        draw_barrel(a, &name, c, &m.walk.fuselage, m.path.first())
+    })?);
+    Ok(files)
+}
+
+fn draw_unrolled<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    name: &str,
+    m: &Mission,
+    c: &LoggedCoverage,
+    walk: &WalkRows,
+    radius: f64,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let title = format!("What the sensor saw: {name} unrolled, cells shaded by their passes");
+    let root = root
+        .titled(&title, (FONT, title_font(&title)))
+        .map_err(err)?;
+    // the target, and the path's transits beyond its ends
+    let (s0, s1) = m.path.iter().fold(
+        (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0),
+        |(a, b), p| (a.min(p.s), b.max(p.s)),
+    );
+    let pad = 0.03 * (s1 - s0);
+    let (p_lo, p_hi) = phi_range(c, radius);
+    // a cell's φ, or a point's, in that range (the ring's wrapped to it)
+    let lo = p_lo - 1e-9;
+    let p_pad = 0.02 * (p_hi - p_lo);
+    let mut chart = ChartBuilder::on(&root)
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (s0 - pad)..(s1 + 0.6 * (s1 - s0)),
+            (p_lo - p_pad)..(p_hi + p_pad),
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("axial station s (m)")
+        .y_desc(if p_hi > 180.0 + 1e-9 {
+            "angle from the crown φ, on past 180° round the belly (°)"
+        } else {
+            "angle from the crown φ (°)"
+        })
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(err)?;
+    crate::draw::frame(&chart)?;
+    // each row of cells (one φ) as runs of one shade along s
+    let half = 0.5 * c.cell.1 / radius;
+    let mut rects = Vec::new();
+    for j in 0..c.size.1 {
+        let centre = unwrapped(
+            ((c.origin.1 + (j as f64 + 0.5) * c.cell.1) / radius).to_degrees(),
+            lo,
+        );
+        let (lo, hi) = (centre - half.to_degrees(), centre + half.to_degrees());
+        let mut i = 0;
+        while i < c.size.0 {
+            let sh = cell_shade(c, i, j);
+            let mut k = i + 1;
+            while k < c.size.0 && cell_shade(c, k, j) == sh {
+                k += 1;
+            }
+            let x = |i: usize| c.origin.0 + i as f64 * c.cell.0;
+            rects.push(Rectangle::new([(x(i), lo), (x(k), hi)], rgb(sh).filled()));
+            i = k;
+        }
+    }
+    chart.draw_series(rects).map_err(err)?;
+    for (sh, label) in SHADES {
+        let col = rgb(sh);
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(err)?
+            .label(label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], col.filled()));
+    }
+    // the planned path: stripes and transits, cut at the seam
+    let path: Vec<(f64, f64)> = m
+        .path
+        .iter()
+        .map(|p| (p.s, unwrapped(p.phi.to_degrees(), lo)))
+        .collect();
+    let style = ShapeStyle::from(&BLACK.mix(0.55)).stroke_width(1);
+    let mut first = true;
+    for run in cut_at_seam(&path) {
+        let s = chart
+            .draw_series(std::iter::once(PathElement::new(run, style)))
+            .map_err(err)?;
+        if std::mem::take(&mut first) {
+            s.label("planned path (stripes and transits)")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
+    }
+    for (frame, col) in ["inner", "outer"].into_iter().zip(C_FRAMES[0]) {
+        let pts: Vec<(f64, f64)> = walk
+            .footholds_deg(frame)
+            .into_iter()
+            .map(|(s, phi)| (s, unwrapped(phi, lo)))
+            .collect();
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|p| Circle::new(*p, 2, ShapeStyle::from(&col).filled())),
+            )
+            .map_err(err)?
+            .label(format!("{frame} frame's footholds ({})", pts.len()))
+            .legend(move |(x, y)| Circle::new((x + 9, y), 3, col.filled()));
+    }
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// The target's φ range, °, unwrapped from its first cell (a range across ±180°, as
+/// 160° to 200°, stays in one piece).
+fn phi_range(c: &LoggedCoverage, radius: f64) -> (f64, f64) {
+    let span = (c.size.1 as f64 * c.cell.1 / radius).to_degrees();
+    if span >= 359.9 {
+        return (-180.0, 180.0);
+    }
+    // the first cell's edge in (−180°, 180°]
+    let lo = 180.0 - (180.0 - (c.origin.1 / radius).to_degrees()).rem_euclid(360.0);
+    (lo, lo + span)
+}
+
+/// φ (°, wrapped) in the target's unwrapped range from `lo`.
+fn unwrapped(phi: f64, lo: f64) -> f64 {
+    lo + (phi - lo).rem_euclid(360.0)
+}
+
+/// The barrel in 3-D: display cells of about [`DISPLAY_CELL`] as quads on the skin, shaded
+/// as the log's mesh, drawn back to front; two views from opposite sides.
+fn draw_barrel<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    name: &str,
+    c: &LoggedCoverage,
+    fuselage: &Fuselage<f64>,
+    start: Option<&SkinPoint<f64>>,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let title = format!("{name} in 3-D, coloured by coverage (world X along the axis, Z up)");
+    let root = root
+        .titled(&title, (FONT, title_font(&title)))
+        .map_err(err)?;
+    let views = root.split_evenly((1, 2));
+    let opaque = |c: RGBAColor| RGBAColor(c.0, c.1, c.2, 1.0);
+    let block = (
+        ((DISPLAY_CELL / c.cell.0).ceil() as usize).clamp(1, c.size.0),
+        ((DISPLAY_CELL / c.cell.1).ceil() as usize).clamp(1, c.size.1),
+    );
+    let quads = display_quads(c, block, fuselage);
+    let r = fuselage.radius();
+    let (s0, s1) = (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0);
+    let span = (s1 - s0).max(2.0 * r) * 0.55;
+    let mid = 0.5 * (s0 + s1);
+    for (k, (area, (yaw, pitch))) in views.iter().zip([(-0.6, 0.35), (2.5, -0.35)]).enumerate() {
+        let r = [(mid - span)..(mid + span), -span..span, -span..span];
+        let mut chart = chart_3d(area, &r, ["X (m)", "Z (m)", "Y (m)"], (yaw, pitch))?;
+        // which side the view shows: the nearer of the crown and the belly
+        let spec0 = chart.as_coord_spec().clone();
+        let d = |phi: f64| {
+            let p = skin(fuselage, mid, phi);
+            spec0.projected_depth(&p.0, &p.1, &p.2)
+        };
+        let label = if d(0.0) < d(std::f64::consts::PI) {
+            "seen from the crown's side"
+        } else {
+            "seen from the belly's side"
+        };
+        area.draw(&Text::new(label, (30, 20), (FONT, 16)))
+            .map_err(err)?;
+
+        // back to front (plotters' depth grows away from the viewer), opaque: the near
+        // half of the skin covers the far one
+        let spec = chart.as_coord_spec().clone();
+        let depth = |q: &Quad| {
+            q.corners
+                .iter()
+                .map(|v| i64::from(spec.projected_depth(&v.0, &v.1, &v.2)))
+                .sum::<i64>()
+        };
+        let mut order: Vec<(i64, &Quad)> = quads.iter().map(|q| (depth(q), q)).collect();
+        order.sort_by_key(|(d, _)| std::cmp::Reverse(*d));
+        let front: Vec<Polygon<(f64, f64, f64)>> = order
+            .iter()
+            .map(|(_, q)| Polygon::new(q.corners.to_vec(), opaque(rgb(q.shade)).filled()))
+            .collect();
+        // the fuselage round the target, faint: rings at its ends, lines every 30°
+        let ring = |s: f64| -> Vec<(f64, f64, f64)> {
+            (0..=72)
+                .map(|d| skin(fuselage, s, f64::from(d * 5).to_radians()))
+                .collect()
+        };
+        let lines = (0..12).map(|d| {
+            let phi = f64::from(d * 30).to_radians();
+            vec![skin(fuselage, s0, phi), skin(fuselage, s1, phi)]
+        });
+        let faint = ShapeStyle::from(&RGBColor(150, 160, 175).mix(0.6)).stroke_width(1);
+        chart
+            .draw_series(
+                [ring(s0), ring(s1)]
+                    .into_iter()
+                    .chain(lines)
+                    .map(|l| PathElement::new(l, faint)),
+            )
+            .map_err(err)?;
+        chart.draw_series(front).map_err(err)?;
+        if let Some(p) = start {
+            mark_start(&mut chart, skin(fuselage, p.s, p.phi))?;
+        }
+        if k == 0 {
+            for (sh, label) in SHADES {
+                let col = rgb(sh);
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64, f64), i32>>())
+                    .map_err(err)?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 18, y + 5)], col.filled())
+                    });
+            }
+            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+        }
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// A display cell on the skin: its corners in plotters' (X, Z, Y) order, and its shade.
+struct Quad {
+    corners: [(f64, f64, f64); 4],
+    shade: Shade,
+}
+
+/// The world point of (s, φ) on `f`, in plotters' (X, Z, Y) order.
+fn skin(f: &Fuselage<f64>, s: f64, phi: f64) -> (f64, f64, f64) {
+    let p = f.point(&SkinPoint { s, phi });
+    (p.x, p.z, p.y)
+}
+
+fn display_quads(c: &LoggedCoverage, block: (usize, usize), f: &Fuselage<f64>) -> Vec<Quad> {
+    let at = |i: usize, j: usize| {
+        skin(
+            f,
+            c.origin.0 + i as f64 * c.cell.0,
+            (c.origin.1 + j as f64 * c.cell.1) / f.radius(),
+        )
+    };
+    let mut out = Vec::new();
+    for a in (0..c.size.0).step_by(block.0) {
+        for b in (0..c.size.1).step_by(block.1) {
+            let (a1, b1) = ((a + block.0).min(c.size.0), (b + block.1).min(c.size.1));
+            let shade = shade((a..a1).flat_map(|i| {
+                (b..b1).map(move |j| {
+                    let x = j * c.size.0 + i;
+                    (kind(c.kind[x]), c.passes[x])
+                })
+            }));
+            let corners = [at(a, b), at(a1, b), at(a1, b1), at(a, b1)];
+            out.push(Quad { corners, shade });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A path across the seam is cut there, and one that is not stays whole.
+    #[test]
+    fn paths_are_cut_at_the_seam() {
+        let runs = cut_at_seam(&[(0.0, 170.0), (0.1, 179.0), (0.2, -179.0), (0.3, -170.0)]);
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[0], vec![(0.0, 170.0), (0.1, 179.0)]);
+        assert_eq!(cut_at_seam(&[(0.0, -10.0), (0.1, 10.0)]).len(), 1);
+    }
+
+    /// The φ axis: the whole ring from −180° to 180° wherever its grid starts; a range
+    /// across the seam in one piece from its start; a point in it from the range's start.
+    #[test]
+    fn the_phi_axis() {
+        let r = 2.0;
+        let grid = |c0: f64, rows: usize, dc: f64| LoggedCoverage {
+            time_ns: 0,
+            origin: (0.0, c0),
+            cell: (0.01, dc),
+            size: (10, rows),
+            kind: vec![3; 10 * rows],
+            passes: vec![0; 10 * rows],
+            overlap: vec![false; 10 * rows],
+        };
+        let pi = std::f64::consts::PI;
+        let ring = grid(pi * r, 1000, std::f64::consts::TAU * r / 1000.0);
+        assert_eq!(phi_range(&ring, r), (-180.0, 180.0));
+        let belly = grid(160f64.to_radians() * r, 40, 1f64.to_radians() * r);
+        let (lo, hi) = phi_range(&belly, r);
+        assert!((lo - 160.0).abs() < 1e-9 && (hi - 200.0).abs() < 1e-9);
+        assert!((unwrapped(-170.0, lo) - 190.0).abs() < 1e-9);
+        assert!((unwrapped(170.0, lo) - 170.0).abs() < 1e-9);
+    }
+}
