@@ -118,8 +118,14 @@ impl Progress {
                 if (self.total >= 10 && n.is_multiple_of(step)) || n == self.total {
                     let s = self.start.elapsed().as_secs_f64().max(1e-9);
                     let rate = n as f64 / s;
+                    // a mission's cases take seconds each: their time, not a rate of 0
+                    let pace = if rate >= 1.0 {
+                        format!("{rate:.0} cases/s")
+                    } else {
+                        format!("{:.1} s/case", 1.0 / rate.max(1e-9))
+                    };
                     crate::console::error_line(&format!(
-                        "sweep: {n}/{} cases, {rate:.0} cases/s, ETA {:.0} s",
+                        "sweep: {n}/{} cases, {pace}, ETA {:.0} s",
                         self.total,
                         (self.total - n) as f64 / rate.max(1e-9)
                     ));
@@ -189,6 +195,74 @@ fn print_totals(totals: &Json) {
     }
 }
 
+/// Most cases a walk sweep's table lists on the terminal, one line each.
+const MAX_LISTED: usize = 60;
+
+/// A mission sweep's totals per controller, and each case (up to [`MAX_LISTED`]): its
+/// parameters, whether it completed, its coverage, reachable coverage and smallest margins.
+fn print_walks(t: &skinbot_sweep::Table, totals: &serde_json::Value) {
+    use skinbot_sweep::Column;
+    if let Some(map) = totals.as_object() {
+        for (c, v) in map {
+            let f = |a: &str, b: &str| v[a][b].as_f64().unwrap_or(f64::NAN);
+            let pc = |a: &str| 100.0 * v[a].as_f64().unwrap_or(0.0);
+            crate::say!(
+                "  {c}: {} cases, completed {:.1}%, attached {:.1}%; coverage min {:.4}, reachable coverage min {:.4}, adhesion margin min {:.3}",
+                v["cases"],
+                pc("completed"),
+                pc("attached"),
+                f("coverage", "min"),
+                f("reachable_coverage", "min"),
+                f("adhesion_margin_min", "min")
+            );
+        }
+    }
+    let names = &t.names;
+    let start = names
+        .iter()
+        .position(|n| n == "controller")
+        .map_or(0, |i| i + 1);
+    let end = names.iter().position(|n| n == "coverage").unwrap_or(start);
+    let params = names.get(start..end).unwrap_or_default();
+    let cell = |name: &str, r: usize| match t.column(name) {
+        Some(Column::F64(v)) => v.get(r).map_or(String::new(), |x| format!("{x}")),
+        Some(Column::I64(v)) => v.get(r).map_or(String::new(), |x| x.to_string()),
+        Some(Column::Bool(v)) => v.get(r).map_or(String::new(), |x| x.to_string()),
+        Some(Column::Str(v)) => v.get(r).cloned().unwrap_or_default(),
+        None => String::new(),
+    };
+    let num = |name: &str, r: usize| t.f64s(name).get(r).copied().unwrap_or(f64::NAN);
+    let mut head = format!("  {:>5} {:<10}", "case", "controller");
+    for p in params {
+        head += &format!(" {p:>22}");
+    }
+    crate::say!(
+        "{head} {:>9} {:>9} {:>10} {:>12} {:>11}",
+        "completed",
+        "coverage",
+        "reachable",
+        "margin min",
+        "static min"
+    );
+    for r in 0..t.rows().min(MAX_LISTED) {
+        let mut line = format!("  {:>5} {:<10}", cell("case", r), cell("controller", r));
+        for p in params {
+            line += &format!(" {:>22}", cell(p, r));
+        }
+        crate::say!(
+            "{line} {:>9} {:>9.4} {:>10.4} {:>12.3} {:>11.3}",
+            cell("completed", r),
+            num("coverage", r),
+            num("reachable_coverage", r),
+            num("adhesion_margin_min", r),
+            num("static_margin_min", r)
+        );
+    }
+    if t.rows() > MAX_LISTED {
+        crate::say!("  ... {} more rows in the table", t.rows() - MAX_LISTED);
+    }
+}
+
 /// Runs `skinbot sweep`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let sweep = Sweep::load(&a.sweep).map_err(|e| CliError::Input(e.to_string()))?;
@@ -218,7 +292,15 @@ pub fn main(a: Args) -> Result<(), CliError> {
         plan.output("--csv", &csv)?;
     }
     plan.output("-o", &json_path)?;
+    let walks = skinbot_sweep::walk_sweep(&sweep);
     if let Some(p) = &a.plot {
+        if walks {
+            return Err(CliError::Input(format!(
+                "--plot {}: the figures are a run sweep's (tracking error, torque); {} sweeps a mission, whose table (coverage, margins) is in results.parquet and --csv",
+                p.display(),
+                sweep.file
+            )));
+        }
         skinbot_plot::plan_figures(&mut plan, "--plot", p, &skinbot_plot::SWEEP_FIGURES)?;
     }
     let n = sweep.cases();
@@ -262,7 +344,11 @@ pub fn main(a: Args) -> Result<(), CliError> {
         sweep.scenario_path.display(),
         sweep.seed
     );
-    print_totals(&done.doc["totals"]);
+    if walks {
+        print_walks(t, &done.doc["totals"]);
+    } else {
+        print_totals(&done.doc["totals"]);
+    }
     crate::say!(
         "  results: {} ({} rows), {}",
         parquet.display(),
@@ -312,7 +398,11 @@ pub fn merge(a: MergeArgs) -> Result<(), CliError> {
         parts.len(),
         m.table.rows()
     );
-    print_totals(&m.doc["totals"]);
+    if m.table.column("reachable_coverage").is_some() {
+        print_walks(&m.table, &m.doc["totals"]);
+    } else {
+        print_totals(&m.doc["totals"]);
+    }
     crate::say!("  results: {}, {}", parquet.display(), json_path.display());
     if let Some(p) = &a.plot {
         let name = m.doc["sweep"].as_str().unwrap_or("").to_string();

@@ -152,12 +152,6 @@ impl Sweep {
         let scen_file = scenario_path.display().to_string();
         let scenario = Scenario::from_toml_with(&scenario_text, &scen_file, &fixed)
             .map_err(|e| bad("scenario", e.to_string()))?;
-        if scenario.mission().is_some() {
-            return Err(bad(
-                "scenario",
-                format!("{scen_file} is a mission: sweeps take scenarios with a [reference]"),
-            ));
-        }
         let controllers = match &raw.controllers {
             None => vec![scenario.kind()],
             Some(list) if list.is_empty() => {

@@ -6,7 +6,7 @@ use serde_json::{json, Value as Json};
 use skinbot_scenario::sweep::Sweep;
 use toml::Value;
 
-use skinbot_scenario::Summary;
+use skinbot_scenario::{Summary, WalkSummary};
 
 use crate::table::{Column, Table};
 
@@ -19,11 +19,51 @@ pub struct Row {
     /// The parameters' values, in parameter order.
     pub values: Vec<Value>,
     /// The run's summary, or why the case is not a valid scenario.
-    pub outcome: Result<Summary, String>,
+    pub outcome: Result<Ran, String>,
+}
+
+/// What a case ran: a run on the plane, or a mission's walk (an inspection's coverage in it).
+pub enum Ran {
+    /// `[reference]` scenarios.
+    Run(Box<Summary>),
+    /// `[mission]` and `[inspection]` scenarios.
+    Walk(Box<WalkSummary>),
 }
 
 /// A metric column: its name and how to read it off a summary.
 type Metric = (&'static str, fn(&Summary) -> f64);
+/// A walk's metric column.
+type WalkMetric = (&'static str, fn(&WalkSummary) -> f64);
+
+/// An inspection's value, NaN for a drawn path.
+fn insp(s: &WalkSummary, f: fn(&skinbot_scenario::InspectionSummary) -> f64) -> f64 {
+    s.inspection.as_ref().map_or(f64::NAN, f)
+}
+
+/// A walk's metric columns, after the case's.
+const WALK_METRICS: &[WalkMetric] = &[
+    ("coverage", |s| insp(s, |i| i.coverage)),
+    ("reachable_coverage", |s| insp(s, |i| i.reachable_coverage)),
+    ("overlap", |s| insp(s, |i| i.overlap)),
+    ("target_area_m2", |s| insp(s, |i| i.target_area_m2)),
+    ("covered_area_m2", |s| insp(s, |i| i.covered_area_m2)),
+    ("unreachable_area_m2", |s| {
+        insp(s, |i| i.unreachable_area_m2)
+    }),
+    ("owed_area_m2", |s| insp(s, |i| i.owed_area_m2)),
+    ("path_m", |s| insp(s, |i| i.path_m)),
+    ("adhesion_margin_min", |s| s.adhesion_margin_min),
+    ("static_margin_min", |s| {
+        s.static_margin
+            .iter()
+            .map(|r| r.margin)
+            .fold(f64::NAN, f64::min)
+    }),
+    ("clearance_min", |s| s.clearance_min),
+    ("error_max_abs", |s| s.error_max_abs_m),
+    ("distance_m", |s| s.distance_m),
+    ("duration_s", |s| s.duration_s),
+];
 
 /// The metric columns, after the case's.
 const F64_METRICS: &[Metric] = &[
@@ -77,15 +117,34 @@ fn number(v: &Value) -> f64 {
 pub fn reserved() -> Vec<&'static str> {
     let mut r = vec!["case", "seed", "controller"];
     r.extend(F64_METRICS.iter().map(|(n, _)| *n));
+    r.extend(WALK_METRICS.iter().map(|(n, _)| *n));
     r.extend([
         "adhesion_limit",
         "steps",
+        "phases_planned",
         "completed",
         "within_barrier",
         "attached",
         "fault",
     ]);
     r
+}
+
+/// The sweep's cases are walks: its rows say so, or (none ran) its base scenario has a
+/// `[mission]` or an `[inspection]`.
+fn walks(sweep: &Sweep, rows: &[Row]) -> bool {
+    match rows.iter().find_map(|r| r.outcome.as_ref().ok()) {
+        Some(Ran::Walk(_)) => true,
+        Some(Ran::Run(_)) => false,
+        None => walk_sweep(sweep),
+    }
+}
+
+/// The sweep's base scenario is a mission's (it has a `[mission]` or an `[inspection]`):
+/// its cases are walks, and its table a walk's.
+pub fn walk_sweep(sweep: &Sweep) -> bool {
+    toml::from_str::<toml::Table>(&sweep.scenario_text)
+        .is_ok_and(|t| t.contains_key("mission") || t.contains_key("inspection"))
 }
 
 /// The shape of a value, for its columns: a number, an array of n numbers, or anything else.
@@ -140,15 +199,11 @@ fn parameter_columns(
     out
 }
 
-/// The rows as a table: `case`, `seed`, `controller`, the parameters, the metrics,
-/// `adhesion_limit`, `steps`, `completed`, `within_barrier`, `attached`, `fault`.
-pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
+/// The leading columns of every table: `case`, `seed`, `controller` and the parameters.
+fn case_columns(sweep: &Sweep, rows: &[Row]) -> Table {
     let first = sweep.case(0).values;
     let mut params = parameter_columns(sweep, &first);
-    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); F64_METRICS.len()];
     let (mut case, mut seed, mut controller) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut limit, mut steps, mut completed) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut within, mut attached, mut fault) = (Vec::new(), Vec::new(), Vec::new());
     for r in rows {
         case.push(r.case as i64);
         seed.push(sweep.seed as i64);
@@ -170,8 +225,76 @@ pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
                 Column::I64(c) => c.push(0),
             }
         }
+    }
+    let mut t = Table::default();
+    t.push("case", Column::I64(case));
+    t.push("seed", Column::I64(seed));
+    t.push("controller", Column::Str(controller));
+    for (name, _, _, col) in params {
+        t.push(&name, col);
+    }
+    t
+}
+
+/// Why a row has no metrics: its error, or a walk in a sweep of runs (or the other way).
+fn no_metrics(outcome: &Result<Ran, String>) -> String {
+    match outcome {
+        Err(e) => format!("invalid scenario: {e}"),
+        Ok(_) => "invalid scenario: its case is not of the sweep's kind (a run among walks or a walk among runs)".to_string(),
+    }
+}
+
+/// The rows as a table: `case`, `seed`, `controller`, the parameters, the metrics,
+/// `adhesion_limit`, `steps`, `completed`, `within_barrier`, `attached`, `fault`; a mission
+/// sweep's: the walk's metrics, `adhesion_limit`, `steps` (the phases walked),
+/// `phases_planned`, `completed`, `attached`, `fault`.
+pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
+    let mut t = case_columns(sweep, rows);
+    let (mut limit, mut steps, mut completed) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut attached, mut fault) = (Vec::new(), Vec::new());
+    if walks(sweep, rows) {
+        let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); WALK_METRICS.len()];
+        let mut planned = Vec::new();
+        for r in rows {
+            match &r.outcome {
+                Ok(Ran::Walk(s)) => {
+                    for (m, (_, f)) in metrics.iter_mut().zip(WALK_METRICS) {
+                        m.push(f(s));
+                    }
+                    limit.push(s.adhesion_limit.to_string());
+                    steps.push(s.steps as i64);
+                    planned.push(s.phases_planned as i64);
+                    completed.push(s.completed);
+                    attached.push(s.adhesion_margin_min > 0.0);
+                    fault.push(s.fault.clone().unwrap_or_default());
+                }
+                other => {
+                    metrics.iter_mut().for_each(|m| m.push(f64::NAN));
+                    limit.push(String::new());
+                    steps.push(0);
+                    planned.push(0);
+                    completed.push(false);
+                    attached.push(false);
+                    fault.push(no_metrics(other));
+                }
+            }
+        }
+        for ((name, _), m) in WALK_METRICS.iter().zip(metrics) {
+            t.push(name, Column::F64(m));
+        }
+        t.push("adhesion_limit", Column::Str(limit));
+        t.push("steps", Column::I64(steps));
+        t.push("phases_planned", Column::I64(planned));
+        t.push("completed", Column::Bool(completed));
+        t.push("attached", Column::Bool(attached));
+        t.push("fault", Column::Str(fault));
+        return t;
+    }
+    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); F64_METRICS.len()];
+    let mut within = Vec::new();
+    for r in rows {
         match &r.outcome {
-            Ok(s) => {
+            Ok(Ran::Run(s)) => {
                 for (m, (_, f)) in metrics.iter_mut().zip(F64_METRICS) {
                     m.push(f(s));
                 }
@@ -186,7 +309,7 @@ pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
                         .map_or(String::new(), |f| f.message.clone()),
                 );
             }
-            Err(e) => {
+            other => {
                 for m in metrics.iter_mut() {
                     m.push(f64::NAN);
                 }
@@ -195,30 +318,19 @@ pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
                 completed.push(false);
                 within.push(false);
                 attached.push(false);
-                fault.push(format!("invalid scenario: {e}"));
+                fault.push(no_metrics(other));
             }
         }
     }
-    let mut t = Table::default();
-    let mut add = |name: &str, c: Column| {
-        t.names.push(name.to_string());
-        t.columns.push(c);
-    };
-    add("case", Column::I64(case));
-    add("seed", Column::I64(seed));
-    add("controller", Column::Str(controller));
-    for (name, _, _, col) in params {
-        add(&name, col);
-    }
     for ((name, _), m) in F64_METRICS.iter().zip(metrics) {
-        add(name, Column::F64(m));
+        t.push(name, Column::F64(m));
     }
-    add("adhesion_limit", Column::Str(limit));
-    add("steps", Column::I64(steps));
-    add("completed", Column::Bool(completed));
-    add("within_barrier", Column::Bool(within));
-    add("attached", Column::Bool(attached));
-    add("fault", Column::Str(fault));
+    t.push("adhesion_limit", Column::Str(limit));
+    t.push("steps", Column::I64(steps));
+    t.push("completed", Column::Bool(completed));
+    t.push("within_barrier", Column::Bool(within));
+    t.push("attached", Column::Bool(attached));
+    t.push("fault", Column::Str(fault));
     t
 }
 
@@ -268,13 +380,14 @@ pub fn totals(t: &Table) -> Json {
         let rows: Vec<usize> = (0..t.rows()).filter(|r| who.get(*r) == Some(c)).collect();
         let n = rows.len();
         let count = |f: &[bool]| rows.iter().filter(|r| f.get(**r) == Some(&true)).count();
+        // a walk's table has no barrier column: its pass is completed and attached
+        let flags: Vec<&Vec<bool>> = [&done, &within, &attached]
+            .into_iter()
+            .filter(|f| !f.is_empty())
+            .collect();
         let pass = rows
             .iter()
-            .filter(|r| {
-                [&done, &within, &attached]
-                    .iter()
-                    .all(|f| f.get(**r) == Some(&true))
-            })
+            .filter(|r| flags.iter().all(|f| f.get(**r) == Some(&true)))
             .count();
         let invalid = rows
             .iter()
@@ -305,21 +418,25 @@ pub fn totals(t: &Table) -> Json {
                 if low_is_bad { "min" } else { "max" }: extreme,
             })
         };
-        out.insert(
-            c.clone(),
-            json!({
-                "cases": n,
-                "invalid": invalid,
-                "completed": rate(count(&done)),
-                "within_barrier": rate(count(&within)),
-                "attached": rate(count(&attached)),
-                "pass": rate(pass),
-                "error_max_abs_m": stats("error_max_abs", false),
-                "torque_tv_nm": stats("torque_tv", false),
-                "barrier_usage_max": stats("barrier_usage_max", false),
-                "adhesion_margin_min": stats("adhesion_margin_min", true),
-            }),
-        );
+        let mut entry = json!({
+            "cases": n,
+            "invalid": invalid,
+            "completed": rate(count(&done)),
+            "attached": rate(count(&attached)),
+            "pass": rate(pass),
+            "error_max_abs_m": stats("error_max_abs", false),
+            "adhesion_margin_min": stats("adhesion_margin_min", true),
+        });
+        if t.column("within_barrier").is_some() {
+            entry["within_barrier"] = json!(rate(count(&within)));
+            entry["torque_tv_nm"] = stats("torque_tv", false);
+            entry["barrier_usage_max"] = stats("barrier_usage_max", false);
+        } else {
+            entry["coverage"] = stats("coverage", true);
+            entry["reachable_coverage"] = stats("reachable_coverage", true);
+            entry["static_margin_min"] = stats("static_margin_min", true);
+        }
+        out.insert(c.clone(), entry);
     }
     Json::Object(out)
 }

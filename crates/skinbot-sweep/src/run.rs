@@ -10,7 +10,7 @@ use sha2::Digest;
 use skinbot_scenario::sweep::Sweep;
 use skinbot_scenario::Summary;
 
-use crate::rows::{self, Row};
+use crate::rows::{self, Ran, Row};
 use crate::table::Table;
 use crate::Error;
 
@@ -139,6 +139,15 @@ fn sha256(text: &str) -> String {
     d.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Stops a walk when the sweep is asked to stop.
+struct Stop<'a>(&'a (dyn Fn() -> bool + Sync));
+
+impl skinbot_scenario::MissionObserver for Stop<'_> {
+    fn sample(&mut self, _: &skinbot_scenario::WalkSample<'_>) -> bool {
+        !(self.0)()
+    }
+}
+
 /// Runs case `index` with every controller of the sweep; `None` when `stop` stopped it.
 fn run_case(sweep: &Sweep, index: u64, stop: &(dyn Fn() -> bool + Sync)) -> Option<Vec<Row>> {
     let case = sweep.case(index);
@@ -146,13 +155,22 @@ fn run_case(sweep: &Sweep, index: u64, stop: &(dyn Fn() -> bool + Sync)) -> Opti
     let mut out = Vec::with_capacity(sweep.controllers.len());
     for &kind in &sweep.controllers {
         let outcome = match &scenario {
-            Ok(s) => {
-                let r = s.to_simulation(kind).run_while(|_| !stop());
-                if r.interrupted {
-                    return None;
+            Ok(s) => match s.mission() {
+                Some(m) => {
+                    let w = skinbot_scenario::walk(s, m, kind, &mut Stop(stop));
+                    if w.summary.interrupted {
+                        return None;
+                    }
+                    Ok(Ran::Walk(Box::new(w.summary)))
                 }
-                Ok(Summary::new(s, &r))
-            }
+                None => {
+                    let r = s.to_simulation(kind).run_while(|_| !stop());
+                    if r.interrupted {
+                        return None;
+                    }
+                    Ok(Ran::Run(Box::new(Summary::new(s, &r))))
+                }
+            },
             Err(e) => Err(e.to_string()),
         };
         out.push(Row {

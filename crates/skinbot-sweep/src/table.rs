@@ -101,6 +101,12 @@ impl Table {
         self.columns.first().map_or(0, Column::len)
     }
 
+    /// Appends the column `name`.
+    pub fn push(&mut self, name: &str, c: Column) {
+        self.names.push(name.to_string());
+        self.columns.push(c);
+    }
+
     /// The column named `name`.
     pub fn column(&self, name: &str) -> Option<&Column> {
         self.names
