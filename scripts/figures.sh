@@ -18,8 +18,8 @@ bin=$root/target/release/skinbot
 "$bin" run scenarios/fuselage-walk.toml -o "$tmp/fuselage-walk.mcap" --log-rate 100 >/dev/null
 "$bin" plot "$tmp/fuselage-walk.mcap" -o docs/figures/fuselage-walk >/dev/null
 
-# the barrel inspection (MODEL.md section 12): its walk and its static margin map, from its
-# log (an inspection's default 20 Hz)
+# the barrel inspection (MODEL.md section 12): its walk, its static margin map and its coverage,
+# from its log (an inspection's default 20 Hz)
 "$bin" run scenarios/barrel-inspection.toml -o "$tmp/barrel-inspection.mcap" >/dev/null
 "$bin" plot "$tmp/barrel-inspection.mcap" -o docs/figures/barrel-inspection >/dev/null
 

@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use skinbot_files::Plan;
-use skinbot_log::{LogSpec, Sink, MAX_LOG_SAMPLES, PLANE_BYTES_PER_SAMPLE, WALK_BYTES_PER_SAMPLE};
+use skinbot_log::{
+    LogSpec, Sink, INSPECTION_BYTES_PER_SAMPLE, MAX_LOG_SAMPLES, PLANE_BYTES_PER_SAMPLE,
+    WALK_BYTES_PER_SAMPLE,
+};
 use skinbot_scenario::{Override, Scenario};
 
 use crate::CliError;
@@ -112,7 +115,13 @@ pub fn check(a: CheckArgs) -> Result<(), CliError> {
             m.phases.len(),
             m.log_samples(1),
             m.walk.rate_hz,
-            (samples * WALK_BYTES_PER_SAMPLE) as f64 / 1e6
+            (samples
+                * if m.inspection.is_some() {
+                    INSPECTION_BYTES_PER_SAMPLE
+                } else {
+                    WALK_BYTES_PER_SAMPLE
+                }) as f64
+                / 1e6
         );
         print_margin_map(m);
         if let Some(plan) = &m.inspection {

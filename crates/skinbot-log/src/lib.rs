@@ -73,9 +73,14 @@ pub const MAX_LOG_SAMPLES: u64 = 2_000_000;
 /// log (5.94 MB for 20 000 samples; its JSON log is 7.0 MB).
 pub const PLANE_BYTES_PER_SAMPLE: u64 = 300;
 
-/// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (72.3 MB
+/// Bytes per logged sample of a walk on disk, measured on the shipped walk's log (66.8 MB
 /// for 170 000 samples: the plane's channels, `/gait` and the world scene).
-pub const WALK_BYTES_PER_SAMPLE: u64 = 425;
+pub const WALK_BYTES_PER_SAMPLE: u64 = 393;
+
+/// Bytes per logged sample of an inspection at its default rate (20 Hz), measured on the
+/// shipped barrel's log (106.2 MB for 148 200 samples: the scenes and the coverage mesh keep
+/// their own rates, so a sample carries more of them).
+pub const INSPECTION_BYTES_PER_SAMPLE: u64 = 717;
 
 /// The robot as a URDF, for Foxglove's URDF layer (attached to every log and sent on
 /// `/robot_description`).
