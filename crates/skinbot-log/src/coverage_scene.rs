@@ -10,8 +10,8 @@
 //!   coverage figures from it.
 
 use foxglove::messages::{
-    packed_element_field::NumericType, Grid as FGrid, PackedElementField, Pose, SceneUpdate,
-    TriangleListPrimitive, Vector2,
+    packed_element_field::NumericType, Grid as FGrid, KeyValuePair, PackedElementField, Pose,
+    SceneUpdate, TriangleListPrimitive, Vector2,
 };
 use nalgebra::{UnitQuaternion, Vector3};
 use skinbot_core::{Fuselage, SkinPoint};
@@ -21,7 +21,6 @@ use crate::error::Result;
 use crate::messages::time;
 use crate::out::Out;
 use crate::scene::{color, entity, origin, point, quaternion, vector};
-use crate::walk_scene::what;
 
 /// The display cell's size, at least, m (a block of whole grid cells).
 pub const DISPLAY_CELL: f64 = 0.04;
@@ -250,11 +249,10 @@ impl CoverageScene {
         }
         let mut e = entity(ns, "fuselage", &format!("coverage/{}_{}", t.0, t.1));
         e.triangles.push(tri);
-        what(
-            &mut e,
-            "the target's coverage: greens by passes, pale unseen, red unreachable, amber owed, dark kept out"
-                .to_string(),
-        );
+        e.metadata.push(KeyValuePair {
+            key: "what".to_string(),
+            value: "the target's coverage: greens by passes, pale unseen, red unreachable, amber owed, dark kept out".to_string(),
+        });
         e
     }
 }
