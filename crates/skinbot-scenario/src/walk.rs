@@ -67,7 +67,7 @@ pub struct WalkOutcome {
     pub summary: WalkSummary,
     /// Why the walk stopped early, if it did.
     pub failure: Option<GaitError>,
-    /// The inspection's grid and what the sensor saw, when it is one.
+    /// What the sensor saw (every target cell), when the mission is an inspection.
     pub coverage: Option<Coverage>,
 }
 
