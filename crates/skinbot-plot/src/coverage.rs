@@ -22,6 +22,9 @@ use crate::view3d::{chart_3d, mark_start};
 /// The figures' file names (without extension).
 pub const COVERAGE_FIGURES: [&str; 2] = ["fig_inspection_coverage", "fig_inspection_3d"];
 
+/// Most blocks of cells drawn along each axis of the unrolled figure (about its pixels).
+const MAX_BLOCKS: usize = 800;
+
 /// The shades of the legend, in order, with their labels.
 const SHADES: [(Shade, &str); 7] = [
     (Shade::Passes(1), "seen in 1 pass"),
@@ -46,12 +49,6 @@ fn kind(k: u8) -> CellKind {
         2 => CellKind::Owed,
         _ => CellKind::Reachable,
     }
-}
-
-/// The shade of cell (i, j) alone (i along s, j round the ring).
-fn cell_shade(c: &LoggedCoverage, i: usize, j: usize) -> Shade {
-    let x = j * c.size.0 + i;
-    shade(std::iter::once((kind(c.kind[x]), c.passes[x])))
 }
 
 /// `points` (s, φ °) cut where consecutive ones are more than half the ring apart (the seam
@@ -94,10 +91,16 @@ pub fn coverage_figures(
     let radius = m.walk.fuselage.radius();
     let name = printable(scenario);
     let mut files = write_svg_png(dir, COVERAGE_FIGURES[0], |a| {
-        draw_unrolled(a, &name, m, c, walk, radius)
+        draw_unrolled(a, &name, c, walk, radius)
     })?;
     files.extend(write_svg_png(dir, COVERAGE_FIGURES[1], |a| {
-        draw_barrel(a, &name, c, &m.walk.fuselage, m.path.first())
+        draw_barrel(
+            a,
+            &name,
+            c,
+            &m.walk.fuselage,
+            walk.rows.first().map(|r| r.holder),
+        )
     })?);
     Ok(files)
 }
@@ -105,7 +108,6 @@ pub fn coverage_figures(
 fn draw_unrolled<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     name: &str,
-    m: &Mission,
     c: &LoggedCoverage,
     walk: &WalkRows,
     radius: f64,
@@ -118,11 +120,22 @@ where
     let root = root
         .titled(&title, (FONT, title_font(&title)))
         .map_err(err)?;
-    // the target, and the path's transits beyond its ends
-    let (s0, s1) = m.path.iter().fold(
-        (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0),
-        |(a, b), p| (a.min(p.s), b.max(p.s)),
-    );
+    // the planned path as the log has it (not as today's planner would lay it): the inner
+    // frame's planned footholds, which land on every stripe end and corner
+    let planned: Vec<(f64, f64)> = walk
+        .rows
+        .iter()
+        .filter(|r| r.mover == "inner")
+        .map(|r| r.target)
+        .collect();
+    // the target, and the transits beyond its ends
+    let (s0, s1) = planned
+        .iter()
+        .chain(walk.rows.iter().map(|r| &r.holder))
+        .fold(
+            (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0),
+            |(a, b), p| (a.min(p.0), b.max(p.0)),
+        );
     let pad = 0.03 * (s1 - s0);
     let (p_lo, p_hi) = phi_range(c, radius);
     // a cell's φ, or a point's, in that range (the ring's wrapped to it)
@@ -133,7 +146,7 @@ where
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(
-            (s0 - pad)..(s1 + 0.6 * (s1 - s0)),
+            (s0 - pad)..(s1 + 0.75 * (s1 - s0)),
             (p_lo - p_pad)..(p_hi + p_pad),
         )
         .map_err(err)?;
@@ -151,25 +164,40 @@ where
         .draw()
         .map_err(err)?;
     crate::draw::frame(&chart)?;
-    // each row of cells (one φ) as runs of one shade along s
-    let half = 0.5 * c.cell.1 / radius;
+    // each row of cells (one φ) as runs of one shade along s; a grid finer than the chart's
+    // pixels in blocks of cells (shaded as the log's mesh shades them), so that the figure's
+    // size does not grow with the grid's
+    let (bx, by) = (
+        c.size.0.div_ceil(MAX_BLOCKS).max(1),
+        c.size.1.div_ceil(MAX_BLOCKS).max(1),
+    );
+    let block = |a: usize, b: usize| {
+        let (i1, j1) = (((a + 1) * bx).min(c.size.0), ((b + 1) * by).min(c.size.1));
+        shade((a * bx..i1).flat_map(|i| {
+            (b * by..j1).map(move |j| {
+                let x = j * c.size.0 + i;
+                (kind(c.kind[x]), c.passes[x])
+            })
+        }))
+    };
+    let (na, nb) = (c.size.0.div_ceil(bx), c.size.1.div_ceil(by));
     let mut rects = Vec::new();
-    for j in 0..c.size.1 {
-        let centre = unwrapped(
-            ((c.origin.1 + (j as f64 + 0.5) * c.cell.1) / radius).to_degrees(),
-            lo,
-        );
-        let (lo, hi) = (centre - half.to_degrees(), centre + half.to_degrees());
-        let mut i = 0;
-        while i < c.size.0 {
-            let sh = cell_shade(c, i, j);
-            let mut k = i + 1;
-            while k < c.size.0 && cell_shade(c, k, j) == sh {
+    for b in 0..nb {
+        let (j0, j1) = (b * by, ((b + 1) * by).min(c.size.1));
+        let edge = |j: usize| ((c.origin.1 + j as f64 * c.cell.1) / radius).to_degrees();
+        // the block's φ range, wrapped into the axis's range by its centre
+        let shift = unwrapped(0.5 * (edge(j0) + edge(j1)), lo) - 0.5 * (edge(j0) + edge(j1));
+        let (plo, phi) = (edge(j0) + shift, edge(j1) + shift);
+        let mut a = 0;
+        while a < na {
+            let sh = block(a, b);
+            let mut k = a + 1;
+            while k < na && block(k, b) == sh {
                 k += 1;
             }
-            let x = |i: usize| c.origin.0 + i as f64 * c.cell.0;
-            rects.push(Rectangle::new([(x(i), lo), (x(k), hi)], rgb(sh).filled()));
-            i = k;
+            let x = |a: usize| c.origin.0 + ((a * bx).min(c.size.0)) as f64 * c.cell.0;
+            rects.push(Rectangle::new([(x(a), plo), (x(k), phi)], rgb(sh).filled()));
+            a = k;
         }
     }
     chart.draw_series(rects).map_err(err)?;
@@ -182,11 +210,7 @@ where
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], col.filled()));
     }
     // the planned path: stripes and transits, cut at the seam
-    let path: Vec<(f64, f64)> = m
-        .path
-        .iter()
-        .map(|p| (p.s, unwrapped(p.phi.to_degrees(), lo)))
-        .collect();
+    let path: Vec<(f64, f64)> = planned.iter().map(|p| (p.0, unwrapped(p.1, lo))).collect();
     let style = ShapeStyle::from(&BLACK.mix(0.55)).stroke_width(1);
     let mut first = true;
     for run in cut_at_seam(&path) {
@@ -194,7 +218,7 @@ where
             .draw_series(std::iter::once(PathElement::new(run, style)))
             .map_err(err)?;
         if std::mem::take(&mut first) {
-            s.label("planned path (stripes and transits)")
+            s.label("planned path (the inner frame's planned footholds)")
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
     }
@@ -242,7 +266,7 @@ fn draw_barrel<DB: DrawingBackend>(
     name: &str,
     c: &LoggedCoverage,
     fuselage: &Fuselage<f64>,
-    start: Option<&SkinPoint<f64>>,
+    start: Option<(f64, f64)>,
 ) -> crate::Result<()>
 where
     DB::ErrorType: 'static,
@@ -315,8 +339,8 @@ where
             )
             .map_err(err)?;
         chart.draw_series(front).map_err(err)?;
-        if let Some(p) = start {
-            mark_start(&mut chart, skin(fuselage, p.s, p.phi))?;
+        if let Some((s, phi_deg)) = start {
+            mark_start(&mut chart, skin(fuselage, s, phi_deg.to_radians()))?;
         }
         if k == 0 {
             for (sh, label) in SHADES {
