@@ -296,11 +296,15 @@ scale = true
         assert!(get(20e3, scale, "unreachable_area_m2") > 0.05);
         assert!(get(20e3, scale, "reachable_coverage") >= 0.9);
     }
+    // heavier frames load the cups more: the static map is lower at any vacuum, and so is the
+    // walk's smallest margin where both walk the same route (all of the strip, at 60 kPa; at
+    // 20 kPa the lighter frames reach farther down the side, to margins near margin_min)
     for vac in [60e3, 20e3] {
-        for m in ["adhesion_margin_min", "static_margin_min"] {
-            assert!(get(vac, 0.8, m) > get(vac, 1.2, m), "{m} at {vac} Pa");
-        }
+        let m = "static_margin_min";
+        assert!(get(vac, 0.8, m) > get(vac, 1.2, m), "{m} at {vac} Pa");
     }
+    assert_eq!(get(60e3, 0.8, "path_m"), get(60e3, 1.2, "path_m"));
+    assert!(get(60e3, 0.8, "adhesion_margin_min") > get(60e3, 1.2, "adhesion_margin_min"));
     // case 60 kPa, frames × 1.2, run on its own
     let o = skinbot(
         &dir,

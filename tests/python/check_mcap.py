@@ -127,6 +127,7 @@ class Walk:
         self.tf_checked = 0
         self.gait_seen = 0
         self.path_ids = Counter()
+        self.landed = 0
 
     def see(self, topic, t, m):
         if topic == "/gait":
@@ -160,6 +161,8 @@ class Walk:
             # incremental: each piece of the paths, and each batch of footholds, sent once
             for e in m["entities"]:
                 self.path_ids[e["id"]] += 1
+                if e["id"].startswith("footholds_landed/"):
+                    self.landed += len(e.get("spheres", []))
 
     def finish(self):
         if self.cylinder is None:
@@ -179,6 +182,9 @@ class Walk:
             yield f"/scene/path sends {resent[0]} {self.path_ids[resent[0]]} times"
         if not self.path_ids:
             yield "/scene/path sends nothing"
+        done = sum(1 for p in self.phases if p["completed"])
+        if self.landed != done:
+            yield f"/scene/path shows {self.landed} footholds landed, /gait/phase {done} completed phases"
         print(f"walk: {len(self.phases)} phases, {self.gait_seen} /gait samples, {self.tf_checked} feet in /tf checked, "
               f"{len(self.path_ids)} path pieces")
 

@@ -83,6 +83,19 @@ impl Logger {
         }
     }
 
+    /// The walk's end: `/scene/path` with what is new since its last update (the last path
+    /// piece and the last footholds, which its rate would otherwise leave out).
+    pub fn walk_end(&mut self) -> Result<()> {
+        let Some(walk) = self.walk.as_mut() else {
+            return Ok(());
+        };
+        let Some(now) = walk.now.as_ref() else {
+            return Ok(());
+        };
+        let (ns, mover, foot) = (walk.last_ns, now.mover, now.foot);
+        walk.path_update(&mut self.out, ns, mover, foot)
+    }
+
     /// An inspection's end at `ns`: the last `/scene/coverage` update and every target cell
     /// on `/inspection/coverage`.
     pub fn walk_coverage_end(&mut self, ns: u64, grid: &Grid, cov: &Coverage) -> Result<()> {

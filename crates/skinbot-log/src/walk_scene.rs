@@ -392,7 +392,7 @@ impl WalkScene {
     /// keeps the earlier ones): each foot's path since then (`inner_path/K`,
     /// `outer_path/K`, from the last point sent, so the pieces join) and the footholds
     /// landed on since (`footholds_landed/K`).
-    fn path_update(
+    pub(crate) fn path_update(
         &mut self,
         out: &mut Out,
         ns: u64,

@@ -23,14 +23,18 @@ pub struct Coverage {
     /// Times each target cell was marked (saturating): a pass marks a cell once for each
     /// 2 mm the footprint sweeps over it.
     pub seen: Vec<u16>,
-    /// Passes of the footprint over each target cell (saturating): runs of consecutive
-    /// marks (a foot that stops, or lifts out of the standoffs and lands where it left off,
-    /// is still on the same pass).
+    /// Passes of the footprint over each target cell (saturating): its visits, a visit
+    /// ending only when the footprint has left the cell for more than `reentry` marks (w/2
+    /// of travel: the foot's millimetre of tracking error moves a cell at the footprint's
+    /// edge in and out, which is no new pass; a foot that stops, or lifts out of the
+    /// standoffs and lands where it left off, is on the same pass).
     pub passes: Vec<u16>,
     /// The mark that last saw each cell (from 1; 0: none).
     last_mark: Vec<u32>,
     /// Marks made so far.
     marks: u32,
+    /// Marks a cell may miss and stay on its pass.
+    reentry: u32,
     /// The first stripe that saw each cell (u32::MAX: none yet).
     first_stripe: Vec<u32>,
     /// Seen during two stripes or more.
@@ -56,6 +60,7 @@ impl Coverage {
             passes: vec![0; n],
             last_mark: vec![0; n],
             marks: 0,
+            reentry: (0.5 * insp.sensor_width / SWEEP).ceil() as u32,
             first_stripe: vec![u32::MAX; n],
             multi: vec![false; n],
             phase_stripe,
@@ -172,7 +177,7 @@ impl Coverage {
                 }
                 let x = i * grid.nc + j;
                 self.seen[x] = self.seen[x].saturating_add(1);
-                if self.last_mark[x] == 0 || self.last_mark[x] + 1 != mark {
+                if self.last_mark[x] == 0 || mark - self.last_mark[x] > self.reentry {
                     self.passes[x] = self.passes[x].saturating_add(1);
                 }
                 self.last_mark[x] = mark;

@@ -120,9 +120,10 @@ pub fn plan_route(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Option
 /// walkable interval; else over each run of columns that has one (the skin between keep-outs
 /// that span the axis), the first and last stripe of a run on its edges, so that the skin
 /// beside an impassable belt is seen from its edge. Where MODEL.md's count puts them nearer
-/// than `gap` (the frames could not pass at a stripe's end), one stripe fewer, at most the
-/// sensor's width w apart (the footprints still meet; the overlap is then below the one
-/// asked for), centred on the run.
+/// than `gap` (the frames could not pass at a stripe's end): the most stripes at least `gap`
+/// and at most the sensor's width w apart over the same range (the footprints still meet;
+/// the overlap is then below the one asked for), or when no count fits, stripes exactly
+/// `gap` apart centred on it, the edge ones a little beyond its ends.
 fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)> {
     let w = insp.sensor_width;
     let pitch = w * (1.0 - insp.overlap);
@@ -138,39 +139,55 @@ fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)
             (!runs.is_empty(), full)
         })
         .unzip();
-    let even = |c0: f64, len: f64, ring: bool| -> Vec<(f64, f64)> {
+    // `len` from `c0`: over the whole target (`ring`, or its margin of w/2 walkable beyond
+    // the range: `beyond`), or over a run of walkable skin whose edges are its last
+    // walkable columns
+    let even = |c0: f64, len: f64, ring: bool, beyond: bool| -> Vec<(f64, f64)> {
         // MODEL.md's count of spacings over `len`
         let n = ((len / pitch).ceil() as usize).max(1);
-        let fewer = n > 1 && len / (n as f64) < gap;
         if ring {
-            // one fewer round the ring only while the footprints still meet
-            let n = if fewer && len / ((n - 1) as f64) < w {
-                n - 1
-            } else {
+            // round the ring the spacing is len / n, and no nearer than the gait needs
+            let n = if len / n as f64 >= gap {
                 n
+            } else {
+                ((len / gap).floor() as usize).max(1)
             };
             let d = len / n as f64;
-            (0..n).map(|k| (c0 + (k as f64 + 0.5) * d, d)).collect()
-        } else if len <= 0.5 * pitch {
-            vec![(c0 + 0.5 * len, pitch)]
-        } else if fewer {
-            // one fewer, at most w apart, centred: the edge stripes then stand a little
-            // inside the run's edges, their footprints still reaching beyond them
-            let d = (len / ((n - 1) as f64)).min(w);
-            let start = c0 + 0.5 * (len - (n - 1) as f64 * d);
-            (0..n).map(|k| (start + k as f64 * d, d)).collect()
+            return (0..n).map(|k| (c0 + (k as f64 + 0.5) * d, d)).collect();
+        }
+        if len <= 0.5 * pitch {
+            return vec![(c0 + 0.5 * len, pitch)];
+        }
+        let d = len / n as f64;
+        if d >= gap {
+            return (0..=n).map(|k| (c0 + k as f64 * d, d)).collect();
+        }
+        // nearer than the frames can pass: the most spacings at least `gap` that still span
+        // the range with footprints that meet (at most w apart) ...
+        let m = (len / gap).floor() as usize;
+        if m >= 1 && len / m as f64 <= w {
+            let d = len / m as f64;
+            return (0..=m).map(|k| (c0 + k as f64 * d, d)).collect();
+        }
+        // ... or, when none does, one more of exactly `gap`, centred: the edge stripes stand
+        // less than gap / 2 beyond the range's ends (within the target, w / 2 beyond); in a
+        // run, whose edges are the last walkable columns, the fewer, more than w apart
+        if beyond || m == 0 {
+            let m = m + 1;
+            let start = c0 + 0.5 * (len - m as f64 * gap);
+            (0..=m).map(|k| (start + k as f64 * gap, gap)).collect()
         } else {
-            let d = len / n as f64;
-            (0..=n).map(|k| (c0 + k as f64 * d, d)).collect()
+            let d = len / m as f64;
+            (0..=m).map(|k| (c0 + k as f64 * d, d)).collect()
         }
     };
     if walkable.iter().all(|x| *x) || walkable.iter().all(|x| !*x) {
         return if grid.ring {
-            even(grid.c0, span, true)
+            even(grid.c0, span, true, true)
         } else if span <= w {
             vec![(grid.c0 + 0.5 * span, 0.0)]
         } else {
-            even(grid.c0 + 0.5 * w, span - w, false)
+            even(grid.c0 + 0.5 * w, span - w, false, true)
         };
     }
     // runs of walkable columns; on the ring, from a blocked column so that none wraps
@@ -200,7 +217,7 @@ fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)
                 };
                 let (ca, cb) = (grid.c(a % nc), grid.c(a % nc) + (b - a) as f64 * grid.dc);
                 if !fulls.is_empty() || cb - ca >= pitch {
-                    out.extend(even(ca, cb - ca, false));
+                    out.extend(even(ca, cb - ca, false, false));
                 }
                 run = None;
             }

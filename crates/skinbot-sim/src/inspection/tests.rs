@@ -246,11 +246,13 @@ fn transits_go_round_keep_outs() {
     assert!(detours >= cut, "{detours} detours for {cut} cut stripes");
 }
 
-/// Passes: a foot that sweeps along the axis at φ = 0 (stopping half-way for 100 samples)
-/// and comes back along c = 6 cm makes, at mid-stripe, one pass over a cell only one of the
-/// two lines sees and two over a cell both see (a cell's centre within w/2 = 6 cm of a
-/// line: the footprint's disc swept along it); standing still adds none, and a mark is made
-/// every 2 mm of travel, about w / 2 mm of them over a cell on a line.
+/// Passes: a foot that sweeps along the axis at φ = 0 (stopping half-way for 100 samples,
+/// and wobbling ±3 mm sideways as a tracked foot does) and comes back along c = 6 cm makes,
+/// at mid-stripe, one pass over a cell only one of the two lines sees and two over a cell
+/// both see (a cell's centre within w/2 = 6 cm of a line: the footprint's disc swept along
+/// it; cells within the wobble of that edge are not judged); standing still adds none, a
+/// cell at the footprint's edge flickering in and out is one pass, and a mark is made every
+/// 2 mm of travel, about w / 2 mm of them over a cell on a line.
 #[test]
 fn passes_count_the_footprint_s_visits() {
     let insp = ring(1.0, vec![]);
@@ -258,38 +260,49 @@ fn passes_count_the_footprint_s_visits() {
     let f = skinbot_core::Fuselage::try_new(1.98).unwrap();
     let at = |s: f64, c: f64| f.point(&skinbot_core::SkinPoint { s, phi: c / 1.98 });
     let mut cov = Coverage::new(&g, &insp, vec![Some(0), Some(1)]);
+    let wobble = |k: i32| 3e-3 * (0.8 * f64::from(k)).sin();
     for k in 0..=600 {
         let s = 0.2 + f64::from(k) * 1e-3;
-        cov.sample(&g, &f, 0, at(s, 0.0));
+        cov.sample(&g, &f, 0, at(s, wobble(k)));
         if k == 300 {
             for _ in 0..100 {
-                cov.sample(&g, &f, 0, at(s, 0.0));
+                cov.sample(&g, &f, 0, at(s, wobble(k)));
             }
         }
     }
     for k in (0..=600).rev() {
-        cov.sample(&g, &f, 1, at(0.2 + f64::from(k) * 1e-3, 0.06));
+        cov.sample(&g, &f, 1, at(0.2 + f64::from(k) * 1e-3, 0.06 + wobble(k)));
     }
     cov.finish(&g, &f);
     let i = ((0.5 - g.s0) / g.ds) as usize;
-    let (mut ones, mut twos) = (0, 0);
+    let (mut ones, mut twos, mut edge) = (0, 0, 0);
     for j in 0..g.nc {
         let c = g.c(j);
-        let near = |line: f64| g.dc_between(c, line).abs() <= 0.06;
-        let want = u16::from(near(0.0)) + u16::from(near(0.06));
+        let off = |line: f64| g.dc_between(c, line).abs();
+        // within the wobble of a footprint's edge: seen by that line or not, but once
+        let lines = |r: f64| u16::from(off(0.0) <= r) + u16::from(off(0.06) <= r);
         let x = i * g.nc + j;
+        if lines(0.06 - 3.5e-3) != lines(0.06 + 3.5e-3) {
+            let p = cov.passes[x];
+            assert!(
+                (lines(0.06 - 3.5e-3)..=lines(0.06 + 3.5e-3)).contains(&p),
+                "c = {c}: {p} passes at a footprint's edge"
+            );
+            edge += 1;
+            continue;
+        }
+        let near = |line: f64| off(line) <= 0.06;
+        let want = u16::from(near(0.0)) + u16::from(near(0.06));
         assert_eq!(cov.passes[x], want, "c = {c}");
         ones += usize::from(want == 1);
         twos += usize::from(want == 2);
-        if g.dc_between(c, 0.0).abs() < 0.005 {
+        if off(0.0) < 0.005 {
             assert!((55..=65).contains(&cov.seen[x]), "{}", cov.seen[x]);
         }
     }
-    assert_eq!(
-        (ones, twos),
-        (12, 6),
-        "6 cm apart, 12 cm wide: 6 cells each side, 6 shared"
-    );
+    // 6 cm apart, 12 cm wide: 6 cells each side and 6 shared, less those at an edge
+    assert_eq!(ones + twos + edge, 18, "{ones} + {twos} + {edge}");
+    assert!(ones >= 8 && twos >= 4, "{ones} + {twos} + {edge}");
     // a cell seen is on a pass, from the first mark on
     for (x, (seen, passes)) in cov.seen.iter().zip(&cov.passes).enumerate() {
         assert_eq!(
@@ -304,25 +317,29 @@ fn passes_count_the_footprint_s_visits() {
 /// (⌈(0.691 − 0.12)/0.108⌉ + 1 = 7) puts the stripes 0.095 m apart, nearer than the gait's
 /// frames pass each other at a stripe's end (the stroke's near end 0.10 m + 5 mm), and the
 /// walk gets stuck at the first stripe's end; one stripe fewer, 0.114 m apart (still under
-/// w = 0.12 m, so the footprints meet), is walked.
+/// w = 0.12 m, so the footprints meet), is walked. Strips of 5.8° and 9° (no count of
+/// stripes at least the gap and at most w apart spans them) get stripes exactly the gap
+/// apart, centred; every one is walked and its planned coverage whole.
 #[test]
 fn stripes_are_as_far_apart_as_the_gait_needs() {
-    let pi = std::f64::consts::PI;
-    let insp = Inspection::try_new(
-        (0.0, 0.4),
-        (80f64.to_radians(), 100f64.to_radians()),
-        vec![],
-        0.12,
-        (-0.005, 0.045),
-        0.1,
-        0.01,
-        0.2,
-        4.0,
-        0.18,
-    )
-    .unwrap();
-    assert!(insp.phi.1 < pi);
+    let strip = |deg: f64| {
+        Inspection::try_new(
+            (0.0, 0.4),
+            (80f64.to_radians(), (80.0 + deg).to_radians()),
+            vec![],
+            0.12,
+            (-0.005, 0.045),
+            0.1,
+            0.01,
+            0.2,
+            4.0,
+            0.18,
+        )
+        .unwrap()
+    };
     let w = walk(60e3);
+    let gap = crate::gait::passing_gap(&w) + 0.002;
+    let insp = strip(20.0);
     let g = Grid::new(&insp, 1.98, &margin_map(&w).unwrap(), 0.18).unwrap();
     let spec = plan_route(&g, &insp, 0.18, 0.0).unwrap();
     let width = 1.98 * 20f64.to_radians() - 0.12;
@@ -333,12 +350,19 @@ fn stripes_are_as_far_apart_as_the_gait_needs() {
     );
     let e = crate::gait::plan_segments(&w, &spec.path, 0.18).unwrap_err();
     assert!(e.to_string().contains("gets stuck"), "{e}");
-    let gap = crate::gait::passing_gap(&w) + 0.002;
     let fewer = plan_route(&g, &insp, 0.18, gap).unwrap();
     assert_eq!(fewer.stripes.len(), 6);
     assert!((gap..0.12).contains(&fewer.spacing), "{}", fewer.spacing);
-    crate::gait::plan_segments(&w, &fewer.path, 0.18).expect("walked");
-    let (plan, _) = InspectionPlan::new(&w, insp, 0.18).unwrap();
-    assert_eq!(plan.route.stripes.len(), 6);
-    assert!(plan.planned().reachable_coverage > 0.97);
+    for (deg, stripes) in [(20.0, 6), (9.0, 3), (5.8, 2)] {
+        let (plan, _) = InspectionPlan::new(&w, strip(deg), 0.18).expect("walked");
+        let r = &plan.route;
+        assert_eq!(r.stripes.len(), stripes, "{deg}°");
+        assert!(
+            r.spacing >= gap - 1e-12 && r.spacing <= 0.12,
+            "{deg}°: {}",
+            r.spacing
+        );
+        let planned = plan.planned();
+        assert!(planned.reachable_coverage > 0.99, "{deg}°: {planned:?}");
+    }
 }
