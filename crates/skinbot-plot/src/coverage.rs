@@ -4,6 +4,7 @@
 //! same way, seen from above and from below. The colours are the log's 3D view's
 //! (`skinbot_log::coverage_scene::colour`).
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use plotters::coord::Shift;
@@ -49,6 +50,17 @@ fn kind(k: u8) -> CellKind {
         2 => CellKind::Owed,
         _ => CellKind::Reachable,
     }
+}
+
+/// The shade of the cells in rows `is` (along s) and columns `js` (round the ring), as the
+/// log's mesh shades a display cell.
+fn block_shade(c: &LoggedCoverage, is: Range<usize>, js: Range<usize>) -> Shade {
+    shade(is.flat_map(|i| {
+        js.clone().map(move |j| {
+            let x = j * c.size.0 + i;
+            (kind(c.kind[x]), c.passes[x])
+        })
+    }))
 }
 
 /// `points` (s, φ °) cut where consecutive ones are more than half the ring apart (the seam
@@ -173,12 +185,7 @@ where
     );
     let block = |a: usize, b: usize| {
         let (i1, j1) = (((a + 1) * bx).min(c.size.0), ((b + 1) * by).min(c.size.1));
-        shade((a * bx..i1).flat_map(|i| {
-            (b * by..j1).map(move |j| {
-                let x = j * c.size.0 + i;
-                (kind(c.kind[x]), c.passes[x])
-            })
-        }))
+        block_shade(c, a * bx..i1, b * by..j1)
     };
     let (na, nb) = (c.size.0.div_ceil(bx), c.size.1.div_ceil(by));
     let mut rects = Vec::new();
@@ -384,12 +391,7 @@ fn display_quads(c: &LoggedCoverage, block: (usize, usize), f: &Fuselage<f64>) -
     for a in (0..c.size.0).step_by(block.0) {
         for b in (0..c.size.1).step_by(block.1) {
             let (a1, b1) = ((a + block.0).min(c.size.0), (b + block.1).min(c.size.1));
-            let shade = shade((a..a1).flat_map(|i| {
-                (b..b1).map(move |j| {
-                    let x = j * c.size.0 + i;
-                    (kind(c.kind[x]), c.passes[x])
-                })
-            }));
+            let shade = block_shade(c, a..a1, b..b1);
             let corners = [at(a, b), at(a1, b), at(a1, b1), at(a, b1)];
             out.push(Quad { corners, shade });
         }
