@@ -11,6 +11,7 @@
 use nalgebra::Vector3;
 
 use crate::fault::Fault;
+use crate::kinematics::JointTrig;
 pub use crate::limit::AdhesionLimit;
 use crate::params::Model;
 use crate::validate::{check, Limit, ParamError};
@@ -177,10 +178,7 @@ impl<T: Real> Adhesion<T> {
 /// with p = (r − r1) û the centre of mass and x = r û point A. A fault, never a non-finite
 /// number: the guards on q, and non-finite inputs or results.
 ///
-/// Always inlined: in the closed loop it shares its trigonometry of q with the model's
-/// (194 M instructions for the paper run against 202 M when the static margin map made it a
-/// call of its own).
-#[inline(always)]
+/// A loop that has the sines and cosines of q already calls [`adhesion_at`].
 pub fn adhesion<T: Real>(
     model: &Model<T>,
     cups: &SuctionCups<T>,
@@ -189,16 +187,28 @@ pub fn adhesion<T: Real>(
     qdd: &Vector3<T>,
     f_dis: &Vector3<T>,
 ) -> Result<Adhesion<T>, Fault> {
+    adhesion_at(model, cups, &JointTrig::of(q), qd, qdd, f_dis)
+}
+
+/// [`adhesion`] at the q of `j`, with its sines and cosines.
+pub fn adhesion_at<T: Real>(
+    model: &Model<T>,
+    cups: &SuctionCups<T>,
+    j: &JointTrig<T>,
+    qd: &Vector3<T>,
+    qdd: &Vector3<T>,
+    f_dis: &Vector3<T>,
+) -> Result<Adhesion<T>, Fault> {
+    let q = j.q();
     model.check_q(q)?;
-    let finite = |v: &Vector3<T>| v.iter().all(|x| x.is_finite());
+    let finite = |v: &Vector3<T>| crate::all_finite(v.as_slice());
     for (v, input) in [(qd, "qd"), (qdd, "qdd"), (f_dis, "f_dis")] {
         if !finite(v) {
             return Err(Fault::NonFinite { input });
         }
     }
     let p = model.params();
-    let (sr, cr) = crate::fastmath::sin_cos(q.x);
-    let (sp, cp) = crate::fastmath::sin_cos(q.z);
+    let ((sr, cr), (sp, cp)) = (j.rotation(), j.pitch());
     let (wr, wp) = (qd.x, qd.z);
     let (r, rd, rdd) = (p.k() * q.y, p.k() * qd.y, p.k() * qdd.y);
     // û and its derivatives along θr and θp
@@ -217,7 +227,7 @@ pub fn adhesion<T: Real>(
     let inertia = model.inertia(q.y);
     let inertia_dot = model.inertia_prime(q.y) * qd.y;
     let h_dot = u.cross(&ud) * inertia_dot + u.cross(&udd) * inertia;
-    let (sa, ca) = crate::fastmath::sin_cos(p.alpha());
+    let (sa, ca) = (p.sin_alpha, p.cos_alpha);
     let g_vec = Vector3::new(sa, T::zero(), ca) * -p.g();
     let m = p.m1();
     let x = u * r;
@@ -278,7 +288,9 @@ fn margins<T: Real>(
         limit,
     };
     let all = [normal, detach, slip, twist, shear, tip, margin];
-    if all.iter().all(|v| v.is_finite()) && force.iter().chain(moment.iter()).all(|v| v.is_finite())
+    if crate::all_finite(&all)
+        & crate::all_finite(force.as_slice())
+        & crate::all_finite(moment.as_slice())
     {
         Ok(a)
     } else {

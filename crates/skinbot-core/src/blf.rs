@@ -22,6 +22,7 @@ use crate::controller::{
 };
 use crate::fault::{Axis, Fault};
 use crate::fuzzy::FuzzyBasis;
+use crate::kinematics::JointTrig;
 use crate::params::Model;
 use crate::time::Period;
 use crate::validate::{check, check_each, Limit, ParamError};
@@ -194,19 +195,35 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         state: &mut BlfState<T, R>,
         input: &ControlInput<T>,
     ) -> Result<ControlOutput<T>, Fault> {
+        self.step_with(state, input, None)
+    }
+
+    /// [`Self::step`] with the sines and cosines of the input's q already evaluated (a
+    /// simulator shares them with its plant). The same numbers: `at_q` is used only when its
+    /// q is the input's, bit for bit.
+    pub fn step_at(
+        &self,
+        state: &mut BlfState<T, R>,
+        input: &ControlInput<T>,
+        at_q: &JointTrig<T>,
+    ) -> Result<ControlOutput<T>, Fault> {
+        self.step_with(state, input, Some(at_q))
+    }
+
+    #[inline]
+    fn step_with(
+        &self,
+        state: &mut BlfState<T, R>,
+        input: &ControlInput<T>,
+        at_q: Option<&JointTrig<T>>,
+    ) -> Result<ControlOutput<T>, Fault> {
         let g = &self.gains;
-        let tr = tracking(&self.model, &g.k1, input)?;
+        let tr = tracking(&self.model, &g.k1, input, at_q)?;
         barrier_check(&tr.e1, &g.b)?;
         // Fuzzy input x_fls = [x, ẋ, α, α̇] ∈ R¹² (eq. 33).
-        let mut x_fls = [T::zero(); 12];
-        for (slot, v) in x_fls.iter_mut().zip(
-            tr.x.iter()
-                .chain(tr.xdot.iter())
-                .chain(tr.alpha.iter())
-                .chain(tr.alpha_dot.iter()),
-        ) {
-            *slot = *v;
-        }
+        let (x, xd, a, ad) = (&tr.x, &tr.xdot, &tr.alpha, &tr.alpha_dot);
+        #[rustfmt::skip]
+        let x_fls = [x.x, x.y, x.z, xd.x, xd.y, xd.z, a.x, a.y, a.z, ad.x, ad.y, ad.z];
         let xi = self.fuzzy.basis(&x_fls);
         let phi = state.theta * xi;
         // Eq. (35): Fx = −K2 e2 − [e1i/(b_i² − e1i²)] − Φ − l e2.
@@ -222,14 +239,17 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         // Entries below 1e-15 (at most 1e-15 N each in Φ) are set to 0: left alone, the decay
         // drives them, and their products with ξ, into f32's subnormal range, where every
         // multiply costs ~100× on common CPUs (measured: the f32 step took twice the f64 one).
+        // A finite output with an overflowed θ would fault every later step: it is refused now
+        // (tested in the same pass).
         let tiny: T = c(1e-15);
-        theta.apply(|v| {
+        let mut finite = true;
+        for v in theta.as_mut_slice() {
             if v.abs() < tiny {
                 *v = T::zero()
             }
-        });
-        // a finite output with an overflowed θ would fault every later step: refuse it now
-        if !theta.iter().all(|v| v.is_finite()) {
+            finite &= v.is_finite();
+        }
+        if !finite {
             return Err(Fault::NonFinite {
                 input: "adaptive weights θ (overflow)",
             });

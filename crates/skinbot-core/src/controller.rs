@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::fault::Fault;
+use crate::kinematics::{JointTrig, Trig};
 use crate::params::Model;
 use crate::reference::RefSample;
 use crate::time::Period;
@@ -95,7 +96,7 @@ pub(crate) struct Tracking<T> {
 }
 
 fn finite<T: Real>(v: &Vector3<T>) -> bool {
-    v.iter().all(|x| x.is_finite())
+    crate::all_finite(v.as_slice())
 }
 
 /// Validates the input and computes x, ẋ, e1, α, α̇, e2 for gain K1 (the guards of the
@@ -104,22 +105,30 @@ pub(crate) fn tracking<T: Real>(
     model: &Model<T>,
     k1: &Vector3<T>,
     input: &ControlInput<T>,
+    at_q: Option<&JointTrig<T>>,
 ) -> Result<Tracking<T>, Fault> {
     if !finite(&input.qd) {
         return Err(Fault::NonFinite { input: "qd" });
     }
     let r = &input.reference;
-    if !(finite(&r.pos) && finite(&r.vel) && finite(&r.acc)) {
+    if !(finite(&r.pos) & finite(&r.vel) & finite(&r.acc)) {
         return Err(Fault::NonFinite { input: "reference" });
     }
     model.check_q(&input.q)?;
-    let (x, jacobian) = model.forward_and_jacobian(&input.q);
+    let same = |a: T, b: T| a == b && a.is_sign_negative() == b.is_sign_negative();
+    let trig = match at_q {
+        Some(j) if j.q().iter().zip(input.q.iter()).all(|(a, b)| same(*a, *b)) => {
+            Trig::at(model, j)
+        }
+        _ => Trig::of(model, &input.q),
+    };
+    let (x, jacobian) = (trig.forward(), trig.jacobian());
     let xdot = jacobian * input.qd;
     let e1 = x - r.pos;
     let alpha = r.vel - k1.component_mul(&e1);
     let alpha_dot = r.acc - k1.component_mul(&(xdot - r.vel));
     let e2 = xdot - alpha;
-    if !(finite(&xdot) && finite(&e1) && finite(&e2) && finite(&alpha_dot)) {
+    if !(finite(&xdot) & finite(&e1) & finite(&e2) & finite(&alpha_dot)) {
         return Err(Fault::NonFinite {
             input: "state (overflow)",
         });
@@ -137,7 +146,7 @@ pub(crate) fn tracking<T: Real>(
 
 /// Final check shared by the controllers: a torque that overflowed is a fault, not output.
 pub(crate) fn finish<T: Real>(out: ControlOutput<T>) -> Result<ControlOutput<T>, Fault> {
-    if finite(&out.tau) && finite(&out.fx) {
+    if finite(&out.tau) & finite(&out.fx) {
         Ok(out)
     } else {
         Err(Fault::NonFinite {

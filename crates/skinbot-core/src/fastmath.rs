@@ -7,8 +7,13 @@
 //! a reduction by ln 2 and a degree-6 polynomial). sin and cos are within 8e-8 absolute of
 //! the exact values for |x| ≤ 8192 (relative to a value near a zero of sin or cos the error
 //! grows, to some hundred ulps at large |x|: the reduction is by f32 multiples of π/4);
-//! exp is within 1 ulp for −87 < x < 88. Outside those ranges, and for every type but `f32`,
-//! the ordinary functions are used, so f64 results are the standard library's, bit for bit.
+//! exp is within 1 ulp for −87 < x < 88. Outside those ranges the ordinary functions are used.
+//!
+//! For `f64`, sin and cos are the `libm` crate's (Rust's port of musl, within 1 ulp): they take
+//! 79 instructions where glibc's take 118 (callgrind, the paper run's 200 000 calls), and they
+//! are the same on every platform and CPU, where glibc picks an FMA variant or not at run
+//! time. exp is the standard library's: glibc's is the faster here (43 instructions a call
+//! against libm's 49).
 
 use crate::Real;
 
@@ -24,9 +29,22 @@ fn as_f32<T: Real>(x: T) -> Option<f32> {
 }
 
 /// (sin x, cos x).
+#[inline(always)]
+fn as_f64<T: Real>(x: T) -> Option<f64> {
+    if core::any::TypeId::of::<T>() == core::any::TypeId::of::<f64>() {
+        nalgebra::try_convert::<T, f64>(x)
+    } else {
+        None
+    }
+}
+
 #[inline]
 pub(crate) fn sin_cos<T: Real>(x: T) -> (T, T) {
     if let Some((s, c)) = as_f32(x).and_then(sin_cos_f32) {
+        return (nalgebra::convert(s), nalgebra::convert(c));
+    }
+    if let Some(v) = as_f64(x) {
+        let (s, c) = libm::sincos(v);
         return (nalgebra::convert(s), nalgebra::convert(c));
     }
     x.sin_cos()
@@ -145,8 +163,13 @@ mod tests {
         }
         assert!(worst < 3e-7, "exp error {worst}");
         assert!(exp_f32(88.5).is_none() && exp_f32(-90.0).is_none() && exp_f32(f32::NAN).is_none());
-        // the generic entry points: f64 is the standard library's, bit for bit
-        assert_eq!(sin_cos(1.234f64), 1.234f64.sin_cos());
+        // e⁰ = 1 exactly (the fuzzy basis takes its largest weight as 1 without calling exp)
+        assert_eq!((exp_f32(0.0), exp(0.0f64)), (Some(1.0), 1.0));
+        // the generic entry points: f64 sin and cos are libm's and exp the standard library's,
+        // bit for bit
+        for x in [1.234f64, -3.0, 1e6, 0.0] {
+            assert_eq!(sin_cos(x), libm::sincos(x));
+        }
         assert_eq!(exp(-3.5f64), (-3.5f64).exp());
         assert_eq!(
             sin_cos(1e6f32),

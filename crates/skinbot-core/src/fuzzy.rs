@@ -71,17 +71,29 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
     /// memberships, eq. 34).
     pub fn log_weights<const N: usize>(&self, x: &[T; N]) -> [T; R] {
         let half: T = c(0.5);
-        let mut l = [T::zero(); R];
-        for (li, ci) in l.iter_mut().zip(self.centres.iter()) {
-            let mut acc = T::zero();
-            for xj in x.iter() {
-                // max then min, not clamp: clamp asserts lo <= hi, a panic path firmware must not link
-                let d = (xj.max(self.lo).min(self.hi) - *ci) * self.inv_width;
-                acc += d * d;
-            }
-            *li = -half * acc;
+        // each input limited to [lo, hi] once, for all the rules, NaN to lo (not clamp: clamp
+        // asserts lo <= hi, a panic path firmware must not link; and not max then min, whose
+        // NaN handling costs more than these two compares)
+        let mut xc = *x;
+        for v in xc.iter_mut() {
+            *v = if *v > self.hi {
+                self.hi
+            } else if *v >= self.lo {
+                *v
+            } else {
+                self.lo
+            };
         }
-        l
+        // the rules' sums over the inputs, input by input: each sum adds its terms in the
+        // same order as rule by rule, and the rules' sums are independent (SIMD lanes)
+        let mut acc = [T::zero(); R];
+        for xj in xc.iter() {
+            for (a, ci) in acc.iter_mut().zip(self.centres.iter()) {
+                let d = (*xj - *ci) * self.inv_width;
+                *a += d * d;
+            }
+        }
+        acc.map(|a| -half * a)
     }
 
     /// ξ(x) of eq. (32): non-negative, sums to 1, exact to within 5e-18 absolute (weights below
@@ -101,7 +113,10 @@ impl<T: Real, const R: usize> FuzzyBasis<T, R> {
         let cutoff: T = c(-40.0);
         for (e, li) in xi.iter_mut().zip(l.iter()) {
             let d = *li - max;
-            *e = if d > cutoff {
+            // the largest weight is e⁰ = 1 exactly, as exp gives it
+            *e = if d == T::zero() {
+                T::one()
+            } else if d > cutoff {
                 crate::fastmath::exp(d)
             } else {
                 T::zero()

@@ -40,13 +40,14 @@ pub mod validate;
 pub mod property;
 
 // What a firmware author needs, at the crate root.
-pub use adhesion::{adhesion, Adhesion, AdhesionLimit, SuctionCups};
+pub use adhesion::{adhesion, adhesion_at, Adhesion, AdhesionLimit, SuctionCups};
 pub use blf::{BlfConfig, BlfGains, BlfState};
 pub use controller::{ControlInput, ControlOutput, Controller, ControllerState};
 pub use dynamics::CartesianDynamics;
 pub use fault::{Axis, Fault};
 pub use fuselage::{Fuselage, PlaneFrame, SkinPoint};
 pub use fuzzy::FuzzyBasis;
+pub use kinematics::JointTrig;
 pub use margin_map::{Holder, MarginMap, StaticMargin};
 pub use params::{Gravity, Guards, Model, RobotParams};
 pub use reference::{Hold, RefSample, Sinusoid, Trajectory, Waypoints};
@@ -62,6 +63,16 @@ impl<T: nalgebra::RealField + Copy> Real for T {}
 #[inline(always)]
 pub(crate) fn c<T: Real>(v: f64) -> T {
     nalgebra::convert(v)
+}
+
+/// Whether every value is finite, tested without a branch per value: x − x is 0 for a finite
+/// x and NaN for ±∞ and NaN, so the sum of the differences is 0 exactly when all are finite
+/// (a sum of zeros cannot overflow). Two operations a value, where `is_finite` and an
+/// iterator's early exit cost five; the hot paths test a few dozen values a step.
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the test itself
+pub(crate) fn all_finite<T: Real>(v: &[T]) -> bool {
+    v.iter().fold(T::zero(), |acc, x| acc + (*x - *x)) == T::zero()
 }
 
 /// Converts a scalar to `f64` for error reports (exact for `f32` and `f64`).
@@ -82,3 +93,25 @@ pub(crate) mod testutil;
 
 #[cfg(test)]
 mod proptests;
+
+#[cfg(test)]
+mod tests {
+    /// Finite values of every size pass, one non-finite value anywhere fails, in both types.
+    #[test]
+    fn all_finite_finds_any_non_finite_value() {
+        fn check<T: super::Real>(big: T, inf: T, nan: T) {
+            let zero = T::zero();
+            assert!(super::all_finite::<T>(&[]));
+            assert!(super::all_finite(&[zero, -zero, big, -big, T::one()]));
+            for bad in [inf, -inf, nan] {
+                for at in 0..4 {
+                    let mut v = [big, -big, zero, T::one()];
+                    v[at] = bad;
+                    assert!(!super::all_finite(&v), "{at}");
+                }
+            }
+        }
+        check(f64::MAX, f64::INFINITY, f64::NAN);
+        check(f32::MAX, f32::INFINITY, f32::NAN);
+    }
+}

@@ -78,6 +78,10 @@ pub struct RobotParams<T> {
     pub(crate) k: T,
     pub(crate) g: T,
     pub(crate) alpha: T,
+    /// sin α and cos α, evaluated where α is set: the gravity terms and the adhesion
+    /// monitor use them at every evaluation (sin(α + θp) by the angle sum).
+    pub(crate) sin_alpha: T,
+    pub(crate) cos_alpha: T,
     pub(crate) gravity: Gravity,
 }
 
@@ -92,8 +96,18 @@ impl<T: Real> RobotParams<T> {
             k: c(1.0),
             g: c(9.81),
             alpha: T::frac_pi_6(),
+            sin_alpha: T::zero(),
+            cos_alpha: T::zero(),
             gravity: Gravity::Paper,
         }
+        .with_trig()
+    }
+
+    /// Sets sin α and cos α from α.
+    #[inline]
+    fn with_trig(mut self) -> Self {
+        (self.sin_alpha, self.cos_alpha) = crate::fastmath::sin_cos(self.alpha);
+        self
     }
 
     /// Validated construction: m1 > 0 kg, r1 ≥ 0 m, L > 0 m, k > 0 m/rad, g ≥ 0 m/s²,
@@ -106,8 +120,11 @@ impl<T: Real> RobotParams<T> {
             k: check("k", k, Limit::POSITIVE)?,
             g: check("g", g, Limit::NON_NEGATIVE)?,
             alpha: check_inclination(alpha)?,
+            sin_alpha: T::zero(),
+            cos_alpha: T::zero(),
             gravity: Gravity::Paper,
-        })
+        }
+        .with_trig())
     }
 
     /// The same parameters with the gravity potential `gravity`; refused when α is beyond
@@ -173,7 +190,7 @@ impl<T: Real> RobotParams<T> {
     #[inline]
     pub fn with_alpha(mut self, alpha: T) -> Result<Self, ParamError> {
         self.alpha = check_inclination_for(alpha, self.gravity)?;
-        Ok(self)
+        Ok(self.with_trig())
     }
 }
 
@@ -299,7 +316,7 @@ impl<T: Real> Model<T> {
     /// Checks a joint position against the guards (finite, pitch, radius, slide stroke).
     /// Every function that needs J⁻¹ calls this first.
     pub fn check_q(&self, q: &nalgebra::Vector3<T>) -> Result<(), Fault> {
-        if !q.iter().all(|v| v.is_finite()) {
+        if !crate::all_finite(q.as_slice()) {
             return Err(Fault::NonFinite { input: "q" });
         }
         let (theta_s, theta_p) = (q.y, q.z);

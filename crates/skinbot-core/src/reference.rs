@@ -130,11 +130,19 @@ impl<T: Real> Trajectory<T> for Sinusoid<T> {
         {
             *a += *w * secs::<T>(t.nanos() % p.nanos_nonzero());
         }
-        let mut sn = Vector3::zeros();
-        let mut cs = Vector3::zeros();
-        for ((s_, c_), a) in sn.iter_mut().zip(cs.iter_mut()).zip(arg.iter()) {
-            (*s_, *c_) = crate::fastmath::sin_cos(*a);
-        }
+        // one sine and cosine per distinct argument (the paper's x and z axes share theirs)
+        let sc = crate::fastmath::sin_cos::<T>;
+        let t0 = sc(arg.x);
+        let t1 = if arg.y == arg.x { t0 } else { sc(arg.y) };
+        let t2 = if arg.z == arg.x {
+            t0
+        } else if arg.z == arg.y {
+            t1
+        } else {
+            sc(arg.z)
+        };
+        let sn = Vector3::new(t0.0, t1.0, t2.0);
+        let cs = Vector3::new(t0.1, t1.1, t2.1);
         let aw = self.amplitude.component_mul(&self.omega);
         RefSample {
             pos: self.offset + self.amplitude.component_mul(&sn),

@@ -13,6 +13,7 @@ use crate::controller::{
     finish, tracking, ControlInput, ControlOutput, Controller, ControllerState,
 };
 use crate::fault::Fault;
+use crate::kinematics::JointTrig;
 use crate::params::Model;
 use crate::time::Period;
 use crate::validate::{check_each, Limit, ParamError};
@@ -142,8 +143,30 @@ impl<T: Real> SmcConfig<T> {
         state: &mut SmcState<T>,
         input: &ControlInput<T>,
     ) -> Result<ControlOutput<T>, Fault> {
+        self.step_with(state, input, None)
+    }
+
+    /// [`Self::step`] with the sines and cosines of the input's q already evaluated (a
+    /// simulator shares them with its plant). The same numbers: `at_q` is used only when its
+    /// q is the input's, bit for bit.
+    pub fn step_at(
+        &self,
+        state: &mut SmcState<T>,
+        input: &ControlInput<T>,
+        at_q: &JointTrig<T>,
+    ) -> Result<ControlOutput<T>, Fault> {
+        self.step_with(state, input, Some(at_q))
+    }
+
+    #[inline]
+    fn step_with(
+        &self,
+        state: &mut SmcState<T>,
+        input: &ControlInput<T>,
+        at_q: Option<&JointTrig<T>>,
+    ) -> Result<ControlOutput<T>, Fault> {
         let g = &self.gains;
-        let tr = tracking(&self.model, &g.lambda, input)?;
+        let tr = tracking(&self.model, &g.lambda, input, at_q)?;
         if let Some(bound) = &self.stop_at {
             barrier_check(&tr.e1, bound)?;
         }
@@ -218,6 +241,35 @@ mod tests {
     use crate::reference::{Sinusoid, Trajectory};
     use crate::testutil::*;
     use crate::time::Time;
+
+    /// `step_at` is `step`, bit for bit, with the sines and cosines of the input's q, and with
+    /// those of another q (which it must not use).
+    fn step_at_is_step<T: Real>() {
+        let model = Model::<T>::paper();
+        let smc = SmcConfig::paper(model).unwrap();
+        let reference = Sinusoid::<T>::paper().sample(Time::ZERO);
+        let offset = Vector3::new(c::<T>(1e-3), c(-5e-4), c(2e-4));
+        let q = model.inverse(&(reference.pos + offset)).unwrap();
+        let qd = model.jacobian_inv(&q).unwrap() * reference.vel;
+        let input = ControlInput { q, qd, reference };
+        let other = JointTrig::of(&(q + Vector3::repeat(c::<T>(0.01))));
+        for at_q in [JointTrig::of(&q), other] {
+            let (mut a, mut b) = (smc.init_state(), smc.init_state());
+            let want = smc.step(&mut a, &input).unwrap();
+            assert_eq!(smc.step_at(&mut b, &input, &at_q).unwrap(), want);
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn step_at_is_step_f32() {
+        step_at_is_step::<f32>();
+    }
+
+    #[test]
+    fn step_at_is_step_f64() {
+        step_at_is_step::<f64>();
+    }
 
     fn law<T: Real>(tol: f64) {
         let model = Model::<T>::paper();

@@ -1,6 +1,8 @@
 //! Which controller a run uses, and the one value that steps it in the hot loop.
 
-use skinbot_core::{BlfConfig, BlfState, ControlInput, ControlOutput, Fault, SmcConfig, SmcState};
+use skinbot_core::{
+    BlfConfig, BlfState, ControlInput, ControlOutput, Fault, JointTrig, SmcConfig, SmcState,
+};
 
 /// Which controller a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -49,10 +51,14 @@ impl AnyController {
         }
     }
 
-    pub(crate) fn step(&mut self, input: &ControlInput<f64>) -> Result<ControlOutput<f64>, Fault> {
+    pub(crate) fn step(
+        &mut self,
+        input: &ControlInput<f64>,
+        at_q: &JointTrig<f64>,
+    ) -> Result<ControlOutput<f64>, Fault> {
         match self {
-            AnyController::Blf(c, s) => c.step(s, input),
-            AnyController::Smc(c, s) => c.step(s, input),
+            AnyController::Blf(c, s) => c.step_at(s, input, at_q),
+            AnyController::Smc(c, s) => c.step_at(s, input, at_q),
         }
     }
 }

@@ -62,6 +62,7 @@ impl Friction {
     pub fn force(&self, qd: &Vector3<f64>) -> Vector3<f64> {
         let sign = match self.smoothing_velocity {
             Some(v) => qd.map(|w| (w / v).tanh()),
+            // sign(w): 1, −1, or 0 for 0 (and NaN), without a branch
             None => qd.map(|w| {
                 if w > 0.0 {
                     1.0
@@ -128,6 +129,131 @@ pub struct Disturbance {
     index: Vec<[usize; 3]>,
 }
 
+/// The disturbance at the stage times of the control periods of a run, without a sine per
+/// stage. Each distinct sine of the disturbance is a phasor (sin, cos of ω t0 + φ) at the
+/// period's start t0, turned by the angle sum to a stage offset δ (a multiple of the step's
+/// half): sin(ω(t0 + δ) + φ) = sin(ω t0 + φ) cos ωδ + cos(ω t0 + φ) sin ωδ, with cos ωδ and
+/// sin ωδ tabled once for the run. From one period to the next the phasor is turned by ωT the
+/// same way, and evaluated afresh (libm's sin and cos) every [`StageDisturbance::ANCHOR`]
+/// periods and whenever a period does not follow the last. The paper's RK4 step at 1 kHz needs
+/// the disturbance at t0, t0 + h/2 and t0 + h: 12 sines a period evaluated directly, 4 sines
+/// and cosines every 64 periods here. Each turn rounds: after 63 of them a phasor is within
+/// 1e-14 of its value (tested), below the rounding of the argument ω t0 + φ itself once t0
+/// passes a few seconds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageDisturbance {
+    /// The stage offsets δ, s (the first is 0).
+    offsets: Vec<f64>,
+    /// (sin ωδ, cos ωδ) for offset j and pair k at `j * pairs + k`.
+    turns: Vec<(f64, f64)>,
+    /// (sin ωT, cos ωT) of each pair for the control period T.
+    period_turns: Vec<(f64, f64)>,
+    /// The tick of the current period, once started.
+    tick: Option<u64>,
+    /// The stage times of the current period, as the integrator computes them.
+    times: Vec<f64>,
+    /// The force at each stage time.
+    forces: Vec<Vector3<f64>>,
+    /// The pairs' phasors at the period's start.
+    phasors: Vec<(f64, f64)>,
+    /// Each pair's weight on the axes: the sum of the amplitudes of the terms' axes whose
+    /// sine it is (f_dis = Σ_k weight_k sin(ω_k t + φ_k)).
+    weights: Vec<Vector3<f64>>,
+}
+
+impl StageDisturbance {
+    /// Periods between two evaluations of the phasors by libm's sin and cos.
+    pub const ANCHOR: u64 = 64;
+
+    /// The table of `d` for stage offsets `offsets` (s, from the period's start; the first
+    /// must be 0) and control periods of `period` s.
+    pub fn new(d: &Disturbance, offsets: &[f64], period: f64) -> Self {
+        let mut turns = Vec::with_capacity(offsets.len() * d.pairs.len());
+        for delta in offsets {
+            turns.extend(d.pairs.iter().map(|(w, _)| (w * delta).sin_cos()));
+        }
+        Self {
+            offsets: offsets.to_vec(),
+            turns,
+            period_turns: d
+                .pairs
+                .iter()
+                .map(|(w, _)| (w * period).sin_cos())
+                .collect(),
+            tick: None,
+            times: vec![f64::NAN; offsets.len()],
+            forces: vec![Vector3::zeros(); offsets.len()],
+            phasors: vec![(0.0, 1.0); d.pairs.len()],
+            weights: d.weights(),
+        }
+    }
+
+    /// The forces of `d` (the disturbance the table was made for) at the stage times `times`
+    /// of the period of tick `tick`, which starts at `times[0]`: one time per offset, in order.
+    pub fn start(&mut self, d: &Disturbance, tick: u64, times: &[f64]) {
+        let follows = self.tick.and_then(|t| t.checked_add(1)) == Some(tick);
+        if follows && !tick.is_multiple_of(Self::ANCHOR) {
+            for (ph, (sd, cd)) in self.phasors.iter_mut().zip(&self.period_turns) {
+                let (s, c) = *ph;
+                *ph = (s * cd + c * sd, c * cd - s * sd);
+            }
+        } else {
+            let t0 = times.first().copied().unwrap_or(0.0);
+            for (ph, (w, p)) in self.phasors.iter_mut().zip(&d.pairs) {
+                *ph = (w * t0 + p).sin_cos();
+            }
+        }
+        self.tick = Some(tick);
+        for (time, t) in self
+            .times
+            .iter_mut()
+            .zip(times.iter().chain(core::iter::repeat(&f64::NAN)))
+        {
+            *time = *t;
+        }
+        let n = self.phasors.len();
+        if n == 0 {
+            self.forces.fill(Vector3::zeros());
+            return;
+        }
+        for (j, (slot, turn)) in self
+            .forces
+            .iter_mut()
+            .zip(self.turns.chunks_exact(n))
+            .enumerate()
+        {
+            let mut acc = Vector3::zeros();
+            let pairs = self.weights.iter().zip(&self.phasors).zip(turn);
+            if j == 0 {
+                for ((w, (s, _)), _) in pairs {
+                    acc += w * *s;
+                }
+            } else {
+                for ((w, (s, c)), (sd, cd)) in pairs {
+                    acc += w * (s * cd + c * sd);
+                }
+            }
+            *slot = acc;
+        }
+    }
+
+    /// The force at `t` when `t` is one of the current period's stage times (bit for bit).
+    #[inline]
+    pub fn at(&self, t: f64) -> Option<Vector3<f64>> {
+        for (s, f) in self.times.iter().zip(&self.forces) {
+            if s.to_bits() == t.to_bits() {
+                return Some(*f);
+            }
+        }
+        None
+    }
+
+    /// The stage offsets, s.
+    pub fn offsets(&self) -> &[f64] {
+        &self.offsets
+    }
+}
+
 /// Most sine terms in a disturbance (each costs 3 sines per RK4 stage).
 pub const MAX_DISTURBANCE_TERMS: u32 = 32;
 
@@ -190,6 +316,19 @@ impl Disturbance {
             .map(|t| SineTerm::try_new(t.amplitude, t.omega, t.phase + t.omega * t0))
             .collect();
         Self::try_new(terms?)
+    }
+
+    /// Each distinct sine's weight on the axes (see [`StageDisturbance`]).
+    fn weights(&self) -> Vec<Vector3<f64>> {
+        let mut w = vec![Vector3::zeros(); self.pairs.len()];
+        for (term, ix) in self.terms.iter().zip(&self.index) {
+            for (axis, k) in ix.iter().enumerate() {
+                if let Some(slot) = w.get_mut(*k) {
+                    slot[axis] += term.amplitude[axis];
+                }
+            }
+        }
+        w
     }
 
     /// The sine terms.

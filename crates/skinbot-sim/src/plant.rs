@@ -6,9 +6,11 @@
 //! with f_dis and F_f Cartesian forces as eq. (18) writes them (MODEL.md E11).
 
 use nalgebra::{SVector, Vector3};
-use skinbot_core::Model;
+use skinbot_core::{JointTrig, Model};
 
-pub use crate::environment::{Disturbance, Friction, SineTerm, Slope, MAX_DISTURBANCE_TERMS};
+pub use crate::environment::{
+    Disturbance, Friction, SineTerm, Slope, StageDisturbance, MAX_DISTURBANCE_TERMS,
+};
 
 use crate::rk4::Dynamics;
 
@@ -85,21 +87,22 @@ impl Plant {
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
     ) -> Vector3<f64> {
-        self.acceleration_with(t, q, qd, tau, &self.disturbance.force(t))
+        self.acceleration_with(t, &JointTrig::of(q), qd, tau, &self.disturbance.force(t))
     }
 
+    #[inline]
     fn acceleration_with(
         &self,
         t: f64,
-        q: &Vector3<f64>,
+        j: &JointTrig<f64>,
         qd: &Vector3<f64>,
         tau: &Vector3<f64>,
         f_dis: &Vector3<f64>,
     ) -> Vector3<f64> {
         let ext = f_dis + self.friction.force(qd);
         match &self.constant {
-            Some(m) => m.forward_dynamics(q, qd, tau, &ext),
-            None => self.model_at(t).forward_dynamics(q, qd, tau, &ext),
+            Some(m) => m.forward_dynamics_at(j, qd, tau, &ext),
+            None => self.model_at(t).forward_dynamics_at(j, qd, tau, &ext),
         }
     }
 
@@ -109,6 +112,26 @@ impl Plant {
     pub fn stepping(&self) -> Stepping<'_> {
         Stepping {
             plant: self,
+            stages: None,
+            base: None,
+            last: std::cell::Cell::new(None),
+        }
+    }
+
+    /// [`Plant::stepping`] for a period that starts at the joint position of `base`: f_dis at
+    /// the period's stage times from `stages` (filled by [`StageDisturbance::start`] for this
+    /// period; to rounding the f_dis(t) evaluated directly), and evaluated directly at any
+    /// other time; the sines and cosines of a stage's q from those of `base`
+    /// ([`JointTrig::near`]).
+    pub fn stepping_with<'a>(
+        &'a self,
+        stages: &'a StageDisturbance,
+        base: &JointTrig<f64>,
+    ) -> Stepping<'a> {
+        Stepping {
+            plant: self,
+            stages: Some(stages),
+            base: Some(*base),
             last: std::cell::Cell::new(None),
         }
     }
@@ -124,19 +147,18 @@ impl Plant {
 pub type JointState = SVector<f64, 6>;
 
 /// Splits y into (q, q̇).
+#[inline]
 pub fn split(y: &JointState) -> (Vector3<f64>, Vector3<f64>) {
     (
-        y.fixed_rows::<3>(0).into_owned(),
-        y.fixed_rows::<3>(3).into_owned(),
+        Vector3::new(y[0], y[1], y[2]),
+        Vector3::new(y[3], y[4], y[5]),
     )
 }
 
 /// Joins (q, q̇) into y.
+#[inline]
 pub fn join(q: &Vector3<f64>, qd: &Vector3<f64>) -> JointState {
-    let mut y = JointState::zeros();
-    y.fixed_rows_mut::<3>(0).copy_from(q);
-    y.fixed_rows_mut::<3>(3).copy_from(qd);
-    y
+    JointState::new(q.x, q.y, q.z, qd.x, qd.y, qd.z)
 }
 
 impl Dynamics<6> for Plant {
@@ -150,12 +172,17 @@ impl Dynamics<6> for Plant {
 /// [`Plant::stepping`]: the plant with the disturbance of the last stage time kept.
 pub struct Stepping<'a> {
     plant: &'a Plant,
+    stages: Option<&'a StageDisturbance>,
+    base: Option<JointTrig<f64>>,
     last: std::cell::Cell<Option<(f64, Vector3<f64>)>>,
 }
 
 impl Stepping<'_> {
     /// f_dis(t), computed once per distinct stage time.
     pub fn disturbance_at(&self, t: f64) -> Vector3<f64> {
+        if let Some(f) = self.stages.and_then(|s| s.at(t)) {
+            return f;
+        }
         match self.last.get() {
             Some((t0, f)) if t0.to_bits() == t.to_bits() => f,
             _ => {
@@ -167,12 +194,30 @@ impl Stepping<'_> {
     }
 }
 
+impl Stepping<'_> {
+    /// The equations of motion at (t, y) whose q's sines and cosines `j` already holds.
+    #[inline]
+    pub fn eom_at(
+        &self,
+        t: f64,
+        j: &JointTrig<f64>,
+        qd: &Vector3<f64>,
+        tau: &Vector3<f64>,
+    ) -> JointState {
+        let f_dis = self.disturbance_at(t);
+        join(qd, &self.plant.acceleration_with(t, j, qd, tau, &f_dis))
+    }
+}
+
 impl Dynamics<6> for Stepping<'_> {
     type Input = Vector3<f64>;
     fn eom(&self, t: f64, y: &JointState, tau: &Vector3<f64>) -> JointState {
-        let f_dis = self.disturbance_at(t);
         let (q, qd) = split(y);
-        join(&qd, &self.plant.acceleration_with(t, &q, &qd, tau, &f_dis))
+        let j = match &self.base {
+            Some(b) => b.near(&q),
+            None => JointTrig::of(&q),
+        };
+        self.eom_at(t, &j, &qd, tau)
     }
 }
 
@@ -247,6 +292,67 @@ mod tests {
         }
         assert_eq!(a, b, "bit for bit");
         assert_eq!(p, q);
+    }
+
+    /// The stage table's forces are the disturbance evaluated directly, to rounding, at every
+    /// stage time of periods late in a long run (where ω t is large), for 1 and 3 substeps
+    /// and for terms that share a pair; a time that is not a stage time is evaluated directly.
+    #[test]
+    fn stage_disturbance_is_the_disturbance() {
+        let extra = SineTerm::try_new(
+            Vector3::new(0.4, -0.2, 0.3),
+            Vector3::new(7.0, 1.0, 0.3),
+            Vector3::new(-1.0, 0.0, 2.5),
+        )
+        .unwrap();
+        let mut terms = Disturbance::paper().terms().to_vec();
+        terms.push(extra);
+        let d = Disturbance::try_new(terms).unwrap();
+        let p = Plant::new(
+            Model::paper(),
+            Friction::paper(),
+            d.clone(),
+            Slope::constant(0.5).unwrap(),
+        );
+        let rk = Rk4::new(1e-3 / 3.0).unwrap();
+        for substeps in [1u32, 3] {
+            let h = 1e-3 / f64::from(substeps);
+            let offsets: Vec<f64> = (0..substeps)
+                .flat_map(|i| {
+                    let s = f64::from(i) * h;
+                    [s, s + 0.5 * h, s + h]
+                })
+                .collect();
+            let mut stages = StageDisturbance::new(&d, &offsets, 1e-3);
+            // runs of consecutive periods across the re-evaluations every 64, and jumps
+            let ticks = (0u64..300).chain(999_990..1_000_100).chain([17, 7_410_000]);
+            for tick in ticks {
+                let t0 = tick as f64 * 1e-3;
+                let times: Vec<f64> = offsets.iter().map(|o| t0 + o).collect();
+                stages.start(&d, tick, &times);
+                for t in &times {
+                    let (got, want) = (stages.at(*t).unwrap(), d.force(*t));
+                    // the turns' rounding (1e-14), and the rounding of the argument ω t + φ of
+                    // the direct evaluation: an ulp of ω t, times the amplitude
+                    let tol = 1e-14 + 1e-15 * 7.0 * t.abs();
+                    assert!((got - want).norm() < tol, "{substeps} {t}: {got} {want}");
+                }
+                assert!(stages.at(t0 + 0.25 * h).is_none());
+                let stepping = p.stepping_with(&stages, &JointTrig::of(&Vector3::zeros()));
+                let between = t0 + 0.25 * h;
+                assert_eq!(stepping.disturbance_at(between), d.force(between));
+            }
+        }
+        // one RK4 step with the table is the step with the direct evaluation, to rounding
+        let y0 = join(&Vector3::new(0.3, 1.5, 0.2), &Vector3::new(0.4, 0.0, -0.3));
+        let tau = Vector3::new(1.0, -2.0, 0.5);
+        let mut stages = StageDisturbance::new(&d, &[0.0, 0.5 * rk.h(), rk.h()], rk.h());
+        let t0 = 12.345;
+        stages.start(&d, 0, &rk.stage_times(t0));
+        let base = JointTrig::of(&split(&y0).0);
+        let a = rk.step(&p.stepping_with(&stages, &base), t0, &y0, &tau);
+        let b = rk.step(&p, t0, &y0, &tau);
+        assert!((a - b).norm() < 1e-15, "{a} {b}");
     }
 
     #[test]

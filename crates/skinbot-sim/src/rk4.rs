@@ -32,6 +32,13 @@ impl Rk4 {
         self.h
     }
 
+    /// The times at which a step from t evaluates the system: t, t + h/2 (the two middle
+    /// stages) and t + h, computed as [`Rk4::step_from`] computes them.
+    #[inline]
+    pub fn stage_times(&self, t: f64) -> [f64; 3] {
+        [t, t + Self::C[1] * self.h, t + self.h]
+    }
+
     /// One step from (t, y) with input u held.
     pub fn step<const N: usize, D: Dynamics<N>>(
         &self,
@@ -55,9 +62,10 @@ impl Rk4 {
     ) -> SVector<f64, N> {
         let h = self.h;
         let k1 = *k1;
-        let k2 = sys.eom(t + Self::C[1] * h, &(y + k1 * (0.5 * h)), u);
-        let k3 = sys.eom(t + Self::C[2] * h, &(y + k2 * (0.5 * h)), u);
-        let k4 = sys.eom(t + h, &(y + k3 * h), u);
+        let [_, mid, end] = self.stage_times(t);
+        let k2 = sys.eom(mid, &(y + k1 * (0.5 * h)), u);
+        let k3 = sys.eom(mid, &(y + k2 * (0.5 * h)), u);
+        let k4 = sys.eom(end, &(y + k3 * h), u);
         y + (k1 * Self::B[0] + k2 * Self::B[1] + k3 * Self::B[2] + k4 * Self::B[3]) * h
     }
 }

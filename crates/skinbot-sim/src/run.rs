@@ -5,15 +5,16 @@
 
 use nalgebra::Vector3;
 use skinbot_core::{
-    adhesion, BlfConfig, ControlInput, Fault, SmcConfig, SuctionCups, Time, Trajectory,
+    adhesion_at, BlfConfig, ControlInput, Fault, JointTrig, SmcConfig, SuctionCups, Time,
+    Trajectory,
 };
 
 use crate::controller::{AnyController, ControllerKind};
 use crate::initial::Initial;
 use crate::metrics::Metrics;
-use crate::plant::{join, split, JointState, Plant};
+use crate::plant::{join, split, JointState, Plant, StageDisturbance};
 use crate::reference::Reference;
-use crate::rk4::{Dynamics, Rk4};
+use crate::rk4::Rk4;
 use crate::sample::{Sample, TimedFault};
 use crate::timing::SimConfig;
 
@@ -49,6 +50,9 @@ pub struct Simulation {
     stop_on_adhesion_loss: bool,
     tick: u64,
     y: JointState,
+    /// f_dis at the period's stage times, and those times
+    stages: StageDisturbance,
+    stage_times: Vec<f64>,
 }
 
 impl Simulation {
@@ -68,7 +72,18 @@ impl Simulation {
         stop_on_adhesion_loss: bool,
     ) -> Self {
         let h = timing.period().secs::<f64>() / f64::from(timing.substeps());
+        // each substep i evaluates f_dis at i h, (i + ½) h and (i + 1) h from the period's start
+        let offsets: Vec<f64> = (0..timing.substeps())
+            .flat_map(|i| {
+                let start = f64::from(i) * h;
+                [start, start + 0.5 * h, start + h]
+            })
+            .collect();
+        let stages =
+            StageDisturbance::new(plant.disturbance(), &offsets, timing.period().secs::<f64>());
         Self {
+            stage_times: Vec::with_capacity(offsets.len()),
+            stages,
             plant,
             reference,
             ctl: AnyController::new(kind, blf, smc),
@@ -163,18 +178,30 @@ impl Simulation {
         let t = now.secs_f64();
         let (q, qd) = split(&self.y);
         let reference = self.reference.sample(now);
-        let out = self.ctl.step(&ControlInput { q, qd, reference })?;
+        // the sines and cosines of q, for the controller, and the plant's dynamics, f and the
+        // cups at q
+        let at_q = JointTrig::of(&q);
+        let out = self.ctl.step(&ControlInput { q, qd, reference }, &at_q)?;
         // the unknown dynamics of the true plant, for Fig. 7
         let truth = self.plant.model_at(t);
-        let f_true = -truth.cartesian_force(&q, &qd, &out.alpha, &out.alpha_dot)?
+        let f_true = -truth.cartesian_force_at(&at_q, &qd, &out.alpha, &out.alpha_dot)?
             - self.plant.friction().force(&qd);
+        // f_dis at the stage times of the period's RK4 steps, as they compute them
+        let h = self.rk.h();
+        self.stage_times.clear();
+        for i in 0..self.timing.substeps() {
+            let ti = if i == 0 { t } else { t + f64::from(i) * h };
+            self.stage_times.extend(self.rk.stage_times(ti));
+        }
+        self.stages
+            .start(self.plant.disturbance(), self.tick, &self.stage_times);
         // will the cups hold? The plant's q̈ under τ at (t, q, q̇), and its disturbance: the
         // first RK4 stage of the step, which the integration below reuses
-        let plant = self.plant.stepping();
-        let k1 = plant.eom(t, &self.y, &out.tau);
+        let plant = self.plant.stepping_with(&self.stages, &at_q);
+        let k1 = plant.eom_at(t, &at_q, &qd, &out.tau);
         let (_, qdd) = split(&k1);
         let f_dis = plant.disturbance_at(t);
-        let adhesion = adhesion(&truth, &self.cups, &q, &qd, &qdd, &f_dis)?;
+        let adhesion = adhesion_at(&truth, &self.cups, &at_q, &qd, &qdd, &f_dis)?;
         let sample = Sample {
             tick: self.tick,
             time_ns,
@@ -198,7 +225,6 @@ impl Simulation {
             adhesion.check()?;
         }
         // zero-order hold of τ over the period, `substeps` RK4 steps
-        let h = self.rk.h();
         for i in 0..self.timing.substeps() {
             self.y = if i == 0 {
                 self.rk.step_from(&plant, t, &self.y, &out.tau, &k1)
@@ -255,12 +281,16 @@ fn loggable(s: &Sample<'_>) -> Result<(), Fault> {
     let limit = f64::from(f32::MAX);
     // The sum of the magnitudes bounds each of them (a sum of values ≥ 0, rounded, is never
     // below its largest term) and is NaN when one is: one addition a value when every value
-    // fits, the common case; the test value by value only when the sum does not.
-    let sum = scalars.iter().map(|x| x.abs()).sum::<f64>()
-        + vectors
-            .iter()
-            .map(|v| v.x.abs() + v.y.abs() + v.z.abs())
-            .sum::<f64>();
+    // fits, the common case; the test value by value only when the sum does not. The order
+    // of the additions does not matter to that bound: the vectors' axes are summed apart (three
+    // independent sums, two to a SIMD register).
+    let mut axes = [0.0; 3];
+    for v in &vectors {
+        axes[0] += v.x.abs();
+        axes[1] += v.y.abs();
+        axes[2] += v.z.abs();
+    }
+    let sum = scalars.iter().map(|x| x.abs()).sum::<f64>() + axes[0] + axes[1] + axes[2];
     if sum <= limit {
         return Ok(());
     }

@@ -454,3 +454,30 @@ fn an_overflowing_theta_is_a_fault_not_a_committed_state() {
     );
     assert!(st.theta().iter().all(|v| v.is_finite()));
 }
+
+/// `step_at` is `step`, bit for bit, with the sines and cosines of the input's q, and with
+/// those of another q (which it must not use).
+fn step_at_is_step<T: Real>() {
+    let model = Model::<T>::paper();
+    let blf = BlfConfig::paper(model).unwrap();
+    let input = input_at(&model, Vector3::new(c(1e-3), c(-5e-4), c(2e-4)));
+    let other = JointTrig::of(&(input.q + Vector3::repeat(c::<T>(0.01))));
+    for at_q in [JointTrig::of(&input.q), other] {
+        let (mut a, mut b) = (blf.init_state(), blf.init_state());
+        for _ in 0..3 {
+            let want = blf.step(&mut a, &input).unwrap();
+            assert_eq!(blf.step_at(&mut b, &input, &at_q).unwrap(), want);
+        }
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn step_at_is_step_f32() {
+    step_at_is_step::<f32>();
+}
+
+#[test]
+fn step_at_is_step_f64() {
+    step_at_is_step::<f64>();
+}
