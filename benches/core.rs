@@ -76,7 +76,8 @@ fn model_eval(c: &mut Criterion) {
 }
 
 fn paper() -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    // the package is benches/; the scenarios are the repository's
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/paper.toml");
     Scenario::load(&path).expect("the paper scenario is valid")
 }
 
@@ -280,7 +281,7 @@ fn log_compression(c: &mut Criterion) {
 /// run with a drawn mass, friction and disturbance), both controllers: the case's draws, its
 /// scenario read with the overrides, and the two runs. 500 cases on 2 cores take 250 × this.
 fn sweep_case(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let sweep = skinbot_scenario::sweep::Sweep::load(&root.join("sweeps/mass-friction-mc.toml"))
         .expect("the shipped sweep");
     let mut g = c.benchmark_group("sweep");
