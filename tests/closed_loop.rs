@@ -112,3 +112,64 @@ fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");
     assert!(r.steps > 100 && r.steps < 4000, "{}", r.steps);
 }
+
+/// `benches/c/paper_loop.c`, the benchmark's C loop, is an independent program of the same
+/// closed loop: its printed numbers are skinbot's run to 1e-9 relative (the same arithmetic in
+/// another language and compiler; one ulp anywhere would move them by far less). Needs a C
+/// compiler (`cc`), which the machine's toolchain has; under CI a missing one fails.
+#[test]
+fn the_c_baseline_computes_the_same_run() {
+    let dir = skinbot_workspace::scratch("c-baseline");
+    let exe = dir.join("paper_loop");
+    let src = workspace_root().join("benches/c/paper_loop.c");
+    let built = std::process::Command::new("cc")
+        .args(["-O2", "-ffp-contract=off", "-o"])
+        .arg(&exe)
+        .arg(&src)
+        .arg("-lm")
+        .status();
+    match built {
+        Ok(st) => assert!(st.success(), "cc failed on {}", src.display()),
+        Err(e) if std::env::var("CI").as_deref() != Ok("true") => {
+            eprintln!("note: no C compiler ({e}); the C baseline is not checked");
+            return;
+        }
+        Err(e) => panic!("CI needs cc for the C baseline: {e}"),
+    }
+    let out = std::process::Command::new(&exe).output().expect("the C loop runs");
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).expect("utf-8");
+    let r = load("scenarios/paper.toml")
+        .to_simulation(ControllerKind::BlfFuzzy)
+        .run(|_| {});
+    assert!(r.completed);
+    let m = &r.metrics;
+    let close = |what: &str, c: f64, ours: f64| {
+        assert!(
+            (c - ours).abs() <= 1e-9 * ours.abs().max(1e-3),
+            "{what}: C {c} against skinbot {ours}"
+        );
+    };
+    let mut axes = 0;
+    for line in text.lines() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        if let ["axis", i, "e1", lo, hi, "rms", rms, "tau_max", tmax, "tau_tv", tv, "f-phi_rms", fr] =
+            w[..]
+        {
+            let i: usize = i.trim_end_matches(':').parse().expect("axis");
+            let v = |s: &str| s.parse::<f64>().expect("a number");
+            close("e1 min", v(lo), m.error_min[i]);
+            close("e1 max", v(hi), m.error_max[i]);
+            close("e1 rms", v(rms), m.error_rms()[i]);
+            close("max |τ|", v(tmax), m.torque_max_abs[i]);
+            close("Σ|Δτ|", v(tv), m.torque_total_variation[i]);
+            close("f − Φ rms", v(fr), m.approximation_rms()[i]);
+            axes += 1;
+        }
+        if let ["barrier_usage_max", u] = w[..] {
+            close("barrier usage", u.parse().expect("a number"), m.barrier_usage_max);
+        }
+    }
+    assert_eq!(axes, 3, "the C loop printed: {text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
