@@ -136,7 +136,9 @@ fn the_c_baseline_computes_the_same_run() {
         }
         Err(e) => panic!("CI needs cc for the C baseline: {e}"),
     }
-    let out = std::process::Command::new(&exe).output().expect("the C loop runs");
+    let out = std::process::Command::new(&exe)
+        .output()
+        .expect("the C loop runs");
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).expect("utf-8");
     let r = load("scenarios/paper.toml")
@@ -167,7 +169,11 @@ fn the_c_baseline_computes_the_same_run() {
             axes += 1;
         }
         if let ["barrier_usage_max", u] = w[..] {
-            close("barrier usage", u.parse().expect("a number"), m.barrier_usage_max);
+            close(
+                "barrier usage",
+                u.parse().expect("a number"),
+                m.barrier_usage_max,
+            );
         }
     }
     assert_eq!(axes, 3, "the C loop printed: {text}");

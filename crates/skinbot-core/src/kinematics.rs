@@ -111,8 +111,9 @@ impl<T: Real> JointTrig<T> {
     /// The same at a joint position `q` near this one (an integrator's stage within a step):
     /// by the angle sum, sin(θ + δ) = sin θ cos δ + cos θ sin δ, with the sine and cosine of
     /// the small difference δ from their series, when |δ| ≤ 1/64 rad on both angles (the terms
-    /// left out are below 1e-20 of the result); evaluated directly otherwise. Within 2 ulp of
-    /// [`JointTrig::of`] (tested), at a fifth of its cost.
+    /// left out are below 1e-19 of the result); evaluated directly otherwise. Within 2 ulp of
+    /// [`JointTrig::of`] (tested), in some 40 instructions where two sines and cosines take
+    /// 160.
     #[inline]
     pub fn near(&self, q: &Vector3<T>) -> Self {
         let (dr, dp) = (q.x - self.q.x, q.z - self.q.z);

@@ -62,7 +62,8 @@ impl Friction {
     pub fn force(&self, qd: &Vector3<f64>) -> Vector3<f64> {
         let sign = match self.smoothing_velocity {
             Some(v) => qd.map(|w| (w / v).tanh()),
-            // sign(w): 1, −1, or 0 for 0 (and NaN), without a branch
+            // sign(w): 1, −1, or 0 for 0 (and NaN); branches (well predicted) cost fewer
+            // instructions here than a sign from the comparisons' bits
             None => qd.map(|w| {
                 if w > 0.0 {
                     1.0
@@ -134,7 +135,7 @@ pub struct Disturbance {
 /// period's start t0, turned by the angle sum to a stage offset δ (a multiple of the step's
 /// half): sin(ω(t0 + δ) + φ) = sin(ω t0 + φ) cos ωδ + cos(ω t0 + φ) sin ωδ, with cos ωδ and
 /// sin ωδ tabled once for the run. From one period to the next the phasor is turned by ωT the
-/// same way, and evaluated afresh (libm's sin and cos) every [`StageDisturbance::ANCHOR`]
+/// same way, and evaluated afresh (sin and cos) every [`StageDisturbance::ANCHOR`]
 /// periods and whenever a period does not follow the last. The paper's RK4 step at 1 kHz needs
 /// the disturbance at t0, t0 + h/2 and t0 + h: 12 sines a period evaluated directly, 4 sines
 /// and cosines every 64 periods here. Each turn rounds: after 63 of them a phasor is within
@@ -162,7 +163,7 @@ pub struct StageDisturbance {
 }
 
 impl StageDisturbance {
-    /// Periods between two evaluations of the phasors by libm's sin and cos.
+    /// Periods between two evaluations of the phasors by sin and cos.
     pub const ANCHOR: u64 = 64;
 
     /// The table of `d` for stage offsets `offsets` (s, from the period's start; the first
@@ -254,7 +255,8 @@ impl StageDisturbance {
     }
 }
 
-/// Most sine terms in a disturbance (each costs 3 sines per RK4 stage).
+/// Most sine terms in a disturbance (each adds up to 3 distinct sines, see
+/// [`StageDisturbance`]).
 pub const MAX_DISTURBANCE_TERMS: u32 = 32;
 
 impl Disturbance {
