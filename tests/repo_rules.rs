@@ -327,6 +327,12 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-plot",
         ],
     ),
+    // the Python package's native module, beside the command line: another shell over the
+    // same libraries
+    (
+        "skinbot-py",
+        &["skinbot-sim", "skinbot-scenario", "skinbot-log"],
+    ),
 ];
 
 /// Crates only the command line may use: argument parsing and terminal progress.

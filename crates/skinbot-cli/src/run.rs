@@ -223,16 +223,7 @@ pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliEr
 /// The log decimation for `--log-rate` (the default: every sample, an inspection's at
 /// [`skinbot_log::INSPECTION_LOG_HZ`]), or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
-    let control = s.simulation().control_rate_hz();
-    match log_rate {
-        // an inspection runs for hours: its log defaults to a rate of its own
-        None => Ok(skinbot_log::default_every(s)),
-        Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
-        Some(r) => Err(CliError::Input(format!(
-            "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",
-            (1..=control).rev().find(|d| control.is_multiple_of(*d) && *d <= control / 10).unwrap_or(1)
-        ))),
-    }
+    skinbot_log::decimation(s, log_rate).map_err(CliError::Input)
 }
 
 /// Runs `skinbot run`.

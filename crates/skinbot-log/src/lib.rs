@@ -61,7 +61,7 @@ pub use encoding::Encoding;
 pub use error::{Error, Result};
 pub use messages::Level;
 pub use sink::{Schema, Sink};
-pub use spec::{default_every, LogSpec, INSPECTION_LOG_HZ};
+pub use spec::{decimation, default_every, LogSpec, INSPECTION_LOG_HZ};
 pub use topics::TOPICS;
 pub use writer::Logger;
 

@@ -36,6 +36,24 @@ pub fn default_every(s: &Scenario) -> u64 {
     u64::from(control / rate)
 }
 
+/// The decimation of a log at `log_rate` Hz (none: [`default_every`]); refused, with the
+/// one-line reason, unless the rate divides the control rate.
+pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, String> {
+    let control = s.simulation().control_rate_hz();
+    match log_rate {
+        // an inspection runs for hours: its log defaults to a rate of its own
+        None => Ok(default_every(s)),
+        Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
+        Some(r) => Err(format!(
+            "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",
+            (1..=control)
+                .rev()
+                .find(|d| control.is_multiple_of(*d) && *d <= control / 10)
+                .unwrap_or(1)
+        )),
+    }
+}
+
 /// What a log holds: a run on the plane, or a walk on a fuselage.
 #[derive(Clone, Copy)]
 pub(crate) enum Subject<'a> {

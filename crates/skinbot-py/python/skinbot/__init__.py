@@ -1,0 +1,80 @@
+"""skinbot from Python: the aircraft skin inspection robot's model, controllers and simulator.
+
+    import skinbot
+    s = skinbot.Scenario.load("scenarios/paper.toml", overrides={"robot.m1": 7.5})
+    r = s.run()
+    print(r.summary["error_max"], r.samples["e1"].shape)   # the summary of `run --summary`
+
+A refused scenario, override or option raises :class:`ScenarioError` (a ``ValueError``) with
+the command line's one-line message. A run releases the GIL and stops on Ctrl-C with
+``KeyboardInterrupt``. A bug inside the native module raises :class:`InternalError`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from ._skinbot import InternalError, NativeScenario, ScenarioError
+
+__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError"]
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A run: ``summary`` is the dict ``skinbot run --summary`` writes (the same keys and
+    values); ``samples`` maps each column to a new numpy float64 array, one row a logged
+    control period: ``t`` (n,), ``q``, ``qd``, ``x``, ``x_d``, ``x_d_dot``, ``e1``, ``tau``,
+    ``phi``, ``f`` (n, 3) and ``adhesion_margin``, ``normal_force`` (n,). ``log`` is the MCAP
+    file written, if any."""
+
+    summary: dict[str, Any]
+    samples: dict[str, np.ndarray]
+    log: str | None
+
+
+class Scenario:
+    """A scenario of ``skinbot run``, read and validated by skinbot's own rules."""
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: NativeScenario) -> None:
+        self._native = native
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> "Scenario":
+        """Reads the TOML file at ``path``; ``overrides`` maps ``--set`` keys to values
+        (``{"robot.m1": 7.5, "controller.kind": "smc"}``)."""
+        return cls(NativeScenario.load(os.fspath(path), dict(overrides or {})))
+
+    @classmethod
+    def from_toml(cls, text: str, overrides: Mapping[str, Any] | None = None, name: str = "<string>") -> "Scenario":
+        """Reads a scenario from its TOML text; ``name`` stands for the file in messages."""
+        return cls(NativeScenario.from_toml(text, dict(overrides or {}), name))
+
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    @property
+    def controller(self) -> str:
+        """The controller the scenario runs: ``"blf-fuzzy"`` or ``"smc"``."""
+        return self._native.controller
+
+    @property
+    def duration_s(self) -> float:
+        return self._native.duration_s
+
+    def run(self, log: str | os.PathLike[str] | None = None, log_rate: int | None = None) -> RunResult:
+        """Runs the scenario as ``skinbot run`` does; ``log`` writes its MCAP log there, at
+        ``log_rate`` Hz (a divisor of the control rate; default: ``run``'s)."""
+        path = None if log is None else os.fspath(log)
+        summary, samples, written = self._native.run(path, log_rate)
+        return RunResult(json.loads(summary), dict(samples), None if written is None else os.fspath(written))
+
+    def __repr__(self) -> str:
+        return f"skinbot.Scenario({self.name!r}, controller={self.controller!r})"

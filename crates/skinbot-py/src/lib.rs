@@ -1,0 +1,273 @@
+//! `skinbot._skinbot`, the native module of the `skinbot` Python package (`python/skinbot`
+//! wraps it): scenarios read by skinbot-scenario with the command line's rules and messages,
+//! and runs by skinbot-log's `record::run`, the code path of `skinbot run`, with the GIL
+//! released. A refused scenario, override or option raises `skinbot.ScenarioError` (a
+//! `ValueError`) with the command line's one-line message; Ctrl-C stops a run at its next
+//! check (every 1 024 control periods) with `KeyboardInterrupt`; a panic raises
+//! `skinbot.InternalError`, never a Rust panic.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use skinbot_log::{Encoding, LogSpec};
+use skinbot_scenario::{value_of, Override, Scenario};
+use skinbot_sim::Sample;
+
+create_exception!(
+    skinbot,
+    ScenarioError,
+    PyValueError,
+    "A scenario, an override or an option that skinbot refuses; the message is the command line's one line."
+);
+create_exception!(
+    skinbot,
+    InternalError,
+    PyRuntimeError,
+    "A bug in skinbot (a panic inside the native module), reported instead of crashing Python."
+);
+
+/// Control periods between two checks for a signal (Ctrl-C) during a run: 1 ms of robot time
+/// a period, about 1 ms of wall time for 1 024 of them.
+const SIGNAL_CHECK_EVERY: u64 = 1024;
+
+/// A Python value as the TOML value an override puts in the scenario's tree: booleans, integers,
+/// floats and lists as they are, a string as `--set` reads its text (TOML when it is TOML, such
+/// as "[1, 2, 3]", else the string itself).
+fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        let i: i64 = v.extract().map_err(|_| {
+            ScenarioError::new_err(format!("overrides[{key:?}]: the integer {v} does not fit 64 bits"))
+        })?;
+        return Ok(toml::Value::Integer(i));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(value_of(v.extract::<String>()?.trim()));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: PyResult<Vec<toml::Value>> =
+            v.try_iter()?.map(|x| toml_value(key, &x?)).collect();
+        return Ok(toml::Value::Array(items?));
+    }
+    // a numpy scalar or array: as its Python value
+    if v.hasattr("tolist")? {
+        return toml_value(key, &v.call_method0("tolist")?);
+    }
+    Err(PyTypeError::new_err(format!(
+        "overrides[{key:?}]: a {} is not a scenario value (a bool, int, float, str or list of them)",
+        v.get_type().name()?
+    )))
+}
+
+fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
+    let Some(d) = overrides else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::with_capacity(d.len());
+    for (k, v) in d.iter() {
+        let key: String = k.extract().map_err(|_| {
+            PyTypeError::new_err(format!("overrides: the key {k} is not a str such as \"robot.m1\""))
+        })?;
+        // the key by the rules of `--set KEY=VALUE` (its messages name --set)
+        let parsed = Override::parse(&format!("{key}=0")).map_err(ScenarioError::new_err)?;
+        out.push(Override {
+            key: parsed.key,
+            value: toml_value(&key, &v)?,
+        });
+    }
+    Ok(out)
+}
+
+/// The message of a panic's payload.
+fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".to_string())
+}
+
+/// `f` with a panic turned into `skinbot.InternalError`.
+fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        Err(InternalError::new_err(format!(
+            "skinbot panicked (a bug; please report it): {}",
+            panic_message(p.as_ref())
+        )))
+    })
+}
+
+/// A scenario, validated: a `skinbot run` TOML file with its overrides.
+#[pyclass(module = "skinbot._skinbot", name = "NativeScenario", frozen)]
+struct NativeScenario {
+    inner: Scenario,
+}
+
+/// The columns of a run's samples, one row a logged control period.
+#[derive(Default)]
+struct Columns {
+    t: Vec<f64>,
+    vectors: [Vec<f64>; 9],
+    margin: Vec<f64>,
+    normal: Vec<f64>,
+}
+
+/// The names of [`Columns::vectors`], in order.
+const VECTORS: [&str; 9] = ["q", "qd", "x", "x_d", "e1", "tau", "phi", "f", "x_d_dot"];
+
+impl Columns {
+    fn push(&mut self, s: &Sample<'_>) {
+        self.t.push(s.t);
+        let o = s.out;
+        let vs = [
+            &s.q,
+            &s.qd,
+            &o.x,
+            &s.reference.pos,
+            &o.e1,
+            &o.tau,
+            &o.phi,
+            &s.f_true,
+            &s.reference.vel,
+        ];
+        for (col, v) in self.vectors.iter_mut().zip(vs) {
+            col.extend_from_slice(v.as_slice());
+        }
+        self.margin.push(s.adhesion.margin);
+        self.normal.push(s.adhesion.normal_force);
+    }
+
+    fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let n = self.t.len();
+        d.set_item("t", PyArray1::from_vec(py, self.t))?;
+        for (name, col) in VECTORS.iter().zip(self.vectors) {
+            d.set_item(*name, PyArray1::from_vec(py, col).reshape([n, 3])?)?;
+        }
+        d.set_item("adhesion_margin", PyArray1::from_vec(py, self.margin))?;
+        d.set_item("normal_force", PyArray1::from_vec(py, self.normal))?;
+        Ok(d)
+    }
+}
+
+#[pymethods]
+impl NativeScenario {
+    /// Reads the scenario file at `path` with `overrides` ({"robot.m1": 7.5}: `--set`'s keys
+    /// and values).
+    #[staticmethod]
+    #[pyo3(signature = (path, overrides=None))]
+    fn load(path: PathBuf, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let o = overrides_of(overrides)?;
+        guarded(|| {
+            Scenario::load_with(&path, &o)
+                .map(|inner| Self { inner })
+                .map_err(|e| ScenarioError::new_err(e.to_string()))
+        })
+    }
+
+    /// Reads a scenario from its TOML text (`name` stands for the file in messages).
+    #[staticmethod]
+    #[pyo3(signature = (text, overrides=None, name="<string>"))]
+    fn from_toml(text: &str, overrides: Option<&Bound<'_, PyDict>>, name: &str) -> PyResult<Self> {
+        let o = overrides_of(overrides)?;
+        guarded(|| {
+            Scenario::from_toml_with(text, name, &o)
+                .map(|inner| Self { inner })
+                .map_err(|e| ScenarioError::new_err(e.to_string()))
+        })
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name().to_string()
+    }
+
+    /// The controller the scenario runs ("blf-fuzzy" or "smc").
+    #[getter]
+    fn controller(&self) -> &'static str {
+        self.inner.kind().name()
+    }
+
+    /// The scenario's duration, s.
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.inner.simulation().duration_s()
+    }
+
+    /// Runs the scenario as `skinbot run` does: (the summary as `run --summary` writes it, in
+    /// JSON; the samples' columns; the log written, if any). `log` is an MCAP file to write
+    /// (none: no log), at `log_rate` Hz (none: `run`'s default).
+    #[pyo3(signature = (log=None, log_rate=None))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        log: Option<PathBuf>,
+        log_rate: Option<u32>,
+    ) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
+        let s = &self.inner;
+        if s.mission().is_some() {
+            return Err(ScenarioError::new_err(format!(
+                "{}: a mission (a walk on a fuselage): Scenario.run runs scenarios on the plane; walks are not in the Python package yet",
+                s.name()
+            )));
+        }
+        let every = skinbot_log::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
+        let mut signal: Option<PyErr> = None;
+        let outcome = py.detach(|| {
+            guarded(|| {
+                let mut cols = Columns::default();
+                let spec = log.as_deref().map(|path| LogSpec {
+                    path: Some(path),
+                    every,
+                    encoding: Encoding::Protobuf,
+                });
+                let r = skinbot_log::record::run(s, s.kind(), spec, None, |smp| {
+                    if smp.tick % every == 0 {
+                        cols.push(smp);
+                    }
+                    if smp.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            signal = Some(e);
+                            return false;
+                        }
+                    }
+                    true
+                });
+                match r {
+                    Ok((_, summary, written)) => {
+                        let json = serde_json::to_string(&summary).map_err(|e| {
+                            InternalError::new_err(format!("cannot encode the summary: {e}"))
+                        })?;
+                        Ok((json, cols, written))
+                    }
+                    Err(e) => Err(PyOSError::new_err(format!("{e:#}"))),
+                }
+            })
+        });
+        if let Some(e) = signal {
+            return Err(e);
+        }
+        let (json, cols, written) = outcome?;
+        Ok((json, cols.into_dict(py)?, written))
+    }
+}
+
+/// The module: the native scenario and the exceptions.
+#[pymodule]
+fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeScenario>()?;
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("InternalError", m.py().get_type::<InternalError>())?;
+    m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
+    Ok(())
+}

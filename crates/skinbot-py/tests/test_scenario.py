@@ -1,0 +1,146 @@
+"""The Python package against the command line it wraps: the same summary, the same messages,
+the same override rules, and samples that agree with each other and with the log."""
+
+import json
+import os
+import signal
+import subprocess
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import skinbot
+
+ROOT = Path(__file__).resolve().parents[3]
+PAPER = ROOT / "scenarios" / "paper.toml"
+BIN = Path(os.environ.get("SKINBOT_BIN", ROOT / "target" / "release" / "skinbot"))
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([str(BIN), *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def cli_summary(tmp_path, scenario, *sets):
+    out = tmp_path / "summary.json"
+    args = ["run", scenario, "--no-log", "--summary", out]
+    for s in sets:
+        args += ["--set", s]
+    p = cli(*args)
+    assert p.returncode == 0, p.stderr
+    return json.loads(out.read_text())
+
+
+def test_a_run_summary_is_the_command_lines(tmp_path):
+    r = skinbot.Scenario.load(PAPER).run()
+    assert r.summary == cli_summary(tmp_path, PAPER)
+    assert r.summary["completed"] and r.summary["steps"] == 20_000
+
+
+def test_overrides_are_set_overrides(tmp_path):
+    s = skinbot.Scenario.load(PAPER, overrides={"robot.m1": 7.5, "controller.kind": "smc"})
+    assert s.controller == "smc"
+    want = cli_summary(tmp_path, PAPER, "robot.m1=7.5", "controller.kind=smc")
+    assert s.run().summary == want
+    # a string is read as --set reads its text: TOML when it is TOML
+    a = skinbot.Scenario.load(PAPER, overrides={"initial.position_offset": "[0.002, 0, 0]"})
+    b = skinbot.Scenario.load(PAPER, overrides={"initial.position_offset": [0.002, 0, 0]})
+    assert a.run().summary == b.run().summary
+
+
+def test_a_bad_scenario_raises_the_command_lines_message(tmp_path):
+    for bad in sorted((ROOT / "tests" / "bad_scenarios").glob("*.toml"))[:12]:
+        p = cli("run", bad, "--no-log")
+        assert p.returncode == 2, (bad, p.stderr)
+        want = p.stderr.strip().removeprefix("skinbot: error: ")
+        with pytest.raises(skinbot.ScenarioError) as e:
+            skinbot.Scenario.load(bad).run()
+        assert str(e.value) == want
+        assert isinstance(e.value, ValueError)
+        assert "\n" not in str(e.value)
+
+
+def test_a_bad_override_names_the_key_and_value():
+    with pytest.raises(skinbot.ScenarioError) as e:
+        skinbot.Scenario.load(PAPER, overrides={"robot.m1": -1.0})
+    p = cli("run", PAPER, "--no-log", "--set", "robot.m1=-1.0")
+    assert str(e.value) == p.stderr.strip().removeprefix("skinbot: error: ")
+    with pytest.raises(TypeError):
+        skinbot.Scenario.load(PAPER, overrides={"robot.m1": object()})
+    with pytest.raises(skinbot.ScenarioError):
+        skinbot.Scenario.load(PAPER, overrides={"robot..m1": 1.0})
+
+
+def test_from_toml_is_load():
+    text = PAPER.read_text()
+    a = skinbot.Scenario.from_toml(text, name="paper.toml").run(log_rate=100)
+    b = skinbot.Scenario.load(PAPER).run(log_rate=100)
+    assert a.summary == b.summary
+    with pytest.raises(skinbot.ScenarioError) as e:
+        skinbot.Scenario.from_toml("[robot]\nm1 = 'x'\n", name="mine.toml")
+    assert str(e.value).startswith("mine.toml")
+
+
+def test_samples_are_the_runs():
+    r = skinbot.Scenario.load(PAPER).run()
+    s = r.samples
+    n = r.summary["steps"]
+    assert s["t"].shape == (n,) and s["q"].shape == (n, 3) and s["normal_force"].shape == (n,)
+    assert all(a.dtype == np.float64 for a in s.values())
+    np.testing.assert_allclose(s["t"], np.arange(n) * 1e-3, rtol=0, atol=1e-12)
+    # the summary's numbers from the samples
+    assert s["e1"].min(axis=0).tolist() == r.summary["error_min"]
+    assert s["e1"].max(axis=0).tolist() == r.summary["error_max"]
+    np.testing.assert_allclose(np.sqrt((s["e1"] ** 2).mean(axis=0)), r.summary["error_rms"], rtol=1e-12)
+    assert s["adhesion_margin"].min() == r.summary["adhesion_margin_min"]
+    # e1 = x − x_d, and x is the forward kinematics of q (MODEL.md eq. 8, k = 1)
+    np.testing.assert_allclose(s["e1"], s["x"] - s["x_d"], rtol=0, atol=1e-15)
+    q = s["q"]
+    fk = np.stack([q[:, 1] * np.cos(q[:, 2]) * np.cos(q[:, 0]),
+                   q[:, 1] * np.cos(q[:, 2]) * np.sin(q[:, 0]),
+                   q[:, 1] * np.sin(q[:, 2])], axis=1)
+    np.testing.assert_allclose(s["x"], fk, rtol=0, atol=1e-14)
+    # fresh arrays: changing one changes nothing else
+    s["q"][:] = 0
+    assert not np.all(skinbot.Scenario.load(PAPER).run(log_rate=10).samples["q"] == 0)
+
+
+def test_a_log_rate_decimates_and_a_bad_one_is_refused(tmp_path):
+    r = skinbot.Scenario.load(PAPER).run(log=tmp_path / "p.mcap", log_rate=100)
+    assert r.samples["t"].shape == (2000,) and Path(r.log).is_file()
+    with pytest.raises(skinbot.ScenarioError) as e:
+        skinbot.Scenario.load(PAPER).run(log_rate=7)
+    p = cli("run", PAPER, "-o", tmp_path / "q.mcap", "--log-rate", "7")
+    assert p.returncode == 2 and not (tmp_path / "q.mcap").exists()
+    assert str(e.value) == p.stderr.strip().removeprefix("skinbot: error: ")
+
+
+def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt():
+    s = skinbot.Scenario.load(PAPER, overrides={"simulation.duration_s": 3600.0})
+    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            s.run()
+    finally:
+        timer.cancel()
+
+
+def test_the_gil_is_released_during_a_run():
+    # a Python thread keeps counting while the run goes on in another
+    s = skinbot.Scenario.load(PAPER)
+    ticks, stop = [0], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    before = ticks[0]
+    s.run()
+    during = ticks[0] - before
+    stop.set()
+    t.join()
+    assert during > 1000, during
