@@ -6,8 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 if command -v python3 >/dev/null 2>&1; then
-  if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import mcap, jsonschema, google.protobuf, numpy, pytest, maturin' 2>/dev/null; then
-    echo "setting up .venv with the Python mcap reader, jsonschema, protobuf, numpy, pytest and maturin (tests/python/requirements.txt)"
+  if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c 'import mcap, jsonschema, google.protobuf, numpy, pytest, maturin, gymnasium, matplotlib' 2>/dev/null; then
+    echo "setting up .venv with the Python mcap reader, jsonschema, protobuf, numpy, pytest, maturin, gymnasium and matplotlib (tests/python/requirements.txt)"
     python3 -m venv .venv
     .venv/bin/python -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
   fi

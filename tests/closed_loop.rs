@@ -179,3 +179,49 @@ fn the_c_baseline_computes_the_same_run() {
     assert_eq!(axes, 3, "the C loop printed: {text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `Simulation::step_with`, the stepping the Python package's environment and `controller=`
+/// use: its controller, a zero residual force and the run's own torques replayed each give the
+/// run of `Simulation::run`, bit for bit; a non-finite torque is a fault.
+#[test]
+fn stepping_by_actuation_is_the_run() {
+    use skinbot_sim::{Actuation, Metrics};
+    let s = load("scenarios/paper.toml");
+    let mut taus = Vec::new();
+    let want = s
+        .to_simulation(ControllerKind::BlfFuzzy)
+        .run(|smp| taus.push(smp.out.tau));
+    let stepped = |act: &dyn Fn(usize) -> Actuation| {
+        let mut sim = s.to_simulation(ControllerKind::BlfFuzzy);
+        let mut m = Metrics::new(sim.bounds());
+        let mut k = 0;
+        while sim
+            .step_with(act(k), &mut m, &mut |_| {})
+            .expect("no fault")
+        {
+            k += 1;
+        }
+        assert_eq!(k, 20_000);
+        assert_eq!(
+            sim.current().q,
+            skinbot_sim::plant::split(&want.final_state).0
+        );
+        m
+    };
+    let zero = nalgebra::Vector3::zeros();
+    for m in [
+        stepped(&|_| Actuation::Controller),
+        stepped(&|_| Actuation::Residual(zero)),
+        stepped(&|k| Actuation::Torque(taus.get(k).copied().unwrap_or(zero))),
+    ] {
+        assert_eq!(m, want.metrics);
+    }
+    let mut sim = s.to_simulation(ControllerKind::BlfFuzzy);
+    let mut m = Metrics::new(sim.bounds());
+    let nan = nalgebra::Vector3::new(0.0, f64::NAN, 0.0);
+    let r = sim.step_with(Actuation::Torque(nan), &mut m, &mut |_| {});
+    assert!(
+        matches!(r, Err(skinbot_core::Fault::NonFinite { .. })),
+        "{r:?}"
+    );
+}

@@ -18,6 +18,8 @@ use skinbot_log::{Encoding, LogSpec};
 use skinbot_scenario::{value_of, Override, Scenario};
 use skinbot_sim::Sample;
 
+mod env;
+
 create_exception!(
     skinbot,
     ScenarioError,
@@ -30,6 +32,9 @@ create_exception!(
     PyRuntimeError,
     "A bug in skinbot (a panic inside the native module), reported instead of crashing Python."
 );
+
+/// The paper's scenario, as shipped.
+const PAPER_TOML: &str = include_str!("../../../scenarios/paper.toml");
 
 /// Control periods between two checks for a signal (Ctrl-C) during a run: 1 ms of robot time
 /// a period, about 1 ms of wall time for 1 024 of them.
@@ -44,7 +49,9 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     }
     if v.is_instance_of::<PyInt>() {
         let i: i64 = v.extract().map_err(|_| {
-            ScenarioError::new_err(format!("overrides[{key:?}]: the integer {v} does not fit 64 bits"))
+            ScenarioError::new_err(format!(
+                "overrides[{key:?}]: the integer {v} does not fit 64 bits"
+            ))
         })?;
         return Ok(toml::Value::Integer(i));
     }
@@ -69,14 +76,16 @@ fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
-fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
+pub(crate) fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
     let Some(d) = overrides else {
         return Ok(Vec::new());
     };
     let mut out = Vec::with_capacity(d.len());
     for (k, v) in d.iter() {
         let key: String = k.extract().map_err(|_| {
-            PyTypeError::new_err(format!("overrides: the key {k} is not a str such as \"robot.m1\""))
+            PyTypeError::new_err(format!(
+                "overrides: the key {k} is not a str such as \"robot.m1\""
+            ))
         })?;
         // the key by the rules of `--set KEY=VALUE` (its messages name --set)
         let parsed = Override::parse(&format!("{key}=0")).map_err(ScenarioError::new_err)?;
@@ -97,7 +106,7 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// `f` with a panic turned into `skinbot.InternalError`.
-fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+pub(crate) fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|p| {
         Err(InternalError::new_err(format!(
             "skinbot panicked (a bug; please report it): {}",
@@ -108,7 +117,7 @@ fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 
 /// A scenario, validated: a `skinbot run` TOML file with its overrides.
 #[pyclass(module = "skinbot._skinbot", name = "NativeScenario", frozen)]
-struct NativeScenario {
+pub(crate) struct NativeScenario {
     inner: Scenario,
 }
 
@@ -186,6 +195,13 @@ impl NativeScenario {
         })
     }
 
+    /// The paper's scenario, `scenarios/paper.toml` of the repository (built in).
+    #[staticmethod]
+    #[pyo3(signature = (overrides=None))]
+    fn paper(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::from_toml(PAPER_TOML, overrides, "paper.toml")
+    }
+
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
@@ -198,6 +214,18 @@ impl NativeScenario {
         self.inner.kind().name()
     }
 
+    /// The number of sine terms of the scenario's disturbance.
+    #[getter]
+    fn disturbance_terms(&self) -> usize {
+        self.inner.plant().disturbance().terms().len()
+    }
+
+    /// The control rate, Hz.
+    #[getter]
+    fn control_rate_hz(&self) -> u32 {
+        self.inner.simulation().control_rate_hz()
+    }
+
     /// The scenario's duration, s.
     #[getter]
     fn duration_s(&self) -> f64 {
@@ -206,13 +234,17 @@ impl NativeScenario {
 
     /// Runs the scenario as `skinbot run` does: (the summary as `run --summary` writes it, in
     /// JSON; the samples' columns; the log written, if any). `log` is an MCAP file to write
-    /// (none: no log), at `log_rate` Hz (none: `run`'s default).
-    #[pyo3(signature = (log=None, log_rate=None))]
+    /// (none: no log), at `log_rate` Hz (none: `run`'s default). `controller`, a callable
+    /// `(t, q, qd, (x_d, xdot_d, xddot_d)) -> tau`, gives the joint torque of every control
+    /// period in place of the scenario's controller (which still computes the tracking errors,
+    /// and whose faults, such as the BLF-fuzzy barrier, still end the run).
+    #[pyo3(signature = (log=None, log_rate=None, controller=None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
         log: Option<PathBuf>,
         log_rate: Option<u32>,
+        controller: Option<Bound<'py, PyAny>>,
     ) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
         let s = &self.inner;
         if s.mission().is_some() {
@@ -222,6 +254,14 @@ impl NativeScenario {
             )));
         }
         let every = skinbot_log::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
+        if let Some(ctl) = controller {
+            if log.is_some() {
+                return Err(ScenarioError::new_err(
+                    "log with controller=: a run under a Python controller is not logged yet (run it without log)",
+                ));
+            }
+            return py_controlled(py, s, &ctl, every);
+        }
         let mut signal: Option<PyErr> = None;
         let outcome = py.detach(|| {
             guarded(|| {
@@ -262,6 +302,77 @@ impl NativeScenario {
     }
 }
 
+/// A run whose torque comes from the Python callable `ctl` every control period.
+fn py_controlled<'py>(
+    py: Python<'py>,
+    s: &Scenario,
+    ctl: &Bound<'py, PyAny>,
+    every: u64,
+) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
+    if !ctl.is_callable() {
+        return Err(PyTypeError::new_err(
+            "controller: must be a callable (t, q, qd, reference) -> tau",
+        ));
+    }
+    let mut sim = s.to_simulation(s.kind());
+    let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
+    let mut cols = Columns::default();
+    let mut faults = Vec::new();
+    let arr = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
+    loop {
+        let c = sim.current();
+        if c.tick >= sim.steps() {
+            break;
+        }
+        if c.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
+            py.check_signals()?;
+        }
+        let r = &c.reference;
+        let reference = (arr(&r.pos), arr(&r.vel), arr(&r.acc));
+        let tau = ctl.call1((c.t, arr(&c.q), arr(&c.qd), reference))?;
+        // a list, a tuple or a numpy array of three numbers
+        let tau: [f64; 3] = tau
+            .extract::<Vec<f64>>()
+            .ok()
+            .and_then(|v| <[f64; 3]>::try_from(v).ok())
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "controller returned {}: must be three numbers, the joint torque (N·m)",
+                    tau.repr()
+                        .map_or_else(|_| "?".to_string(), |r| r.to_string())
+                ))
+            })?;
+        let act = skinbot_sim::Actuation::Torque(nalgebra::Vector3::from(tau));
+        let step = guarded(|| {
+            Ok(sim.step_with(act, &mut metrics, &mut |smp| {
+                if smp.tick % every == 0 {
+                    cols.push(smp);
+                }
+            }))
+        })?;
+        if let Err(fault) = step {
+            let time_ns = c.tick * (sim.period_ns());
+            faults.push(skinbot_sim::TimedFault { time_ns, fault });
+            break;
+        }
+    }
+    let c = sim.current();
+    let result = skinbot_sim::RunResult {
+        controller: s.kind(),
+        steps: c.tick,
+        completed: faults.is_empty(),
+        interrupted: false,
+        faults,
+        metrics,
+        final_state: skinbot_sim::plant::join(&c.q, &c.qd),
+    };
+    let mut summary = skinbot_scenario::Summary::new(s, &result);
+    summary.controller = "python";
+    let json = serde_json::to_string(&summary)
+        .map_err(|e| InternalError::new_err(format!("cannot encode the summary: {e}")))?;
+    Ok((json, cols.into_dict(py)?, None))
+}
+
 /// The module: the native scenario and the exceptions.
 #[pymodule]
 fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -269,5 +380,9 @@ fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
     m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
+    m.add_class::<env::NativeEnv>()?;
+    m.add("ENV_STATE", env::STATE.to_vec())?;
+    m.add("OBS_LOW", env::OBS_LOW.to_vec())?;
+    m.add("OBS_HIGH", env::OBS_HIGH.to_vec())?;
     Ok(())
 }

@@ -144,3 +144,49 @@ def test_the_gil_is_released_during_a_run():
     stop.set()
     t.join()
     assert during > 1000, during
+
+
+def test_a_python_controller_replaying_the_runs_torques_is_the_run():
+    """The built-in run's torques, replayed by a Python controller period by period, give the
+    same run: the controller sees each period's t, q, q̇ and reference, and its torque drives
+    that period, with the plant and RK4 in Rust."""
+    s = skinbot.Scenario.load(PAPER)
+    ref = s.run()
+    seen = []
+
+    def replay(t, q, qd, reference):
+        k = len(seen)
+        seen.append(k)
+        assert t == ref.samples["t"][k]
+        assert np.array_equal(q, ref.samples["q"][k]) and np.array_equal(qd, ref.samples["qd"][k])
+        assert np.array_equal(reference[0], ref.samples["x_d"][k])
+        assert np.array_equal(reference[1], ref.samples["x_d_dot"][k])
+        return ref.samples["tau"][k]
+
+    got = s.run(controller=replay)
+    assert len(seen) == 20_000
+    want = dict(ref.summary, controller="python")
+    assert got.summary == want
+    assert np.array_equal(got.samples["e1"], ref.samples["e1"])
+
+
+def test_a_python_controller_that_fails_stops_the_run():
+    s = skinbot.Scenario.load(PAPER)
+
+    class Boom(Exception):
+        pass
+
+    def bad(t, q, qd, reference):
+        if t >= 0.01:
+            raise Boom()
+        return [0.0, 0.0, 0.0]
+
+    with pytest.raises(Boom):
+        s.run(controller=bad)
+    with pytest.raises(ValueError, match="three numbers"):
+        s.run(controller=lambda t, q, qd, r: [1.0, 2.0])
+    with pytest.raises(TypeError):
+        s.run(controller=42)
+    # zero torque: the inner frame falls out of the barrier, a fault in the summary
+    r = s.run(controller=lambda t, q, qd, r: (0.0, 0.0, 0.0))
+    assert not r.summary["completed"] and r.summary["faults"][0]["kind"] == "barrier_reached"

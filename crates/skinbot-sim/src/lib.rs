@@ -32,7 +32,7 @@ pub use metrics::Metrics;
 pub use plant::{Disturbance, Friction, Plant, SineTerm, Slope};
 pub use reference::Reference;
 pub use rk4::{Dynamics, Rk4};
-pub use run::{RunResult, Simulation};
+pub use run::{Actuation, Current, RunResult, Simulation};
 pub use sample::{Sample, TimedFault};
 pub use timing::SimConfig;
 

@@ -5,8 +5,8 @@
 
 use nalgebra::Vector3;
 use skinbot_core::{
-    adhesion_at, BlfConfig, ControlInput, Fault, JointTrig, SmcConfig, SuctionCups, Time,
-    Trajectory,
+    adhesion_at, BlfConfig, ControlInput, Fault, JointTrig, RefSample, SmcConfig, SuctionCups,
+    Time, Trajectory,
 };
 
 use crate::controller::{AnyController, ControllerKind};
@@ -35,6 +35,37 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// Final joint state [q, q̇].
     pub final_state: JointState,
+}
+
+/// What drives the plant over a control period of [`Simulation::step_with`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Actuation {
+    /// The run's controller.
+    Controller,
+    /// A joint torque τ, N·m, in place of the controller's (which still runs: its tracking
+    /// errors, and its faults such as a barrier breach, are the period's).
+    Torque(Vector3<f64>),
+    /// A Cartesian force, N, added to the controller's Fx: τ = Jᵀ (Fx + f).
+    Residual(Vector3<f64>),
+}
+
+/// The state at the start of the current period, as a controller would measure it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Current {
+    /// The period's tick.
+    pub tick: u64,
+    /// Its time, s.
+    pub t: f64,
+    /// q.
+    pub q: Vector3<f64>,
+    /// q̇.
+    pub qd: Vector3<f64>,
+    /// x, the forward kinematics of q.
+    pub x: Vector3<f64>,
+    /// ẋ = J q̇.
+    pub xdot: Vector3<f64>,
+    /// The reference sample.
+    pub reference: RefSample<f64>,
 }
 
 /// A configured run, stepped one control period at a time.
@@ -118,6 +149,44 @@ impl Simulation {
         self.timing.steps()
     }
 
+    /// The barrier bounds b of the run's controller, m.
+    pub fn bounds(&self) -> Vector3<f64> {
+        self.bounds
+    }
+
+    /// The state at the start of the current period.
+    pub fn current(&self) -> Current {
+        let now = Time::at_tick(self.tick, self.timing.period());
+        let (q, qd) = split(&self.y);
+        let (x, j) = self.plant.model().forward_and_jacobian(&q);
+        Current {
+            tick: self.tick,
+            t: now.secs_f64(),
+            q,
+            qd,
+            x,
+            xdot: j * qd,
+            reference: self.reference.sample(now),
+        }
+    }
+
+    /// One control period driven by `act` (see [`Actuation`]), the sample recorded in
+    /// `metrics` (made by [`Metrics::new`] with [`Simulation::bounds`]) and passed to `observe`:
+    /// `Ok(false)` when the run has already reached its end, and a fault as [`Simulation::run`]
+    /// ends in one. A non-finite torque or force is a fault.
+    pub fn step_with(
+        &mut self,
+        act: Actuation,
+        metrics: &mut Metrics,
+        observe: &mut dyn FnMut(&Sample<'_>),
+    ) -> Result<bool, Fault> {
+        if self.tick >= self.timing.steps() {
+            return Ok(false);
+        }
+        self.step_once(metrics, observe, act)?;
+        Ok(true)
+    }
+
     /// Runs to the end (or the first fault), calling `observe` with every control sample.
     pub fn run(self, mut observe: impl FnMut(&Sample<'_>)) -> RunResult {
         self.run_while(|s| {
@@ -141,7 +210,11 @@ impl Simulation {
         let mut interrupted = false;
         while self.tick < self.timing.steps() {
             let mut go = true;
-            let step = self.step_once(&mut metrics, &mut |s| go = observe(s));
+            let step = self.step_once(
+                &mut metrics,
+                &mut |s| go = observe(s),
+                Actuation::Controller,
+            );
             if step.is_ok() && !go {
                 interrupted = true;
                 break;
@@ -172,6 +245,7 @@ impl Simulation {
         &mut self,
         metrics: &mut Metrics,
         observe: &mut dyn FnMut(&Sample<'_>),
+        act: Actuation,
     ) -> Result<(), Fault> {
         let now = Time::at_tick(self.tick, self.timing.period());
         let time_ns = now.nanos();
@@ -181,7 +255,23 @@ impl Simulation {
         // the sines and cosines of q, for the controller, and the plant's dynamics, f and the
         // cups at q
         let at_q = JointTrig::of(&q);
-        let out = self.ctl.step(&ControlInput { q, qd, reference }, &at_q)?;
+        let mut out = self.ctl.step(&ControlInput { q, qd, reference }, &at_q)?;
+        // (the controller's own torque is checked finite by its step)
+        if act != Actuation::Controller {
+            match act {
+                Actuation::Torque(tau) => out.tau = tau,
+                Actuation::Residual(f) => {
+                    out.fx += f;
+                    out.tau = self.plant.model().jacobian(&q).tr_mul(&out.fx);
+                }
+                Actuation::Controller => {}
+            }
+            if !out.tau.iter().all(|v| v.is_finite()) {
+                return Err(Fault::NonFinite {
+                    input: "the torque (an external torque or force)",
+                });
+            }
+        }
         // the unknown dynamics of the true plant, for Fig. 7
         let truth = self.plant.model_at(t);
         let f_true = -truth.cartesian_force_at(&at_q, &qd, &out.alpha, &out.alpha_dot)?

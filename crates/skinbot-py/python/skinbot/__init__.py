@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -56,6 +56,11 @@ class Scenario:
         """Reads a scenario from its TOML text; ``name`` stands for the file in messages."""
         return cls(NativeScenario.from_toml(text, dict(overrides or {}), name))
 
+    @classmethod
+    def paper(cls, overrides: Mapping[str, Any] | None = None) -> "Scenario":
+        """The paper's scenario (``scenarios/paper.toml``), built into the package."""
+        return cls(NativeScenario.paper(dict(overrides or {})))
+
     @property
     def name(self) -> str:
         return self._native.name
@@ -69,12 +74,35 @@ class Scenario:
     def duration_s(self) -> float:
         return self._native.duration_s
 
-    def run(self, log: str | os.PathLike[str] | None = None, log_rate: int | None = None) -> RunResult:
+    def run(
+        self,
+        log: str | os.PathLike[str] | None = None,
+        log_rate: int | None = None,
+        controller: Callable[[float, np.ndarray, np.ndarray, tuple], Any] | None = None,
+    ) -> RunResult:
         """Runs the scenario as ``skinbot run`` does; ``log`` writes its MCAP log there, at
-        ``log_rate`` Hz (a divisor of the control rate; default: ``run``'s)."""
+        ``log_rate`` Hz (a divisor of the control rate; default: ``run``'s). ``controller``, a
+        callable ``(t, q, qd, (x_d, xdot_d, xddot_d)) -> tau``, gives the joint torque (N·m) of
+        every control period in place of the scenario's controller, while the plant and RK4
+        stay in Rust; the scenario's controller still computes the tracking errors, and its
+        faults (the BLF-fuzzy barrier) still end the run. The summary's ``controller`` is then
+        ``"python"``."""
         path = None if log is None else os.fspath(log)
-        summary, samples, written = self._native.run(path, log_rate)
+        summary, samples, written = self._native.run(path, log_rate, controller)
         return RunResult(json.loads(summary), dict(samples), None if written is None else os.fspath(written))
 
     def __repr__(self) -> str:
         return f"skinbot.Scenario({self.name!r}, controller={self.controller!r})"
+
+
+def _register() -> None:
+    """``skinbot/Tracking-v0`` for ``gymnasium.make``, when gymnasium is installed."""
+    try:
+        import gymnasium
+    except ImportError:
+        return
+    if "skinbot/Tracking-v0" not in gymnasium.registry:
+        gymnasium.register(id="skinbot/Tracking-v0", entry_point="skinbot.gym:TrackingEnv")
+
+
+_register()
