@@ -19,6 +19,7 @@ use skinbot_scenario::{value_of, Override, Scenario};
 use skinbot_sim::Sample;
 
 mod env;
+mod logread;
 
 create_exception!(
     skinbot,
@@ -35,6 +36,13 @@ create_exception!(
 
 /// The paper's scenario, as shipped.
 const PAPER_TOML: &str = include_str!("../../../scenarios/paper.toml");
+
+create_exception!(
+    skinbot,
+    LogError,
+    PyValueError,
+    "A file that is not a readable skinbot MCAP log; the message names the file and what is wrong."
+);
 
 /// Control periods between two checks for a signal (Ctrl-C) during a run: 1 ms of robot time
 /// a period, about 1 ms of wall time for 1 024 of them.
@@ -238,15 +246,27 @@ impl NativeScenario {
     /// `(t, q, qd, (x_d, xdot_d, xddot_d)) -> tau`, gives the joint torque of every control
     /// period in place of the scenario's controller (which still computes the tracking errors,
     /// and whose faults, such as the BLF-fuzzy barrier, still end the run).
-    #[pyo3(signature = (log=None, log_rate=None, controller=None))]
+    /// `kind` runs the scenario with the other built-in controller ("blf-fuzzy" or "smc", as
+    /// `compare` does; none: the scenario's own).
+    #[pyo3(signature = (log=None, log_rate=None, controller=None, kind=None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
         log: Option<PathBuf>,
         log_rate: Option<u32>,
         controller: Option<Bound<'py, PyAny>>,
+        kind: Option<&str>,
     ) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
         let s = &self.inner;
+        let kind = match kind {
+            None => s.kind(),
+            Some(k) => skinbot_sim::ControllerKind::ALL
+                .into_iter()
+                .find(|c| c.name() == k)
+                .ok_or_else(|| {
+                    ScenarioError::new_err(format!("kind {k:?}: must be \"blf-fuzzy\" or \"smc\""))
+                })?,
+        };
         if s.mission().is_some() {
             return Err(ScenarioError::new_err(format!(
                 "{}: a mission (a walk on a fuselage): Scenario.run runs scenarios on the plane; walks are not in the Python package yet",
@@ -260,7 +280,7 @@ impl NativeScenario {
                     "log with controller=: a run under a Python controller is not logged yet (run it without log)",
                 ));
             }
-            return py_controlled(py, s, &ctl, every);
+            return py_controlled(py, s, kind, &ctl, every);
         }
         let mut signal: Option<PyErr> = None;
         let outcome = py.detach(|| {
@@ -271,7 +291,7 @@ impl NativeScenario {
                     every,
                     encoding: Encoding::Protobuf,
                 });
-                let r = skinbot_log::record::run(s, s.kind(), spec, None, |smp| {
+                let r = skinbot_log::record::run(s, kind, spec, None, |smp| {
                     if smp.tick % every == 0 {
                         cols.push(smp);
                     }
@@ -306,6 +326,7 @@ impl NativeScenario {
 fn py_controlled<'py>(
     py: Python<'py>,
     s: &Scenario,
+    kind: skinbot_sim::ControllerKind,
     ctl: &Bound<'py, PyAny>,
     every: u64,
 ) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
@@ -314,7 +335,7 @@ fn py_controlled<'py>(
             "controller: must be a callable (t, q, qd, reference) -> tau",
         ));
     }
-    let mut sim = s.to_simulation(s.kind());
+    let mut sim = s.to_simulation(kind);
     let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
     let mut cols = Columns::default();
     let mut faults = Vec::new();
@@ -358,7 +379,7 @@ fn py_controlled<'py>(
     }
     let c = sim.current();
     let result = skinbot_sim::RunResult {
-        controller: s.kind(),
+        controller: kind,
         steps: c.tick,
         completed: faults.is_empty(),
         interrupted: false,
@@ -379,6 +400,8 @@ fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeScenario>()?;
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
+    m.add("LogError", m.py().get_type::<LogError>())?;
+    m.add_function(wrap_pyfunction!(logread::read_log, m)?)?;
     m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
     m.add_class::<env::NativeEnv>()?;
     m.add("ENV_STATE", env::STATE.to_vec())?;

@@ -190,3 +190,19 @@ def test_a_python_controller_that_fails_stops_the_run():
     # zero torque: the inner frame falls out of the barrier, a fault in the summary
     r = s.run(controller=lambda t, q, qd, r: (0.0, 0.0, 0.0))
     assert not r.summary["completed"] and r.summary["faults"][0]["kind"] == "barrier_reached"
+
+
+def test_compare_runs_both_controllers_as_the_command_line(tmp_path):
+    s = skinbot.Scenario.load(PAPER)
+    both = skinbot.compare(s, log_dir=tmp_path, log_rate=100)
+    assert set(both) == {"blf-fuzzy", "smc"}
+    assert both["blf-fuzzy"].summary == cli_summary(tmp_path, PAPER)
+    assert both["smc"].summary == cli_summary(tmp_path, PAPER, "controller.kind=smc")
+    assert (tmp_path / "paper-smc.mcap").is_file() and both["smc"].log.endswith("paper-smc.mcap")
+    # Table 1 as `skinbot compare` prints it (5 decimals), from the results
+    p = cli("compare", PAPER, "--no-log")
+    assert p.returncode == 0, p.stderr
+    x1 = next(l for l in p.stdout.splitlines() if l.strip().startswith("x1"))
+    smc, blf = both["smc"].summary, both["blf-fuzzy"].summary
+    for summary in (smc, blf):
+        assert f"({summary['error_min'][0]:.5f}, {summary['error_max'][0]:.5f})" in x1

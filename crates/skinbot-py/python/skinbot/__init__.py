@@ -19,9 +19,33 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from ._skinbot import InternalError, NativeScenario, ScenarioError
+from ._skinbot import InternalError, LogError, NativeScenario, ScenarioError
+from ._skinbot import read_log as _read_log
 
-__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError"]
+__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "read_log"]
+
+
+def compare(scenario: "Scenario", log_dir: str | os.PathLike[str] | None = None, log_rate: int | None = None) -> dict[str, "RunResult"]:
+    """``skinbot compare``: the scenario run by both built-in controllers, ``{"blf-fuzzy": ...,
+    "smc": ...}``, each result as :meth:`Scenario.run`'s (Table 1 is their ``error_min`` and
+    ``error_max``). With ``log_dir``, each run's log is written there as ``compare`` names it,
+    ``<scenario>-<controller>.mcap``."""
+    out = {}
+    for kind in ("blf-fuzzy", "smc"):
+        log = None if log_dir is None else os.path.join(os.fspath(log_dir), f"{scenario.name}-{kind}.mcap")
+        out[kind] = scenario._run(log, log_rate, None, kind)
+    return out
+
+
+def read_log(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The control samples of a skinbot MCAP log (protobuf or JSON), read by skinbot's own
+    reader: ``t`` (s), the (n, 3) float64 columns ``q``, ``qd``, ``tau`` (/robot/joint_state),
+    ``x``, ``xdot``, ``x_d``, ``xdot_d``, ``e1``, ``e2`` (/robot/cartesian), ``fx``,
+    ``barrier``, ``phi``, ``damping``, ``switching``, ``f`` (the true f of Fig. 7),
+    ``alpha_virtual`` (/controller), the (n,) columns ``v1``, ``theta_norm``, ``slope_deg``, and
+    ``controller``, its name. The values are the log's f32s, exactly. A file that is not a
+    readable skinbot log raises :class:`LogError` (a ``ValueError``)."""
+    return dict(_read_log(os.fspath(path)))
 
 
 @dataclass(frozen=True)
@@ -87,8 +111,11 @@ class Scenario:
         stay in Rust; the scenario's controller still computes the tracking errors, and its
         faults (the BLF-fuzzy barrier) still end the run. The summary's ``controller`` is then
         ``"python"``."""
+        return self._run(log, log_rate, controller, None)
+
+    def _run(self, log, log_rate, controller, kind) -> RunResult:
         path = None if log is None else os.fspath(log)
-        summary, samples, written = self._native.run(path, log_rate, controller)
+        summary, samples, written = self._native.run(path, log_rate, controller, kind)
         return RunResult(json.loads(summary), dict(samples), None if written is None else os.fspath(written))
 
     def __repr__(self) -> str:
