@@ -331,7 +331,12 @@ const ALLOWED: &[(&str, &[&str])] = &[
     // same libraries
     (
         "skinbot-py",
-        &["skinbot-sim", "skinbot-scenario", "skinbot-log"],
+        &[
+            "skinbot-core",
+            "skinbot-sim",
+            "skinbot-scenario",
+            "skinbot-log",
+        ],
     ),
 ];
 

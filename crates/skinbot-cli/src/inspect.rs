@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Vector3};
-use serde_json::json;
-use skinbot_core::{adhesion, Gravity, Guards, Model, RobotParams, SuctionCups};
+use skinbot_core::Gravity;
+use skinbot_scenario::inspect::{inspect, InspectError, InspectRequest, Inspection};
 
 use crate::CliError;
 
@@ -67,112 +67,47 @@ fn parse_vec3(s: &str) -> Result<Vector3<f64>, String> {
     Ok(v)
 }
 
-fn rows(m: &Matrix3<f64>) -> serde_json::Value {
-    json!([
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]]
-    ])
-}
-
-fn arr(v: &Vector3<f64>) -> serde_json::Value {
-    json!([v.x, v.y, v.z])
-}
-
-/// The parameters under `gravity` (refused only for a slope beyond the paper potential's 90°).
-fn with_gravity(p: RobotParams<f64>, gravity: Gravity) -> Result<RobotParams<f64>, CliError> {
-    p.with_gravity(gravity)
-        .map_err(|e| CliError::Input(format!("--gravity {}: {e}", gravity.name())))
-}
-
 /// Runs `skinbot inspect`.
 pub fn main(a: Args) -> Result<(), CliError> {
-    let (mut params, cups) = match &a.robot {
-        Some(p) => skinbot_scenario::load_robot(p)?,
-        None => (RobotParams::paper(), SuctionCups::paper()),
+    let request = InspectRequest {
+        q: a.q,
+        qd: a.qd,
+        qdd: a.qdd,
+        gravity: a.gravity.map(|g| match g {
+            GravityArg::Paper => Gravity::Paper,
+            GravityArg::Exact => Gravity::Exact,
+        }),
+        alpha_deg: a.alpha_deg,
+        robot: a.robot.as_deref(),
     };
-    match a.gravity {
-        Some(GravityArg::Paper) => params = with_gravity(params, Gravity::Paper)?,
-        Some(GravityArg::Exact) => params = with_gravity(params, Gravity::Exact)?,
-        None => {}
-    }
-    if let Some(deg) = a.alpha_deg {
-        params = params.with_alpha(deg.to_radians()).map_err(|e| {
-            let mut msg = String::from("--alpha-deg ");
-            // the core's words for the value and the limit, in degrees as the flag is
-            let _ = e.write_value_and_limit(&mut msg, "");
-            CliError::Input(msg)
-        })?;
-    }
-    let model =
-        Model::try_new(params, Guards::paper()).map_err(|e| CliError::Input(e.to_string()))?;
-    let q = a.q;
-    let qd = a.qd.unwrap_or_else(Vector3::zeros);
-    // The guards first: everything below needs J⁻¹.
-    let state = || {
-        format!(
-            "--q {:?},{:?},{:?} --qd {:?},{:?},{:?}",
-            q.x, q.y, q.z, qd.x, qd.y, qd.z
-        )
-    };
-    let cd = model
-        .cartesian(&q, &qd)
-        .map_err(|f| CliError::Input(format!("{}: {f}", state())))?;
-    let j = model.jacobian(&q);
-    let x = model.forward(&q);
-    let xdot = j * qd;
-    let jd = model.jacobian_dot(&q, &qd);
-    let det = model.det_jacobian(&q);
-    let m = model.mass(&q);
-    let c = model.coriolis(&q, &qd);
-    let cq = model.coriolis_qd(&q, &qd);
-    let g = model.gravity(&q);
-    let exact = Model::try_new(with_gravity(params, Gravity::Exact)?, Guards::paper())
-        .map_err(|e| CliError::Input(e.to_string()))?;
-    let g_exact = exact.gravity(&q);
-    // every number reported must be a number: JSON would say null, the text inf
-    let vectors = [x, xdot, cq, g, cd.gravity, g_exact];
-    let matrices = [j, jd, m, c, cd.jacobian_inv, cd.mass, cd.coriolis];
-    let mut all = vectors
-        .iter()
-        .flat_map(|v| v.iter().copied())
-        .chain(matrices.iter().flat_map(|v| v.iter().copied()))
-        .chain([det]);
-    if let Some(bad) = all.find(|v| !v.is_finite()) {
-        return Err(CliError::Input(format!(
-            "{}: the model overflows at this state ({bad} in the result); give smaller values",
-            state()
-        )));
-    }
-    let qdd = a.qdd.unwrap_or_else(Vector3::zeros);
-    let adh = adhesion(&model, &cups, &q, &qd, &qdd, &Vector3::zeros()).map_err(|f| {
-        let at = format!("{} --qdd {:?},{:?},{:?}", state(), qdd.x, qdd.y, qdd.z);
-        match f {
-            skinbot_core::Fault::NonFinite { .. } => CliError::Input(format!(
-                "{at}: the model overflows at this state (in the adhesion wrench); give smaller values"
-            )),
-            f => CliError::Input(format!("{at}: {f}")),
-        }
+    let out = inspect(&request).map_err(|e| match e {
+        InspectError::Robot(e) => CliError::from(e),
+        InspectError::Input(msg) => CliError::Input(msg),
     })?;
     if a.json {
-        let out = json!({
-            "q": arr(&q), "qd": arr(&qd), "x": arr(&x), "xdot": arr(&xdot),
-            "jacobian": rows(&j), "jacobian_inv": rows(&cd.jacobian_inv), "jacobian_dot": rows(&jd),
-            "det_jacobian": det, "mass": rows(&m), "coriolis": rows(&c), "coriolis_qd": arr(&cq),
-            "gravity": arr(&g), "mass_x": rows(&cd.mass), "coriolis_x": rows(&cd.coriolis),
-            "gravity_x": arr(&cd.gravity), "gravity_exact": arr(&g_exact),
-            "gravity_model": params.gravity().name(),
-            "qdd": arr(&qdd),
-            "adhesion": {
-                "force": arr(&adh.force), "moment": arr(&adh.moment),
-                "normal_force": adh.normal_force, "preload": cups.preload(),
-                "detach": adh.detach, "slip": adh.slip, "tip": adh.tip, "twist": adh.twist,
-                "shear": adh.shear, "margin": adh.margin, "limit": adh.limit.name(),
-            },
-        });
-        crate::say!("{out}");
+        crate::say!("{}", out.to_json());
         return Ok(());
     }
+    let Inspection {
+        model,
+        cups,
+        q,
+        qd,
+        qdd,
+        x,
+        xdot,
+        jacobian: j,
+        jacobian_dot: jd,
+        det_jacobian: det,
+        mass: m,
+        coriolis: c,
+        coriolis_qd: cq,
+        gravity: g,
+        cartesian: cd,
+        gravity_exact: g_exact,
+        adhesion: adh,
+    } = out;
+    let params = *model.params();
     let p = model.params();
     crate::say!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
     crate::say!(

@@ -394,6 +394,44 @@ fn py_controlled<'py>(
     Ok((json, cols.into_dict(py)?, None))
 }
 
+/// `skinbot inspect --json` at (q, q̇, q̈): the model at one state, as its JSON text.
+#[pyfunction]
+#[pyo3(signature = (q, qd=None, qdd=None, alpha_deg=None, gravity=None, robot=None))]
+fn inspect(
+    q: [f64; 3],
+    qd: Option<[f64; 3]>,
+    qdd: Option<[f64; 3]>,
+    alpha_deg: Option<f64>,
+    gravity: Option<&str>,
+    robot: Option<PathBuf>,
+) -> PyResult<String> {
+    use skinbot_scenario::inspect::{inspect, InspectError, InspectRequest};
+    let gravity = match gravity {
+        None => None,
+        Some("paper") => Some(skinbot_core::Gravity::Paper),
+        Some("exact") => Some(skinbot_core::Gravity::Exact),
+        Some(other) => {
+            return Err(ScenarioError::new_err(format!(
+                "gravity {other:?}: must be \"paper\" or \"exact\""
+            )))
+        }
+    };
+    let v = nalgebra::Vector3::from;
+    let request = InspectRequest {
+        q: v(q),
+        qd: qd.map(v),
+        qdd: qdd.map(v),
+        gravity,
+        alpha_deg,
+        robot: robot.as_deref(),
+    };
+    guarded(|| match inspect(&request) {
+        Ok(out) => Ok(out.to_json().to_string()),
+        Err(InspectError::Robot(e)) => Err(ScenarioError::new_err(e.to_string())),
+        Err(InspectError::Input(msg)) => Err(ScenarioError::new_err(msg)),
+    })
+}
+
 /// The module: the native scenario and the exceptions.
 #[pymodule]
 fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -402,6 +440,7 @@ fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InternalError", m.py().get_type::<InternalError>())?;
     m.add("LogError", m.py().get_type::<LogError>())?;
     m.add_function(wrap_pyfunction!(logread::read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(inspect, m)?)?;
     m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
     m.add_class::<env::NativeEnv>()?;
     m.add("ENV_STATE", env::STATE.to_vec())?;

@@ -206,3 +206,45 @@ def test_compare_runs_both_controllers_as_the_command_line(tmp_path):
     smc, blf = both["smc"].summary, both["blf-fuzzy"].summary
     for summary in (smc, blf):
         assert f"({summary['error_min'][0]:.5f}, {summary['error_max'][0]:.5f})" in x1
+
+
+@pytest.mark.parametrize("args", [
+    {"q": [0.785, 1.7, 0.6], "qd": [0.1, 0.0, -0.2]},
+    {"q": [0.7, 1.5, 0.2], "qd": [0.3, -0.1, 0.05], "qdd": [1.0, 2.0, 3.0], "gravity": "exact", "alpha_deg": 120.0},
+    {"q": [-2.0, 0.4, -0.9], "robot": PAPER},
+])
+def test_inspect_is_inspect_json(args):
+    flags = ["inspect", "--json"]
+    for k in ("q", "qd", "qdd"):
+        if k in args:
+            flags += [f"--{k}", ",".join(repr(x) for x in args[k])]
+    if "gravity" in args:
+        flags += ["--gravity", args["gravity"]]
+    if "alpha_deg" in args:
+        flags += ["--alpha-deg", repr(args["alpha_deg"])]
+    if "robot" in args:
+        flags += ["--robot", str(args["robot"])]
+    p = cli(*flags)
+    assert p.returncode == 0, p.stderr
+    want = json.loads(p.stdout)
+    got = skinbot.inspect(**args)
+
+    def same(a, b):
+        if isinstance(b, dict):
+            assert set(a) == set(b)
+            for k in b:
+                same(a[k], b[k])
+        elif isinstance(b, list):
+            assert isinstance(a, np.ndarray) and a.dtype == np.float64
+            assert np.array_equal(a, np.array(b)), (a, b)
+        else:
+            assert a == b
+
+    same(got, want)
+
+
+def test_inspect_outside_the_guards_is_the_command_lines_error():
+    with pytest.raises(skinbot.ScenarioError) as e:
+        skinbot.inspect([0.3, 1.0, 1.2])
+    p = cli("inspect", "--q", "0.3,1.0,1.2")
+    assert p.returncode == 2 and str(e.value) == p.stderr.strip().removeprefix("skinbot: error: ")

@@ -21,6 +21,7 @@
 
 mod arr;
 mod error;
+pub mod inspect;
 mod inspection;
 mod inspection_summary;
 mod map;

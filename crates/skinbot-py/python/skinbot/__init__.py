@@ -20,9 +20,32 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from ._skinbot import InternalError, LogError, NativeScenario, ScenarioError
+from ._skinbot import inspect as _inspect
 from ._skinbot import read_log as _read_log
 
-__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "read_log"]
+__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "inspect", "read_log"]
+
+
+def _arrays(v):
+    if isinstance(v, dict):
+        return {k: _arrays(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return np.array(v, dtype=np.float64)
+    return v
+
+
+def inspect(q, qd=None, qdd=None, alpha_deg: float | None = None, gravity: str | None = None,
+            robot: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """``skinbot inspect --json``: the model of MODEL.md sections 2-4 and the adhesion monitor
+    at one state (q, q̇ = 0 and q̈ = 0 unless given), the same keys and numbers, with vectors
+    and matrices as numpy arrays (3,) and (3, 3). ``alpha_deg`` and ``gravity`` ("paper" or
+    "exact") default to the robot's (the paper's: 30°, "paper"); ``robot`` is a scenario file
+    whose ``[robot]`` and ``[adhesion]`` to use. A state outside the guards raises
+    :class:`ScenarioError` with the command line's message."""
+    v = lambda x: None if x is None else [float(y) for y in np.asarray(x, dtype=np.float64).reshape(3)]  # noqa: E731
+    text = _inspect(v(q), v(qd), v(qdd), None if alpha_deg is None else float(alpha_deg), gravity,
+                    None if robot is None else os.fspath(robot))
+    return _arrays(json.loads(text))
 
 
 def compare(scenario: "Scenario", log_dir: str | os.PathLike[str] | None = None, log_rate: int | None = None) -> dict[str, "RunResult"]:
