@@ -268,15 +268,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let sweep = Sweep::load(&a.sweep).map_err(|e| CliError::Input(e.to_string()))?;
     // one shard of one is the whole sweep
     let shard = resolve_shard(&a, &|k| std::env::var(k).ok())?.filter(|s| s.count > 1);
-    let reserved = skinbot_sweep::reserved();
-    for (i, p) in sweep.parameters.iter().enumerate() {
-        if reserved.contains(&p.name.as_str()) {
-            return Err(CliError::Input(format!(
-                "{}: parameter[{i}].name: {:?} is a column of the results already (give the parameter its own name = \"...\")",
-                sweep.file, p.name
-            )));
-        }
-    }
+    skinbot_sweep::check_names(&sweep)?;
     let dir = a.output.clone().unwrap_or_else(|| {
         let stem = a
             .sweep

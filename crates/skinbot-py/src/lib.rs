@@ -20,6 +20,7 @@ use skinbot_sim::Sample;
 
 mod env;
 mod logread;
+mod sweep;
 
 create_exception!(
     skinbot,
@@ -441,6 +442,7 @@ fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LogError", m.py().get_type::<LogError>())?;
     m.add_function(wrap_pyfunction!(logread::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
     m.add_class::<env::NativeEnv>()?;
     m.add("ENV_STATE", env::STATE.to_vec())?;

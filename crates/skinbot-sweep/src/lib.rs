@@ -17,7 +17,7 @@ mod run;
 pub mod table;
 
 pub use merge::{merge, parts, Merged};
-pub use rows::{reserved, table, totals, walk_sweep, Ran, Row};
+pub use rows::{check_names, reserved, table, totals, walk_sweep, Ran, Row};
 pub use run::{output_names, run, write_outputs, Finished, Shard, MAX_JOBS, MAX_SHARDS};
 pub use table::{Column, Table};
 

@@ -9,6 +9,7 @@ use toml::Value;
 use skinbot_scenario::{Summary, WalkSummary};
 
 use crate::table::{Column, Table};
+use crate::Error;
 
 /// One run of a case.
 pub struct Row {
@@ -138,6 +139,21 @@ fn walks(sweep: &Sweep, rows: &[Row]) -> bool {
         Some(Ran::Run(_)) => false,
         None => walk_sweep(sweep),
     }
+}
+
+/// Refuses a parameter whose name is a column of the results already ([`reserved`]), with the
+/// sweep file's one-line message.
+pub fn check_names(sweep: &Sweep) -> Result<(), Error> {
+    let reserved = reserved();
+    for (i, p) in sweep.parameters.iter().enumerate() {
+        if reserved.contains(&p.name.as_str()) {
+            return Err(Error::Input(format!(
+                "{}: parameter[{i}].name: {:?} is a column of the results already (give the parameter its own name = \"...\")",
+                sweep.file, p.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The sweep's base scenario is a mission's (it has a `[mission]` or an `[inspection]`):

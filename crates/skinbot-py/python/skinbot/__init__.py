@@ -22,8 +22,23 @@ import numpy as np
 from ._skinbot import InternalError, LogError, NativeScenario, ScenarioError
 from ._skinbot import inspect as _inspect
 from ._skinbot import read_log as _read_log
+from ._skinbot import sweep as _sweep
 
-__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "inspect", "read_log"]
+__all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "inspect", "read_log", "sweep"]
+
+
+def sweep(path: str | os.PathLike[str], jobs: int | None = None):
+    """``skinbot sweep``: the sweep file at ``path`` run on ``jobs`` threads (default: one a
+    core), the GIL released and Ctrl-C stopping it. Returns its results table (the columns of
+    ``results.parquet``, docs/sweep.md): a ``pyarrow.Table`` when pyarrow is installed, else a
+    dict of numpy columns (str columns as arrays of str)."""
+    cols = _sweep(os.fspath(path), jobs)
+    try:
+        import pyarrow
+    except ImportError:
+        return {k: (np.array(v, dtype=str) if isinstance(v, list) else v) for k, v in cols.items()}
+    return pyarrow.table({k: (pyarrow.array(v, type=pyarrow.string()) if isinstance(v, list) else v)
+                          for k, v in cols.items()})
 
 
 def _arrays(v):
