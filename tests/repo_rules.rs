@@ -335,6 +335,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-core",
             "skinbot-sim",
             "skinbot-scenario",
+            "skinbot-sweep",
             "skinbot-log",
         ],
     ),
