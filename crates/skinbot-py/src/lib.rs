@@ -96,6 +96,11 @@ pub(crate) fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Ve
                 "overrides: the key {k} is not a str such as \"robot.m1\""
             ))
         })?;
+        if key.contains('=') {
+            return Err(ScenarioError::new_err(format!(
+                "overrides: the key {key:?} must be a dotted TOML path such as robot.m1 (no '=')"
+            )));
+        }
         // the key by the rules of `--set KEY=VALUE` (its messages name --set)
         let parsed = Override::parse(&format!("{key}=0")).map_err(ScenarioError::new_err)?;
         out.push(Override {

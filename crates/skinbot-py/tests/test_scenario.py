@@ -70,6 +70,8 @@ def test_a_bad_override_names_the_key_and_value():
         skinbot.Scenario.load(PAPER, overrides={"robot.m1": object()})
     with pytest.raises(skinbot.ScenarioError):
         skinbot.Scenario.load(PAPER, overrides={"robot..m1": 1.0})
+    with pytest.raises(skinbot.ScenarioError, match="no '='"):
+        skinbot.Scenario.load(PAPER, overrides={"robot.m1=7": 1.0})
 
 
 def test_from_toml_is_load():
