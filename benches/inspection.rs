@@ -34,7 +34,7 @@ fn barrel(c: &mut Criterion) {
     let mut printed = false;
     g.bench_function("default_log", |b| {
         b.iter(|| {
-            let w = record::walk(&s, m, s.kind(), Some(spec), None, &|| true).expect("logged");
+            let w = record::walk(&s, m, s.kind(), Some(spec), None, &mut |_| true).expect("logged");
             assert!(w.summary.completed, "the barrel is inspected whole");
             if !std::mem::replace(&mut printed, true) {
                 let bytes = std::fs::metadata(&target).map_or(0, |f| f.len());

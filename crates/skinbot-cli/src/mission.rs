@@ -14,7 +14,7 @@ use skinbot_sim::ControllerKind;
 use crate::CliError;
 
 /// A walk goes on until a signal asks it to stop.
-fn keep_going() -> bool {
+fn keep_going(_: &skinbot_sim::gait::WalkSample<'_>) -> bool {
     !skinbot_files::signals::stop_requested()
 }
 
@@ -160,7 +160,7 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
         m.step,
         m.phases.len()
     );
-    let walked = walk(s, m, s.kind(), spec.log, spec.live, &keep_going)?;
+    let walked = walk(s, m, s.kind(), spec.log, spec.live, &mut keep_going)?;
     let sum = &walked.summary;
     match &sum.inspection {
         // an inspection's thousand phases are in the JSON summary; its stripes are the table
@@ -206,7 +206,7 @@ pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), C
     let mut runs = Vec::new();
     for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
         let log = spec.logs.and_then(|l| l.get(i).copied());
-        runs.push(walk(s, m, kind, log, None, &keep_going)?);
+        runs.push(walk(s, m, kind, log, None, &mut keep_going)?);
     }
     if spec.json {
         let out = serde_json::json!({

@@ -140,7 +140,7 @@ foxglove_message!(Event, "foxglove.Event", "Event.json");
 /// app, take an enum's number and leave an unset field out. The enums of the messages skinbot
 /// writes are `type` (a line primitive's, a deletion's, a grid field's) and `level` (a
 /// log's); their names are distinct.
-fn foxglove_json(v: &mut Value) {
+pub(crate) fn foxglove_json(v: &mut Value) {
     match v {
         Value::Object(map) => {
             map.retain(|_, value| !value.is_null());

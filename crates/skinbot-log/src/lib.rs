@@ -7,7 +7,8 @@
 //!   Every time in a log is simulation time in integer nanoseconds, so the same scenario
 //!   gives the same bytes.
 //! - Reading: [`reader`] streams a log once, in bounded memory, and yields its samples as
-//!   typed values, from either encoding.
+//!   typed values, from either encoding; [`channels`] reads every channel, each message as
+//!   a JSON value that is the same from either encoding.
 //! - Running: [`record`] runs a scenario (or walks a mission) with its log.
 //!
 //! The paper's run with its log, in a dozen lines:
@@ -33,12 +34,13 @@
 //! ```
 //!
 //! The modules form a DAG: `topics`, `messages` ← `wire`, `encoding` ← `out` ← `scene` ←
-//! `walk_scene` ← `writer` ← `walk` ← `record`; `reader` beside them. This crate depends on
+//! `walk_scene` ← `writer` ← `walk` ← `record`; `reader` ← `channels` beside them. This crate depends on
 //! skinbot-core, -sim and -scenario (what a log holds), and skinbot-files (how it is
 //! written); it writes nothing to stdout or stderr.
 
 #![deny(missing_docs)]
 
+pub mod channels;
 pub mod coverage_scene;
 pub mod encoding;
 mod error;

@@ -260,7 +260,7 @@ impl Iterator for Reader {
 }
 
 /// Decodes one of skinbot's messages in the channel's encoding.
-fn decode<M>(encoding: &str, data: &[u8]) -> Result<M>
+pub(crate) fn decode<M>(encoding: &str, data: &[u8]) -> Result<M>
 where
     M: prost::Message + Default + serde::de::DeserializeOwned,
 {

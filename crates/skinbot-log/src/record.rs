@@ -27,8 +27,25 @@ pub fn run(
     live: Option<Box<dyn Sink>>,
     mut observe: impl FnMut(&Sample<'_>) -> bool,
 ) -> Result<(RunResult, Summary, Option<PathBuf>)> {
+    run_driven(s, kind.name(), log, live, |logged| {
+        s.to_simulation(kind)
+            .run_while(|sample| logged(sample) && observe(sample))
+    })
+}
+
+/// [`run`] with the simulation driven by `drive`, which steps it as it will (a controller of
+/// its own through [`skinbot_sim::Simulation::step_with`], for example), shows every control
+/// sample to the function it is given (false: stop there) and returns the result. The log and
+/// the summary name the controller `controller`.
+pub fn run_driven(
+    s: &Scenario,
+    controller: &'static str,
+    log: Option<LogSpec<'_>>,
+    live: Option<Box<dyn Sink>>,
+    drive: impl FnOnce(&mut dyn FnMut(&Sample<'_>) -> bool) -> RunResult,
+) -> Result<(RunResult, Summary, Option<PathBuf>)> {
     let mut logger = match log {
-        Some(spec) => Some(Logger::create(spec, s, kind.name(), live)?),
+        Some(spec) => Some(Logger::create(spec, s, controller, live)?),
         None => None,
     };
     if let Some(lg) = logger.as_mut() {
@@ -39,19 +56,20 @@ pub fn run(
                 "run start: scenario {} ({}), controller {}, {} s at {} Hz",
                 s.name(),
                 s.description(),
-                kind.name(),
+                controller,
                 s.simulation().duration_s(),
                 s.simulation().control_rate_hz()
             ),
         )?;
     }
-    let result = s.to_simulation(kind).run_while(|sample| {
+    let result = drive(&mut |sample| {
         if let Some(lg) = logger.as_mut() {
             lg.sample(sample);
         }
-        observe(sample)
+        true
     });
-    let summary = Summary::new(s, &result);
+    let mut summary = Summary::new(s, &result);
+    summary.controller = controller;
     let written = match logger {
         Some(mut lg) => {
             let end_ns = result.steps * s.simulation().period_ns();
@@ -81,7 +99,7 @@ pub fn run(
                 &[
                     ("kind", "run"),
                     ("scenario", s.name()),
-                    ("controller", kind.name()),
+                    ("controller", controller),
                     ("completed", if result.completed { "true" } else { "false" }),
                     ("summary", &end),
                 ],
@@ -103,10 +121,10 @@ pub struct Walked {
     pub log: Option<PathBuf>,
 }
 
-/// Sees the walk: logs it, and stops it when `keep_going` says so.
+/// Sees the walk: logs it, shows each sample to `on_sample`, and stops it when that says so.
 struct Observer<'a> {
     logger: Option<&'a mut Logger>,
-    keep_going: &'a dyn Fn() -> bool,
+    on_sample: &'a mut dyn FnMut(&WalkSample<'_>) -> bool,
 }
 
 impl MissionObserver for Observer<'_> {
@@ -114,7 +132,7 @@ impl MissionObserver for Observer<'_> {
         if let Some(lg) = self.logger.as_deref_mut() {
             lg.walk_sample(s);
         }
-        (self.keep_going)()
+        (self.on_sample)(s)
     }
 
     fn phase_end(
@@ -131,14 +149,14 @@ impl MissionObserver for Observer<'_> {
 }
 
 /// Walks the mission `m` of `s` with controller `kind`, logging to `log` (and `live`) when
-/// given; `keep_going` is asked at every sample (false stops the walk, `Interrupted`).
+/// given; `on_sample` sees every control sample (false stops the walk, `Interrupted`).
 pub fn walk(
     s: &Scenario,
     m: &Mission,
     kind: ControllerKind,
     log: Option<LogSpec<'_>>,
     live: Option<Box<dyn Sink>>,
-    keep_going: &dyn Fn() -> bool,
+    on_sample: &mut dyn FnMut(&WalkSample<'_>) -> bool,
 ) -> Result<Walked> {
     let mut logger = match log {
         Some(spec) => Some(Logger::create_walk(spec, s, m, kind.name(), live)?),
@@ -160,7 +178,7 @@ pub fn walk(
     }
     let mut obs = Observer {
         logger: logger.as_mut(),
-        keep_going,
+        on_sample,
     };
     let WalkOutcome {
         summary,

@@ -21,6 +21,7 @@ use skinbot_sim::Sample;
 mod env;
 mod logread;
 mod sweep;
+mod walk;
 
 create_exception!(
     skinbot,
@@ -47,7 +48,7 @@ create_exception!(
 
 /// Control periods between two checks for a signal (Ctrl-C) during a run: 1 ms of robot time
 /// a period, about 1 ms of wall time for 1 024 of them.
-const SIGNAL_CHECK_EVERY: u64 = 1024;
+pub(crate) const SIGNAL_CHECK_EVERY: u64 = 1024;
 
 /// A Python value as the TOML value an override puts in the scenario's tree: booleans, integers,
 /// floats and lists as they are, a string as `--set` reads its text (TOML when it is TOML, such
@@ -137,7 +138,7 @@ pub(crate) struct NativeScenario {
 
 /// The columns of a run's samples, one row a logged control period.
 #[derive(Default)]
-struct Columns {
+pub(crate) struct Columns {
     t: Vec<f64>,
     vectors: [Vec<f64>; 9],
     margin: Vec<f64>,
@@ -148,7 +149,7 @@ struct Columns {
 const VECTORS: [&str; 9] = ["q", "qd", "x", "x_d", "e1", "tau", "phi", "f", "x_d_dot"];
 
 impl Columns {
-    fn push(&mut self, s: &Sample<'_>) {
+    pub(crate) fn push(&mut self, s: &Sample<'_>) {
         self.t.push(s.t);
         let o = s.out;
         let vs = [
@@ -169,7 +170,7 @@ impl Columns {
         self.normal.push(s.adhesion.normal_force);
     }
 
-    fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    pub(crate) fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let n = self.t.len();
         d.set_item("t", PyArray1::from_vec(py, self.t))?;
@@ -273,30 +274,28 @@ impl NativeScenario {
                     ScenarioError::new_err(format!("kind {k:?}: must be \"blf-fuzzy\" or \"smc\""))
                 })?,
         };
-        if s.mission().is_some() {
-            return Err(ScenarioError::new_err(format!(
-                "{}: a mission (a walk on a fuselage): Scenario.run runs scenarios on the plane; walks are not in the Python package yet",
-                s.name()
-            )));
-        }
         let every = skinbot_log::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
-        if let Some(ctl) = controller {
-            if log.is_some() {
-                return Err(ScenarioError::new_err(
-                    "log with controller=: a run under a Python controller is not logged yet (run it without log)",
-                ));
+        let spec = log.as_deref().map(|path| LogSpec {
+            path: Some(path),
+            every,
+            encoding: Encoding::Protobuf,
+        });
+        if let Some(m) = s.mission() {
+            if controller.is_some() {
+                return Err(ScenarioError::new_err(format!(
+                    "{}: controller= drives a run on the plane; a mission's walk runs its scenario's controller on each phase",
+                    s.name()
+                )));
             }
-            return py_controlled(py, s, kind, &ctl, every);
+            return walk::walk(py, s, m, kind, spec, every);
+        }
+        if let Some(ctl) = controller {
+            return py_controlled(py, s, kind, &ctl, spec, every);
         }
         let mut signal: Option<PyErr> = None;
         let outcome = py.detach(|| {
             guarded(|| {
                 let mut cols = Columns::default();
-                let spec = log.as_deref().map(|path| LogSpec {
-                    path: Some(path),
-                    every,
-                    encoding: Encoding::Protobuf,
-                });
                 let r = skinbot_log::record::run(s, kind, spec, None, |smp| {
                     if smp.tick % every == 0 {
                         cols.push(smp);
@@ -328,12 +327,14 @@ impl NativeScenario {
     }
 }
 
-/// A run whose torque comes from the Python callable `ctl` every control period.
+/// A run whose torque comes from the Python callable `ctl` every control period, logged to
+/// `log` when given (its controller named "python").
 fn py_controlled<'py>(
     py: Python<'py>,
     s: &Scenario,
     kind: skinbot_sim::ControllerKind,
     ctl: &Bound<'py, PyAny>,
+    log: Option<LogSpec<'_>>,
     every: u64,
 ) -> PyResult<(String, Bound<'py, PyDict>, Option<PathBuf>)> {
     if !ctl.is_callable() {
@@ -341,63 +342,80 @@ fn py_controlled<'py>(
             "controller: must be a callable (t, q, qd, reference) -> tau",
         ));
     }
-    let mut sim = s.to_simulation(kind);
-    let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
     let mut cols = Columns::default();
-    let mut faults = Vec::new();
-    let arr = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
-    loop {
-        let c = sim.current();
-        if c.tick >= sim.steps() {
-            break;
-        }
-        if c.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
-            py.check_signals()?;
-        }
-        let r = &c.reference;
-        let reference = (arr(&r.pos), arr(&r.vel), arr(&r.acc));
-        let tau = ctl.call1((c.t, arr(&c.q), arr(&c.qd), reference))?;
-        // a list, a tuple or a numpy array of three numbers
-        let tau: [f64; 3] = tau
-            .extract::<Vec<f64>>()
-            .ok()
-            .and_then(|v| <[f64; 3]>::try_from(v).ok())
-            .ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "controller returned {}: must be three numbers, the joint torque (N·m)",
-                    tau.repr()
-                        .map_or_else(|_| "?".to_string(), |r| r.to_string())
-                ))
-            })?;
-        let act = skinbot_sim::Actuation::Torque(nalgebra::Vector3::from(tau));
-        let step = guarded(|| {
-            Ok(sim.step_with(act, &mut metrics, &mut |smp| {
+    // the callable's exception (or Ctrl-C), raised once the log is finished
+    let mut raised: Option<PyErr> = None;
+    let drive = |logged: &mut dyn FnMut(&Sample<'_>) -> bool| {
+        let mut sim = s.to_simulation(kind);
+        let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
+        let mut faults = Vec::new();
+        let arr = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
+        loop {
+            let c = sim.current();
+            if c.tick >= sim.steps() {
+                break;
+            }
+            let tau = (|| {
+                if c.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
+                    py.check_signals()?;
+                }
+                let r = &c.reference;
+                let reference = (arr(&r.pos), arr(&r.vel), arr(&r.acc));
+                let tau = ctl.call1((c.t, arr(&c.q), arr(&c.qd), reference))?;
+                // a list, a tuple or a numpy array of three numbers
+                tau.extract::<Vec<f64>>()
+                    .ok()
+                    .and_then(|v| <[f64; 3]>::try_from(v).ok())
+                    .ok_or_else(|| {
+                        PyValueError::new_err(format!(
+                            "controller returned {}: must be three numbers, the joint torque (N·m)",
+                            tau.repr()
+                                .map_or_else(|_| "?".to_string(), |r| r.to_string())
+                        ))
+                    })
+            })();
+            let tau = match tau {
+                Ok(t) => t,
+                Err(e) => {
+                    raised = Some(e);
+                    break;
+                }
+            };
+            let act = skinbot_sim::Actuation::Torque(nalgebra::Vector3::from(tau));
+            let step = sim.step_with(act, &mut metrics, &mut |smp| {
                 if smp.tick % every == 0 {
                     cols.push(smp);
                 }
-            }))
-        })?;
-        if let Err(fault) = step {
-            let time_ns = c.tick * (sim.period_ns());
-            faults.push(skinbot_sim::TimedFault { time_ns, fault });
-            break;
+                logged(smp);
+            });
+            if let Err(fault) = step {
+                let time_ns = c.tick * (sim.period_ns());
+                faults.push(skinbot_sim::TimedFault { time_ns, fault });
+                break;
+            }
         }
-    }
-    let c = sim.current();
-    let result = skinbot_sim::RunResult {
-        controller: kind,
-        steps: c.tick,
-        completed: faults.is_empty(),
-        interrupted: false,
-        faults,
-        metrics,
-        final_state: skinbot_sim::plant::join(&c.q, &c.qd),
+        let c = sim.current();
+        skinbot_sim::RunResult {
+            controller: kind,
+            steps: c.tick,
+            completed: faults.is_empty() && raised.is_none(),
+            interrupted: raised.is_some(),
+            faults,
+            metrics,
+            final_state: skinbot_sim::plant::join(&c.q, &c.qd),
+        }
     };
-    let mut summary = skinbot_scenario::Summary::new(s, &result);
-    summary.controller = "python";
+    let outcome = guarded(|| {
+        skinbot_log::record::run_driven(s, "python", log, None, drive)
+            .map_err(|e| PyOSError::new_err(format!("{e:#}")))
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let (_, summary, written) = outcome?;
     let json = serde_json::to_string(&summary)
         .map_err(|e| InternalError::new_err(format!("cannot encode the summary: {e}")))?;
-    Ok((json, cols.into_dict(py)?, None))
+    Ok((json, cols.into_dict(py)?, written))
 }
 
 /// `skinbot inspect --json` at (q, q̇, q̈): the model at one state, as its JSON text.

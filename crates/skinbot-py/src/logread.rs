@@ -1,12 +1,14 @@
 //! `skinbot.read_log`: a skinbot MCAP log (either encoding) read back by skinbot-log's reader,
-//! its control samples as numpy columns.
+//! its control samples as numpy columns, and every other channel's messages as JSON for
+//! `python/skinbot/_log.py` to put in columns.
 
 use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use skinbot_log::reader::{Item, Reader};
+use skinbot_log::topics;
 
 use crate::{guarded, LogError};
 
@@ -37,7 +39,7 @@ const SCALARS: [&str; 3] = ["v1", "theta_norm", "slope_deg"];
 /// skinbot log.
 #[pyfunction]
 pub(crate) fn read_log<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let (t, vectors, scalars, controller) = py.detach(|| {
+    let (t, vectors, scalars, controller, channels) = py.detach(|| {
         guarded(|| {
             let mut t = Vec::new();
             let mut vectors: [Vec<f64>; 16] = Default::default();
@@ -78,7 +80,16 @@ pub(crate) fn read_log<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
                     controller.clone_from(&k.controller);
                 }
             }
-            Ok((t, vectors, scalars, controller))
+            let skip = [topics::JOINT_STATE, topics::CARTESIAN, topics::CONTROLLER];
+            let channels = skinbot_log::channels::read(&path, &skip)
+                .map_err(|e| LogError::new_err(e.to_string()))?
+                .into_iter()
+                .map(|c| {
+                    let json = serde_json::Value::Array(c.messages).to_string();
+                    (c.topic, c.schema, c.times_ns, json)
+                })
+                .collect::<Vec<_>>();
+            Ok((t, vectors, scalars, controller, channels))
         })
     })?;
     let d = PyDict::new(py);
@@ -91,5 +102,11 @@ pub(crate) fn read_log<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
         d.set_item(*name, PyArray1::from_vec(py, col))?;
     }
     d.set_item("controller", controller)?;
+    // every other channel: (topic, schema, log times in ns, its messages as a JSON array)
+    let others = PyList::empty(py);
+    for (topic, schema, times, json) in channels {
+        others.append((topic, schema, PyArray1::from_vec(py, times), json))?;
+    }
+    d.set_item("channels", others)?;
     Ok(d)
 }

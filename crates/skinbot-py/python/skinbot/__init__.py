@@ -23,6 +23,7 @@ from ._skinbot import InternalError, LogError, NativeScenario, ScenarioError
 from ._skinbot import inspect as _inspect
 from ._skinbot import read_log as _read_log
 from ._skinbot import sweep as _sweep
+from . import _log
 
 __all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "inspect", "read_log", "sweep"]
 
@@ -76,14 +77,23 @@ def compare(scenario: "Scenario", log_dir: str | os.PathLike[str] | None = None,
 
 
 def read_log(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The control samples of a skinbot MCAP log (protobuf or JSON), read by skinbot's own
-    reader: ``t`` (s), the (n, 3) float64 columns ``q``, ``qd``, ``tau`` (/robot/joint_state),
-    ``x``, ``xdot``, ``x_d``, ``xdot_d``, ``e1``, ``e2`` (/robot/cartesian), ``fx``,
-    ``barrier``, ``phi``, ``damping``, ``switching``, ``f`` (the true f of Fig. 7),
-    ``alpha_virtual`` (/controller), the (n,) columns ``v1``, ``theta_norm``, ``slope_deg``, and
-    ``controller``, its name. The values are the log's f32s, exactly. A file that is not a
+    """Every channel of a skinbot MCAP log (protobuf or JSON: the same values from either),
+    read by skinbot's own reader. The control samples, one row a sample: ``t`` (s), the
+    (n, 3) float64 columns ``q``, ``qd``, ``tau`` (/robot/joint_state), ``x``, ``xdot``,
+    ``x_d``, ``xdot_d``, ``e1``, ``e2`` (/robot/cartesian), ``fx``, ``barrier``, ``phi``,
+    ``damping``, ``switching``, ``f`` (the true f of Fig. 7), ``alpha_virtual`` (/controller),
+    the (n,) columns ``v1``, ``theta_norm``, ``slope_deg``, and ``controller``, its name; the
+    values are the log's f32s, exactly. Every other channel is under its topic
+    (``"/adhesion"``, ``"/tf"``, ``"/joint_states"``, ``"/scene"``, ``"/log"``, ``"/events"``,
+    ``"/robot_description"``, a walk's ``"/gait"`` and ``"/gait/phase"``, ...): a dict with
+    ``t``, each message's log time (s), and its fields as columns (``r["/adhesion"]["margin"]``,
+    ``r["/tf"]["transforms"]["tcp"]["translation"]``; the rules are in ``skinbot._log``), and
+    ``schema``, its type. docs/log.md lists every channel and field. A file that is not a
     readable skinbot log raises :class:`LogError` (a ``ValueError``)."""
-    return dict(_read_log(os.fspath(path)))
+    out = dict(_read_log(os.fspath(path)))
+    for topic, schema, times, text in out.pop("channels"):
+        out[topic] = dict(_log.channel(times, json.loads(text)), schema=schema)
+    return out
 
 
 @dataclass(frozen=True)
@@ -91,8 +101,10 @@ class RunResult:
     """A run: ``summary`` is the dict ``skinbot run --summary`` writes (the same keys and
     values); ``samples`` maps each column to a new numpy float64 array, one row a logged
     control period: ``t`` (n,), ``q``, ``qd``, ``x``, ``x_d``, ``x_d_dot``, ``e1``, ``tau``,
-    ``phi``, ``f`` (n, 3) and ``adhesion_margin``, ``normal_force`` (n,). ``log`` is the MCAP
-    file written, if any."""
+    ``phi``, ``f`` (n, 3) and ``adhesion_margin``, ``normal_force`` (n,); a walk's (a mission's)
+    add ``phase`` (n,), ``foot`` (n, 3), the moving foot in the world frame, ``clearance`` (n,)
+    and ``segment`` (str: lift, travel, lower or settle), with ``t`` in mission time and the
+    plane's columns in the holder's plane frame. ``log`` is the MCAP file written, if any."""
 
     summary: dict[str, Any]
     samples: dict[str, np.ndarray]
@@ -147,14 +159,20 @@ class Scenario:
         callable ``(t, q, qd, (x_d, xdot_d, xddot_d)) -> tau``, gives the joint torque (N·m) of
         every control period in place of the scenario's controller, while the plant and RK4
         stay in Rust; the scenario's controller still computes the tracking errors, and its
-        faults (the BLF-fuzzy barrier) still end the run. The summary's ``controller`` is then
-        ``"python"``."""
+        faults (the BLF-fuzzy barrier) still end the run. The summary's (and the log's)
+        ``controller`` is then ``"python"``; an exception the callable raises stops the run and
+        is raised, its log finished up to there. A mission's scenario walks its mission (its
+        own controller on every phase; ``controller`` is refused there), and its summary is the
+        walk's."""
         return self._run(log, log_rate, controller, None)
 
     def _run(self, log, log_rate, controller, kind) -> RunResult:
         path = None if log is None else os.fspath(log)
         summary, samples, written = self._native.run(path, log_rate, controller, kind)
-        return RunResult(json.loads(summary), dict(samples), None if written is None else os.fspath(written))
+        samples = dict(samples)
+        if "segment" in samples:  # a walk's
+            samples["segment"] = np.array(samples["segment"], dtype=str)
+        return RunResult(json.loads(summary), samples, None if written is None else os.fspath(written))
 
     def __repr__(self) -> str:
         return f"skinbot.Scenario({self.name!r}, controller={self.controller!r})"
