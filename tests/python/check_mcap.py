@@ -8,7 +8,7 @@ its type: the one stored in the file (JSON logs) or the repository's copy
 (crates/skinbot-log/schemas: Foxglove's published schemas and skinbot's own).
 
 Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
-                    [--inspection SUMMARY.json]
+                    [--inspection SUMMARY.json] [--pil]
   --every N       validate every N-th message of the high-rate channels (all of the others)
   --mission       the log of a walk on a fuselage: /gait and /gait/phase too, and the walk's
                   geometry checked from the messages alone (the foot's clearance is its
@@ -20,6 +20,7 @@ Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
                   coverage, the overlap and the areas the run's summary S reports; the
                   /scene/coverage mesh lies on the skin and is sent in tiles, each again
                   only when it changed
+  --pil           the log of `skinbot pil`: its /pil channel too
   --same-as OTHER every message of LOG equals the message of OTHER at the same place (the
                   same run written in the other encoding)
 Exit code 0 when every message decodes and validates; prints 'N passed, N failed'.
@@ -53,11 +54,12 @@ EXPECTED = {
 }
 MISSION = {"/gait": "skinbot.Gait", "/gait/phase": "skinbot.PhaseEnd"}
 INSPECTION = {"/scene/coverage": "foxglove.SceneUpdate", "/inspection/coverage": "foxglove.Grid"}
+PIL = {"/pil": "skinbot.Pil"}
 # foxglove.PackedElementField's numeric types: struct format
 NUMERIC = {1: "B", 2: "b", 3: "H", 4: "h", 5: "I", 6: "i", 7: "f", 8: "d"}
 # the channels that --every thins out (every other one is validated whole)
 # (and the scene updates: the path ones hold up to 2000 points, the costliest to validate)
-HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait",
+HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait", "/pil",
              "/scene", "/scene/path"}
 SCHEMA_ENCODING = {"protobuf": "protobuf", "json": "jsonschema"}
 SCHEMAS = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "skinbot-log", "schemas")
@@ -285,6 +287,8 @@ def main() -> int:
     expected = dict(EXPECTED, **MISSION) if mission else EXPECTED
     if inspection is not None:
         expected.update(INSPECTION)
+    if "--pil" in sys.argv:
+        expected = dict(expected, **PIL)
     walk = Walk() if mission else None
     failed = 0
     passed = 0
@@ -392,7 +396,7 @@ def compare(decoded, other):
         return 1
     for mine, them in zip(decoded, theirs):
         # skinbot's own values are f32; Foxglove's (/tf, the scenes, ...) are f64, exact
-        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION, **INSPECTION)[mine[0]].startswith("skinbot.")):
+        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION, **INSPECTION, **PIL)[mine[0]].startswith("skinbot.")):
             print(f"differs from {other} at {mine[0]} t = {mine[1]} ns:\n  {mine[2]}\n  {them[2]}")
             return 1
     print(f"all {len(decoded)} messages equal those of {other}")

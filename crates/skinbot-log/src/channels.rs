@@ -12,7 +12,7 @@ use serde_json::Value;
 
 use crate::error::{Context, Error, Result};
 use crate::messages::{
-    Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, RobotDescription,
+    Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, Pil, RobotDescription,
 };
 use crate::reader::{decode, MAX_RECORD};
 
@@ -68,6 +68,7 @@ fn value(schema: &str, encoding: &str, data: &[u8]) -> Option<Result<Value>> {
         "skinbot.RobotDescription" => typed::<RobotDescription>(encoding, data),
         "skinbot.Gait" => typed::<Gait>(encoding, data),
         "skinbot.PhaseEnd" => typed::<PhaseEnd>(encoding, data),
+        "skinbot.Pil" => typed::<Pil>(encoding, data),
         "foxglove.FrameTransforms" => foxglove::<fx::FrameTransforms>(encoding, data),
         "foxglove.SceneUpdate" => foxglove::<fx::SceneUpdate>(encoding, data),
         "foxglove.Grid" => foxglove::<fx::Grid>(encoding, data),

@@ -16,7 +16,7 @@ use serde_json::Value;
 
 use crate::error::Result;
 use crate::messages::{
-    Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, RobotDescription,
+    Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, Pil, RobotDescription,
 };
 
 /// How the messages of a log are encoded.
@@ -89,6 +89,7 @@ skinbot_message!(JointState, "skinbot.JointState", "skinbot.JointState.json");
 skinbot_message!(Cartesian, "skinbot.Cartesian", "skinbot.Cartesian.json");
 skinbot_message!(Controller, "skinbot.Controller", "skinbot.Controller.json");
 skinbot_message!(Adhesion, "skinbot.Adhesion", "skinbot.Adhesion.json");
+skinbot_message!(Pil, "skinbot.Pil", "skinbot.Pil.json");
 skinbot_message!(
     RobotDescription,
     "skinbot.RobotDescription",

@@ -105,7 +105,7 @@ pub(crate) fn write_records(
         encoding.message_encoding().to_string(),
     );
     let (duration_s, rate_hz, substeps) = match subject {
-        Subject::Plane => (sim.duration_s(), sim.control_rate_hz(), sim.substeps()),
+        Subject::Plane { .. } => (sim.duration_s(), sim.control_rate_hz(), sim.substeps()),
         Subject::Walk(m) => {
             meta.insert("mission".to_string(), "true".to_string());
             meta.insert("phases".to_string(), m.phases.len().to_string());

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// Simulation time `ns` as a Foxglove timestamp (sec, nsec).
-pub(crate) fn time(ns: u64) -> Timestamp {
+pub fn time(ns: u64) -> Timestamp {
     // u32 seconds reach year 2106 of simulation time; a run is at most 1e9 steps of ≤ 1 s
     Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
@@ -335,6 +335,47 @@ pub struct PhaseEnd {
     /// the scenario's name
     #[prost(string, tag = "24")]
     pub scenario: String,
+}
+
+/// `skinbot.Pil` on `/pil`: one exchange of processor in the loop (`skinbot pil`).
+#[derive(Clone, PartialEq, prost::Message, Serialize, Deserialize)]
+pub struct Pil {
+    /// simulation time
+    #[prost(message, required, tag = "1")]
+    pub timestamp: Timestamp,
+    /// the sample's sequence number
+    #[prost(uint32, tag = "2")]
+    pub seq: u32,
+    /// ok, fault, holding, stopped or none
+    #[prost(string, tag = "3")]
+    pub status: String,
+    /// the fault's guard or the refusal
+    #[prost(string, tag = "4")]
+    pub code: String,
+    /// the host applied the last torque it received
+    #[prost(bool, tag = "5")]
+    pub held: bool,
+    /// µs
+    #[prost(float, tag = "6")]
+    pub round_trip_us: f32,
+    /// the step's cost on the MCU
+    #[prost(uint32, tag = "7")]
+    pub instructions: u32,
+    /// segments the firmware refused
+    #[prost(uint32, tag = "8")]
+    pub refused: u32,
+    /// frames lost by injection so far
+    #[prost(uint32, tag = "9")]
+    pub dropped: u32,
+    /// frames corrupted by injection so far
+    #[prost(uint32, tag = "10")]
+    pub corrupted: u32,
+    /// frames delayed by injection so far
+    #[prost(uint32, tag = "11")]
+    pub delayed: u32,
+    /// answers for an earlier period
+    #[prost(uint32, tag = "12")]
+    pub late: u32,
 }
 
 /// Foxglove log levels.

@@ -28,6 +28,8 @@ pub(crate) struct Channels {
     pub(crate) robot_description: u16,
     pub(crate) events: u16,
     pub(crate) log: u16,
+    /// `/pil`, for `skinbot pil`.
+    pub(crate) pil: Option<u16>,
     /// `/gait` and `/gait/phase`, for a walk.
     pub(crate) gait: Option<(u16, u16)>,
     /// `/scene/coverage` and `/inspection/coverage`, for an inspection.

@@ -27,27 +27,88 @@ pub fn run(
     live: Option<Box<dyn Sink>>,
     mut observe: impl FnMut(&Sample<'_>) -> bool,
 ) -> Result<(RunResult, Summary, Option<PathBuf>)> {
-    run_driven(s, kind.name(), log, live, |logged| {
-        s.to_simulation(kind)
-            .run_while(|sample| logged(sample) && observe(sample))
+    run_driven(s, kind.name(), log, live, |rec| {
+        s.to_simulation(kind).run_while(|sample| {
+            rec.sample(sample);
+            observe(sample)
+        })
     })
 }
 
+/// What a driven run ([`run_driven`]) hands its samples, its notes and its PIL exchanges to:
+/// its log, when it has one (an error is kept and returned when the log is finished).
+pub struct Recorder<'a> {
+    logger: Option<&'a mut Logger>,
+}
+
+impl Recorder<'_> {
+    /// Whether anything is recorded (a log is written).
+    pub fn logging(&self) -> bool {
+        self.logger.is_some()
+    }
+
+    /// A control sample.
+    pub fn sample(&mut self, s: &Sample<'_>) {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            lg.sample(s);
+        }
+    }
+
+    /// A line on `/log` at `ns`.
+    pub fn note(&mut self, ns: u64, level: Level, text: &str) {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            let r = lg.log(ns, level, text);
+            lg.keep(r);
+        }
+    }
+
+    /// A PIL exchange on `/pil` (at the log's rate).
+    pub fn pil(&mut self, tick: u64, ns: u64, m: &crate::messages::Pil) {
+        if let Some(lg) = self.logger.as_deref_mut() {
+            let r = lg.pil(tick, ns, m);
+            lg.keep(r);
+        }
+    }
+}
+
 /// [`run`] with the simulation driven by `drive`, which steps it as it will (a controller of
-/// its own through [`skinbot_sim::Simulation::step_with`], for example), shows every control
-/// sample to the function it is given (false: stop there) and returns the result. The log and
-/// the summary name the controller `controller`.
+/// its own through [`skinbot_sim::Simulation::step_with`], for example), hands every control
+/// sample to the [`Recorder`] it is given and returns the result. The log and the summary
+/// name the controller `controller`.
 pub fn run_driven(
     s: &Scenario,
     controller: &'static str,
     log: Option<LogSpec<'_>>,
     live: Option<Box<dyn Sink>>,
-    drive: impl FnOnce(&mut dyn FnMut(&Sample<'_>) -> bool) -> RunResult,
+    drive: impl FnOnce(&mut Recorder<'_>) -> RunResult,
 ) -> Result<(RunResult, Summary, Option<PathBuf>)> {
-    let mut logger = match log {
+    let logger = match log {
         Some(spec) => Some(Logger::create(spec, s, controller, live)?),
         None => None,
     };
+    finish_driven(s, controller, logger, drive)
+}
+
+/// [`run_driven`] for `skinbot pil`: the log (if any) has the `/pil` channel.
+pub fn run_pil(
+    s: &Scenario,
+    controller: &'static str,
+    log: Option<LogSpec<'_>>,
+    drive: impl FnOnce(&mut Recorder<'_>) -> RunResult,
+) -> Result<(RunResult, Summary, Option<PathBuf>)> {
+    let logger = match log {
+        Some(spec) => Some(Logger::create_pil(spec, s, controller)?),
+        None => None,
+    };
+    finish_driven(s, controller, logger, drive)
+}
+
+fn finish_driven(
+    s: &Scenario,
+    controller: &'static str,
+    mut logger: Option<Logger>,
+    drive: impl FnOnce(&mut Recorder<'_>) -> RunResult,
+) -> Result<(RunResult, Summary, Option<PathBuf>)> {
     if let Some(lg) = logger.as_mut() {
         lg.log(
             0,
@@ -62,11 +123,8 @@ pub fn run_driven(
             ),
         )?;
     }
-    let result = drive(&mut |sample| {
-        if let Some(lg) = logger.as_mut() {
-            lg.sample(sample);
-        }
-        true
+    let result = drive(&mut Recorder {
+        logger: logger.as_mut(),
     });
     let mut summary = Summary::new(s, &result);
     summary.controller = controller;

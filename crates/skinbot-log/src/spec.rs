@@ -57,6 +57,9 @@ pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, String> {
 /// What a log holds: a run on the plane, or a walk on a fuselage.
 #[derive(Clone, Copy)]
 pub(crate) enum Subject<'a> {
-    Plane,
+    /// `pil`: with the `/pil` channel.
+    Plane {
+        pil: bool,
+    },
     Walk(&'a Mission),
 }

@@ -28,6 +28,10 @@ pub const EVENTS: &str = "/events";
 /// Log messages (`foxglove.Log`).
 pub const LOG: &str = "/log";
 
+/// One exchange of processor in the loop at every logged sample (`skinbot.Pil`; `skinbot pil`
+/// only).
+pub const PIL: &str = "/pil";
+
 /// A walk's state at every logged sample (`skinbot.Gait`; missions only).
 pub const GAIT: &str = "/gait";
 /// A walk's phases, one message at each phase's end (`skinbot.PhaseEnd`; missions only).

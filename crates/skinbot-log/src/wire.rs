@@ -7,7 +7,7 @@
 use foxglove::messages::Timestamp;
 
 use crate::messages::{
-    Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, RobotDescription, Xyz,
+    Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, Pil, RobotDescription, Xyz,
 };
 
 const VARINT: u8 = 0;
@@ -170,6 +170,13 @@ impl Wire for RobotDescription {
 /// A walk's `/gait` message: one more per sample, with strings; prost's own encoder (the
 /// direct one is for the three messages that are most of a log).
 impl Wire for Gait {
+    fn wire(&self, buf: &mut Vec<u8>) {
+        prost::Message::encode_raw(self, buf);
+    }
+}
+
+/// One message per PIL exchange: prost's own encoder.
+impl Wire for Pil {
     fn wire(&self, buf: &mut Vec<u8>) {
         prost::Message::encode_raw(self, buf);
     }

@@ -54,7 +54,29 @@ impl Logger {
         controller: &'static str,
         live: Option<Box<dyn Sink>>,
     ) -> Result<Self> {
-        Self::open(spec, scenario, Subject::Plane, controller, live)
+        Self::open(
+            spec,
+            scenario,
+            Subject::Plane { pil: false },
+            controller,
+            live,
+        )
+    }
+
+    /// [`Logger::create`] for `skinbot pil`: the log has the `/pil` channel too
+    /// ([`Logger::pil`]).
+    pub fn create_pil(
+        spec: LogSpec<'_>,
+        scenario: &Scenario,
+        controller: &'static str,
+    ) -> Result<Self> {
+        Self::open(
+            spec,
+            scenario,
+            Subject::Plane { pil: true },
+            controller,
+            None,
+        )
     }
 
     /// Opens the log of `subject` (see [`Logger::create`]).
@@ -150,8 +172,12 @@ impl Logger {
             robot_description: ch!(RobotDescription, topics::ROBOT_DESCRIPTION),
             events: ch!(Event, topics::EVENTS),
             log: ch!(Log, topics::LOG),
+            pil: match subject {
+                Subject::Plane { pil: true } => Some(ch!(Pil, topics::PIL)),
+                _ => None,
+            },
             gait: match subject {
-                Subject::Plane => None,
+                Subject::Plane { .. } => None,
                 Subject::Walk(_) => {
                     Some((ch!(Gait, topics::GAIT), ch!(PhaseEnd, topics::GAIT_PHASE)))
                 }
@@ -202,7 +228,7 @@ impl Logger {
             },
             adhesion: Adhesion::default(),
             walk: match subject {
-                Subject::Plane => None,
+                Subject::Plane { .. } => None,
                 Subject::Walk(m) => Some(WalkScene::new(m, scenario.name())),
             },
             offset_ns: 0,
@@ -226,6 +252,15 @@ impl Logger {
     /// Writes one message (for the modules that extend the logger).
     pub(crate) fn write<M: LogMessage>(&mut self, channel: u16, ns: u64, msg: &M) -> Result<()> {
         self.out.write(channel, ns, msg)
+    }
+
+    /// One PIL exchange on `/pil` (a log of [`Logger::create_pil`]; nothing otherwise), at
+    /// the logged samples' rate: every `every`-th tick.
+    pub fn pil(&mut self, tick: u64, ns: u64, m: &Pil) -> Result<()> {
+        match self.out.ch.pil {
+            Some(ch) if tick.is_multiple_of(self.every) => self.out.write(ch, ns, m),
+            _ => Ok(()),
+        }
     }
 
     /// A message on `/log`.

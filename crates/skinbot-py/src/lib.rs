@@ -345,7 +345,7 @@ fn py_controlled<'py>(
     let mut cols = Columns::default();
     // the callable's exception (or Ctrl-C), raised once the log is finished
     let mut raised: Option<PyErr> = None;
-    let drive = |logged: &mut dyn FnMut(&Sample<'_>) -> bool| {
+    let drive = |rec: &mut skinbot_log::record::Recorder<'_>| {
         let mut sim = s.to_simulation(kind);
         let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
         let mut faults = Vec::new();
@@ -386,7 +386,7 @@ fn py_controlled<'py>(
                 if smp.tick % every == 0 {
                     cols.push(smp);
                 }
-                logged(smp);
+                rec.sample(smp);
             });
             if let Err(fault) = step {
                 let time_ns = c.tick * (sim.period_ns());
