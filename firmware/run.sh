@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Builds the firmware for thumbv7em-none-eabihf, proves by link that the controller step has
-# no panic path (no-panic-check), runs the closed loop on QEMU's mps2-an386 and compares what
-# it prints with the same loop on the host. Installs QEMU and the ARM binutils when missing.
+# Builds the firmware for thumbv7em-none-eabihf (the closed loop, no-panic-check, and the PIL
+# image for QEMU's netduinoplus2, which the workspace's PIL tests drive), proves by link that
+# the controller step has no panic path (no-panic-check), runs the closed loop on QEMU's
+# mps2-an386 and compares what it prints with the same loop on the host. Installs QEMU and the
+# ARM binutils when missing.
 set -euo pipefail
 cd "$(dirname "$0")"
 host=$(rustc -vV | sed -n 's/^host: //p')
@@ -20,7 +22,8 @@ rustup target add thumbv7em-none-eabihf >/dev/null
 cargo build --release --locked --target thumbv7em-none-eabihf
 elf=target/thumbv7em-none-eabihf/release/skinbot-fw
 echo "flash and RAM (text = flash, data + bss = static RAM):"
-arm-none-eabi-size "$elf" target/thumbv7em-none-eabihf/release/no-panic-check
+arm-none-eabi-size "$elf" target/thumbv7em-none-eabihf/release/no-panic-check \
+  target/thumbv7em-none-eabihf/release/skinbot-pil
 
 out=target/firmware-output.txt
 timeout 120 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \

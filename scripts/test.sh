@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command of the README: every test of the workspace, with the independent Python
-# MCAP reader set up in .venv when python3 is there (required under CI=true), and the Python
-# package (crates/skinbot-py) built, installed into .venv and tested with pytest.
+# MCAP reader set up in .venv when python3 is there (required under CI=true), QEMU for the
+# processor-in-the-loop tests, and the Python package (crates/skinbot-py) built, installed
+# into .venv and tested with pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,6 +19,16 @@ elif [ "${CI:-}" = "true" ]; then
 else
   echo "note: no python3; the independent Python MCAP reader is skipped"
 fi
+
+# The PIL tests run the firmware under QEMU's netduinoplus2: qemu-system-arm and the
+# Cortex-M4F target (firmware/run.sh installs the same; the tests build the image).
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+  echo "installing qemu-system-arm from Debian's packages (the PIL tests run the firmware under it)"
+  if [ "$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm >/dev/null
+fi
+rustup target add thumbv7em-none-eabihf >/dev/null 2>&1 || true
 
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT

@@ -17,6 +17,7 @@ mod layout;
 mod live;
 mod mcap_log;
 mod mission;
+mod pil;
 mod plot;
 mod repo_rules;
 mod scenarios;

@@ -303,6 +303,18 @@ const ALLOWED: &[(&str, &[&str])] = &[
         ],
     ),
     ("skinbot-live", &["skinbot-log"]),
+    // the PIL protocol, no_std (the firmware builds it), and the host's side of it
+    ("skinbot-pil", &["skinbot-core"]),
+    (
+        "skinbot-pil-host",
+        &[
+            "skinbot-pil",
+            "skinbot-sim",
+            "skinbot-scenario",
+            "skinbot-log",
+            "skinbot-files",
+        ],
+    ),
     (
         "skinbot-plot",
         &[
@@ -325,6 +337,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-log",
             "skinbot-live",
             "skinbot-plot",
+            "skinbot-pil-host",
         ],
     ),
     // the Python package's native module, beside the command line: another shell over the

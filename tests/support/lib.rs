@@ -149,3 +149,36 @@ pub fn python_reader(log: &std::path::Path, args: &[&std::ffi::OsStr]) -> Option
     assert!(text.contains(" passed, 0 failed"), "{text}");
     Some(text)
 }
+
+/// The PIL image (`firmware/pil`, for QEMU's netduinoplus2), built first if needed
+/// (`cargo build --release` in the firmware workspace, for thumbv7em-none-eabihf: the build
+/// `firmware/run.sh` made, so nothing is compiled twice). `qemu-system-arm` must be on the
+/// PATH: `firmware/run.sh` and `scripts/test.sh` install it.
+pub fn pil_image() -> PathBuf {
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let fw = workspace_root().join("firmware");
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let status = std::process::Command::new(cargo)
+                .args(["build", "--quiet", "--locked", "--release"])
+                .args(["--target", "thumbv7em-none-eabihf", "-p", "skinbot-fw-pil"])
+                .current_dir(&fw)
+                .env_remove("CARGO_TARGET_DIR")
+                .status()
+                .expect("cargo build could not start");
+            assert!(
+                status.success(),
+                "building the PIL image failed (rustup target add thumbv7em-none-eabihf)"
+            );
+            let qemu = std::process::Command::new("qemu-system-arm")
+                .arg("--version")
+                .output();
+            assert!(
+                qemu.is_ok_and(|o| o.status.success()),
+                "qemu-system-arm is not installed: scripts/test.sh and firmware/run.sh install it"
+            );
+            fw.join("target/thumbv7em-none-eabihf/release/skinbot-pil")
+        })
+        .clone()
+}

@@ -9,6 +9,7 @@ pub mod compare;
 pub mod console;
 pub mod inspect;
 pub mod mission;
+pub mod pil;
 pub mod plot;
 pub mod run;
 pub mod summary;

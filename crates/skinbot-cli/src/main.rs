@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use skinbot_cli::{compare, console, inspect, plot, run, sweep};
+use skinbot_cli::{compare, console, inspect, pil, plot, run, sweep};
 
 /// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
 ///
@@ -47,6 +47,9 @@ enum Command {
     /// Merge the part files of a sharded sweep into one table and recompute its totals.
     #[command(name = "sweep-merge")]
     SweepMerge(sweep::MergeArgs),
+    /// Processor in the loop: the controller on the firmware (QEMU or a board on a serial
+    /// port), the plant here, one frame pair per control period, with fault injection.
+    Pil(pil::Args),
 }
 
 fn main() -> ExitCode {
@@ -79,6 +82,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => plot::main(a),
         Command::Sweep(a) => sweep::main(a),
         Command::SweepMerge(a) => sweep::merge(a),
+        Command::Pil(a) => pil::main(a),
     };
     let code = match result {
         Ok(()) => 0,

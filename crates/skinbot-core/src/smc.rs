@@ -112,6 +112,12 @@ impl<T: Real> SmcConfig<T> {
         Ok(self)
     }
 
+    /// The error limit of [`Self::with_error_limit`], if set.
+    #[inline]
+    pub fn error_limit(&self) -> Option<Vector3<T>> {
+        self.stop_at
+    }
+
     /// The gains.
     #[inline]
     pub fn gains(&self) -> &SmcGains<T> {
