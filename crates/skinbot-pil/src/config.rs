@@ -7,7 +7,7 @@ use skinbot_core::{
     RobotParams, SmcConfig, SmcGains, SmcState,
 };
 
-use crate::frame::{Get, Put};
+use crate::bytes::{Get, Put};
 
 /// The controller a [`Config`] asks for (its byte).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

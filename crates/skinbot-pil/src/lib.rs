@@ -16,6 +16,7 @@
 #![no_std]
 #![deny(missing_docs)]
 
+mod bytes;
 mod config;
 mod frame;
 mod station;

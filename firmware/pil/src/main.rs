@@ -85,12 +85,16 @@ impl Clock {
     /// The next byte: polling, then sleeping until it comes; `None` when the watchdog expires.
     fn read_byte(&mut self) -> Option<u8> {
         // polled on the NVIC's pending bit, not on SR: QEMU's model wakes its I/O thread on
-        // every read of SR or DR, which costs it a thread switch
+        // every read of SR or DR, which costs it a thread switch (so SR is read once a byte)
         for _ in 0..SPIN {
+            // the pending bit may be stale (a byte the sleeping path below already read):
+            // cleared first, so that a byte arriving now pends it again, and then RXNE decides
+            // (reading DR without RXNE would return the last byte a second time)
             if reg(NVIC_ISPR1) & USART1_IRQ_BIT != 0 {
-                let b = (reg(DR) & 0xFF) as u8;
                 set(NVIC_ICPR1, USART1_IRQ_BIT);
-                return Some(b);
+                if reg(SR) & RXNE != 0 {
+                    return Some((reg(DR) & 0xFF) as u8);
+                }
             }
             unsafe {
                 asm!("1:", "subs {n}, {n}, #1", "bne 1b", n = inout(reg) 100u32 => _, options(nomem, nostack));
