@@ -230,6 +230,35 @@ fn a_burst_of_four_lost_frames_stops_the_firmware_and_three_do_not() {
     assert_eq!(s["pil"]["stop"]["tick"], 1004);
     assert_eq!(s["pil"]["held"], 4);
     assert_eq!(s["completed"], false);
+    // five lost: the firmware never hears of it in time; the host holds 3 periods, applies
+    // zero torque for one, and stops on the fifth
+    let o = pil(
+        &dir,
+        &[
+            "--set",
+            "simulation.duration_s=2",
+            "--drop-burst",
+            "1,5",
+            "--no-log",
+            "--summary",
+            "s5.json",
+        ],
+    );
+    assert_eq!(o.code, 3, "{}{}", o.stdout, o.stderr);
+    assert!(
+        o.stderr
+            .contains("no answer from the firmware for 5 periods at t = 1.004 s"),
+        "{}",
+        o.stderr
+    );
+    let s5 = json(&dir.join("s5.json"));
+    assert_eq!(
+        (
+            s5["pil"]["stop"]["code"].as_str(),
+            s5["pil"]["stop"]["tick"].as_u64()
+        ),
+        (Some("no_answer"), Some(1004))
+    );
     let o = pil(
         &dir,
         &[
@@ -332,12 +361,19 @@ fn the_firmware_refuses_garbage_truncated_and_wrong_version_frames_and_counts_th
     .unwrap();
     // the USART drops what comes before the firmware enables it: configure until answered
     let start = Instant::now();
-    loop {
+    'configured: for attempt in 0u32.. {
+        let cfg = skinbot_pil::Config {
+            seq: attempt,
+            ..cfg
+        };
         link.send(&framed(&Frame::Config(cfg))).unwrap();
-        if let Some(seg) = link.segment(Duration::from_millis(200)).unwrap() {
+        // the answers to earlier attempts may come first: only this one's counts
+        while let Some(seg) = link.segment(Duration::from_millis(200)).unwrap() {
             if let Ok(Frame::ConfigReply(r)) = decode(&seg) {
-                assert!(r.ok);
-                break;
+                if r.seq == attempt {
+                    assert!(r.ok);
+                    break 'configured;
+                }
             }
         }
         assert!(
@@ -429,7 +465,13 @@ fn the_image_ends_itself_when_the_host_is_gone() {
         .wait_exit(Duration::from_secs(5))
         .expect("QEMU still runs 5 s after the last frame");
     assert!(status.success(), "{status}");
-    assert!(last.elapsed() < Duration::from_secs(5));
+    // its watchdog, not a crash: no sooner than its 3.4 s (of virtual time, which runs at
+    // wall-clock speed while the image sleeps)
+    assert!(
+        last.elapsed() > Duration::from_secs(3),
+        "{:?}",
+        last.elapsed()
+    );
     assert!(q.output().contains("watchdog"));
 }
 
@@ -568,7 +610,9 @@ fn a_board_on_a_serial_port_is_driven_the_same_way() {
         "{}",
         o.stdout
     );
-    drop(emulated);
+    // the board answered the configuration and every frame that reached it
+    let answered = emulated.join().unwrap();
+    assert!(answered >= 501, "{answered}");
     // a rate a serial port does not take, and a path that is not a serial port
     let o = skinbot(
         &dir,

@@ -205,7 +205,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     // SIGINT and SIGTERM end the run at its next period: QEMU is stopped, the log finished
     skinbot_files::signals::stop_gracefully();
-    let (qemu, mut link): (Option<Qemu>, Link) = match &a.serial {
+    let (mut qemu, mut link): (Option<Qemu>, Link) = match &a.serial {
         Some(path) => (None, Link::serial(path, a.baud).map_err(CliError::Input)?),
         None => {
             let (q, l) = Qemu::start(&a.image).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
@@ -234,14 +234,33 @@ pub fn main(a: Args) -> Result<(), CliError> {
         log,
         keep_going: &|| !skinbot_files::signals::stop_requested(),
     };
+    if qemu.as_ref().is_some_and(|q| !q.dies_with_skinbot()) {
+        crate::say!(
+            "  note: no setpriv on the PATH: after a SIGKILL, QEMU ends by its watchdog (3.4 s)"
+        );
+    }
     let out = skinbot_pil_host::run(&s, &mut link, spec);
+    // what the image said before it went (a panic, its watchdog), for a link that died
+    let said = match (&out, qemu.as_mut()) {
+        (Err(skinbot_pil_host::Error::Link(_)), Some(q)) => {
+            let _ = q.wait_exit(Duration::from_secs(1));
+            q.stop();
+            let text = q.output();
+            (!text.is_empty()).then(|| format!(" (QEMU: {text})"))
+        }
+        _ => None,
+    };
     drop(qemu);
     let run = out.map_err(|e| match e {
         skinbot_pil_host::Error::Refused(m) => CliError::Input(format!(
             "{}: the firmware refused the configuration: {m}",
             a.scenario.display()
         )),
-        other => CliError::Other(anyhow::anyhow!(other)),
+        skinbot_pil_host::Error::Config(m) => CliError::Input(format!(
+            "{}: the scenario cannot be sent to the firmware: {m}",
+            a.scenario.display()
+        )),
+        other => CliError::Other(anyhow::anyhow!("{other}{}", said.unwrap_or_default())),
     })?;
     crate::summary::print(&run.summary);
     print(&run.report);
@@ -261,10 +280,18 @@ pub fn main(a: Args) -> Result<(), CliError> {
         crate::say!("  summary: {}", path.display());
     }
     if let Some(stop) = &run.report.stop {
-        return Err(CliError::Faulted(format!(
-            "the firmware stopped at t = {} s ({}): the run ended there",
-            stop.t, stop.code
-        )));
+        return Err(CliError::Faulted(if stop.code == "no_answer" {
+            format!(
+                "no answer from the firmware for {} periods at t = {} s: the run ended there",
+                skinbot_pil_host::MAX_HOLD + 2,
+                stop.t
+            )
+        } else {
+            format!(
+                "the firmware stopped at t = {} s ({}): the run ended there",
+                stop.t, stop.code
+            )
+        }));
     }
     if let Some(m) = &run.report.first_mismatch {
         return Err(CliError::Faulted(format!(

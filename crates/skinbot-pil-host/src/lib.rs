@@ -12,10 +12,13 @@
 
 pub mod inject;
 pub mod link;
+mod pieces;
 pub mod qemu;
 mod report;
 
 pub use report::{Error, PilReport, PilRun, Stop};
+/// Periods the firmware holds the last good torque before it stops (the protocol's).
+pub use skinbot_pil::MAX_HOLD;
 
 use std::time::{Duration, Instant};
 
@@ -24,14 +27,15 @@ use skinbot_log::messages::Pil;
 use skinbot_log::record::Recorder;
 use skinbot_log::{Level, LogSpec};
 use skinbot_pil::{
-    decode, encode, Command, Config, ControllerCode, Frame, NoMeter, Refusal, Sample, Station,
-    Status, MAX_WIRE,
+    decode, Command, Config, ControllerCode, Frame, NoMeter, Refusal, Sample, Station, Status,
+    MAX_WIRE,
 };
 use skinbot_scenario::Scenario;
 use skinbot_sim::{Actuation, ControllerKind, Metrics, RunResult, TimedFault};
 
 use inject::{Counts, Fate, Faults, Injector};
 use link::Link;
+use pieces::{code_name, f3, framed, same, segments, status_name, torque};
 
 /// What a PIL run asks for.
 pub struct PilSpec<'a> {
@@ -45,47 +49,6 @@ pub struct PilSpec<'a> {
     pub keep_going: &'a dyn Fn() -> bool,
 }
 
-fn f3(v: &Vector3<f64>) -> [f32; 3] {
-    [v.x as f32, v.y as f32, v.z as f32]
-}
-
-/// The non-empty segments of bytes written to the link.
-fn segments(bytes: &[u8]) -> Vec<&[u8]> {
-    bytes.split(|b| *b == 0).filter(|s| !s.is_empty()).collect()
-}
-
-fn framed(f: &Frame) -> Vec<u8> {
-    let mut out = [0u8; MAX_WIRE];
-    let n = encode(f, &mut out);
-    out.get(..n).unwrap_or(&[]).to_vec()
-}
-
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::Fault => "fault",
-        Status::Holding => "holding",
-        Status::Stopped => "stopped",
-    }
-}
-
-fn code_name(c: &Command) -> &'static str {
-    match c.status {
-        Status::Ok => "",
-        Status::Fault => skinbot_pil::fault_guard(c.code),
-        _ => Refusal::of(c.code).map_or("?", Refusal::name),
-    }
-}
-
-/// The two answers agree: everything but the cost, torques bit for bit.
-fn same(a: &Command, b: &Command) -> bool {
-    a.seq == b.seq
-        && a.status == b.status
-        && a.code == b.code
-        && a.refused == b.refused
-        && a.tau.map(f32::to_bits) == b.tau.map(f32::to_bits)
-}
-
 /// Configures the firmware (and the host's station) for `s` with `kind`.
 fn configure(
     link: &mut Link,
@@ -97,7 +60,7 @@ fn configure(
         ControllerKind::BlfFuzzy => ControllerCode::BlfFuzzy,
         ControllerKind::Smc => ControllerCode::Smc,
     };
-    let cfg = Config::of(code, s.blf(), s.smc()).map_err(|e| Error::Refused(e.to_string()))?;
+    let cfg = Config::of(code, s.blf(), s.smc()).map_err(|e| Error::Config(e.to_string()))?;
     let mut out = [0u8; MAX_WIRE];
     // sent again every 100 ms until answered (a USART drops what comes before it is enabled),
     // each time with the next seq; only the answer to the latest counts
@@ -170,6 +133,8 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
         let mut out_queue: Vec<(u64, Vec<u8>)> = Vec::new();
         let mut in_queue: Vec<(u64, Vec<u8>)> = Vec::new();
         let mut last_tau = Vector3::zeros();
+        // the sequence number of the answer whose torque the host applies (0: none yet)
+        let mut last_seq = 0u32;
         let mut interrupted = false;
         let period_ns = sim.period_ns();
         let mut held_run = 0u64;
@@ -295,13 +260,23 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
             let mut usable: Option<Command> = None;
             let mut stopped: Option<Command> = None;
             let mut last_seen: Option<Command> = None;
+            // the newest torque among the answers that came (a late one, or a holding one,
+            // carries the firmware's last good torque)
+            let mut newest: Option<Command> = None;
             for a in arrived {
                 // a corrupted answer may split in two at a zero it gained
                 for part in segments(&a) {
                     match decode(part) {
                         Ok(Frame::Command(cmd)) => {
-                            report.refused_by_firmware = u64::from(cmd.refused);
+                            // (a late answer carries an older, smaller count)
+                            report.refused_by_firmware =
+                                report.refused_by_firmware.max(u64::from(cmd.refused));
                             last_seen = Some(cmd);
+                            if cmd.status != Status::Stopped
+                                && newest.is_none_or(|n: Command| cmd.seq > n.seq)
+                            {
+                                newest = Some(cmd);
+                            }
                             match cmd.status {
                                 Status::Stopped => stopped = Some(cmd),
                                 Status::Ok | Status::Fault if cmd.seq == seq => usable = Some(cmd),
@@ -352,14 +327,15 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
                         costs.2 + f64::from(cmd.cost),
                         costs.3 + 1,
                     );
-                    last_tau = Vector3::new(
-                        f64::from(cmd.tau[0]),
-                        f64::from(cmd.tau[1]),
-                        f64::from(cmd.tau[2]),
-                    );
+                    last_seq = cmd.seq;
+                    last_tau = torque(&cmd);
                     last_tau
                 }
                 None => {
+                    if let Some(n) = newest.filter(|n| n.seq > last_seq) {
+                        last_seq = n.seq;
+                        last_tau = torque(&n);
+                    }
                     report.held += 1;
                     held_run += 1;
                     if held_run == 1 {
@@ -369,7 +345,33 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
                             &format!("no answer for t = {} s: the host applies the last torque it received", c.t),
                         );
                     }
-                    last_tau
+                    if held_run > u64::from(MAX_HOLD) + 1 {
+                        // the firmware would have stopped, had it heard: the host stops too
+                        report.stop = Some(Stop {
+                            t: c.t,
+                            tick: c.tick,
+                            code: "no_answer",
+                        });
+                        rec.note(
+                            ns,
+                            Level::Error,
+                            &format!("no answer for {held_run} periods at t = {} s: the host stops, the run ends", c.t),
+                        );
+                        break;
+                    }
+                    if held_run > u64::from(MAX_HOLD) {
+                        // held as long as the firmware holds: zero torque, as it stops
+                        if held_run == u64::from(MAX_HOLD) + 1 {
+                            rec.note(
+                                ns,
+                                Level::Warning,
+                                &format!("held {MAX_HOLD} periods at t = {} s: the host applies zero torque", c.t),
+                            );
+                        }
+                        Vector3::zeros()
+                    } else {
+                        last_tau
+                    }
                 }
             };
             let cmd = usable.or(last_seen);

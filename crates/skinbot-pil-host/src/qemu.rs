@@ -36,6 +36,7 @@ const CONNECT: Duration = Duration::from_secs(20);
 /// A running QEMU with the image.
 pub struct Qemu {
     child: Child,
+    pdeathsig: bool,
     _dir: tempfile::TempDir,
 }
 
@@ -60,7 +61,9 @@ impl Qemu {
             .map_err(|e| format!("cannot listen on {}: {e}", sock.display()))?;
         // setpriv (util-linux) sets QEMU's parent-death signal and execs it: QEMU gets SIGKILL
         // when skinbot's process ends, however it ends
-        let mut cmd = match which("setpriv") {
+        let setpriv = which("setpriv");
+        let pdeathsig = setpriv.is_some();
+        let mut cmd = match setpriv {
             Some(setpriv) => {
                 let mut c = Command::new(setpriv);
                 c.args(["--pdeathsig", "KILL", "--", QEMU]);
@@ -84,7 +87,11 @@ impl Qemu {
         let child = cmd.spawn().map_err(|e| {
             format!("--qemu: cannot start {QEMU}: {e} (firmware/run.sh installs it: apt-get install qemu-system-arm)")
         })?;
-        let mut q = Qemu { child, _dir: dir };
+        let mut q = Qemu {
+            child,
+            pdeathsig,
+            _dir: dir,
+        };
         let start = Instant::now();
         let stream = loop {
             match listener.accept() {
@@ -106,6 +113,12 @@ impl Qemu {
             .set_nonblocking(false)
             .map_err(|e| format!("QEMU's USART1: {e}"))?;
         Ok((q, Link::new(OwnedFd::from(stream))))
+    }
+
+    /// Whether QEMU gets SIGKILL when skinbot's process ends (util-linux's `setpriv` was on
+    /// the PATH); without it, the image's watchdog ends it.
+    pub fn dies_with_skinbot(&self) -> bool {
+        self.pdeathsig
     }
 
     /// QEMU's process id.

@@ -12,6 +12,9 @@ use crate::inject::Counts;
 /// Why a PIL run could not go on.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// The scenario does not fit the protocol (a period longer than 4.29 s).
+    #[error("the scenario cannot be sent to the firmware: {0}")]
+    Config(String),
     /// The firmware refused the configuration.
     #[error("the firmware refused the configuration: {0}")]
     Refused(String),
@@ -30,7 +33,8 @@ pub struct Stop {
     pub t: f64,
     /// Its tick.
     pub tick: u64,
-    /// Why (`link_lost`, `not_configured`).
+    /// Why: the firmware's `link_lost` (or `not_configured`), or the host's `no_answer` (no
+    /// usable answer for 5 periods: the firmware's 3, one at zero torque, and one more).
     pub code: &'static str,
 }
 

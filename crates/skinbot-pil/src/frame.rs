@@ -233,9 +233,11 @@ pub fn encode(frame: &Frame, out: &mut [u8; MAX_WIRE]) -> usize {
 }
 
 /// The frame of one segment of the wire (the COBS bytes between two zeros), or why it is
-/// refused. Checked in this order: COBS, the CRC-32, the version, the kind and its length.
+/// refused. Checked in this order: its length (`too_long`), COBS, a frame too short to hold
+/// a CRC (`length`), the CRC-32, the version, the kind and its length.
 pub fn decode(segment: &[u8]) -> Result<Frame, Refusal> {
-    if segment.len() > MAX_WIRE {
+    // the longest frame's COBS bytes, without its two zeros
+    if segment.len() > MAX_WIRE - 2 {
         return Err(Refusal::TooLong);
     }
     let mut buf = [0u8; MAX_WIRE];

@@ -84,6 +84,16 @@ fn every_frame_round_trips_at_its_documented_length() {
             }),
             COMMAND_LEN,
         ),
+        (
+            Frame::ConfigReply(ConfigReply {
+                seq: 4,
+                ok: false,
+                param: *b"k2\0\0\0\0\0\0\0\0\0\0\0\0\0\0",
+                index: 1,
+                value: 0.25,
+            }),
+            CONFIG_REPLY_LEN,
+        ),
     ];
     for (f, len) in frames {
         let w = wire(&f);
@@ -250,4 +260,21 @@ fn a_station_not_configured_or_badly_configured_stops() {
         command(&mut st, seg(&wire(&Frame::Sample(sample(1))))).status,
         Status::Stopped
     );
+}
+
+#[test]
+fn a_controller_fault_is_answered_with_its_last_good_torque() {
+    let mut st = configured(ControllerCode::BlfFuzzy);
+    let ok = command(&mut st, seg(&wire(&Frame::Sample(sample(1)))));
+    assert_eq!(ok.status, Status::Ok);
+    // 2 cm off the reference: the barrier (b = 5 mm) is reached, the controller faults
+    let mut far = sample(2);
+    far.x_d[0] += 0.02;
+    let c = command(&mut st, seg(&wire(&Frame::Sample(far))));
+    assert_eq!((c.status, c.code, c.seq), (Status::Fault, 5, 2));
+    assert_eq!(fault_guard(c.code), "barrier");
+    assert_eq!(c.tau, ok.tau);
+    // a fault is not a refusal: the next sample runs
+    let c = command(&mut st, seg(&wire(&Frame::Sample(sample(3)))));
+    assert_eq!((c.status, c.refused), (Status::Ok, 0));
 }
