@@ -11,15 +11,13 @@ use skinbot_pil::{decode, encode, Command as Answer, Frame, Refusal, Sample, Sta
 use skinbot_pil_host::qemu::Qemu;
 use skinbot_workspace::{pil_image, scratch, skinbot, skinbot_bin, workspace_root};
 
+use crate::common::json;
+
 fn paper() -> String {
     workspace_root()
         .join("scenarios/paper.toml")
         .display()
         .to_string()
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 fn qemu_args(image: &Path) -> Vec<String> {
@@ -204,21 +202,22 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
     }
 }
 
+/// The paper's first 2 s in PIL with a burst of lost frames (T,N), its summary at `summary`.
+fn burst(dir: &Path, t_n: &str, summary: &str) -> skinbot_workspace::Output {
+    let args = [
+        "--set",
+        "simulation.duration_s=2",
+        "--drop-burst",
+        t_n,
+        "--no-log",
+    ];
+    pil(dir, &[&args[..], &["--summary", summary]].concat())
+}
+
 #[test]
 fn a_burst_of_four_lost_frames_stops_the_firmware_and_three_do_not() {
     let dir = scratch("pil_burst");
-    let o = pil(
-        &dir,
-        &[
-            "--set",
-            "simulation.duration_s=2",
-            "--drop-burst",
-            "1,4",
-            "--no-log",
-            "--summary",
-            "s.json",
-        ],
-    );
+    let o = burst(&dir, "1,4", "s.json");
     assert_eq!(o.code, 3, "{}{}", o.stdout, o.stderr);
     assert!(
         o.stderr
@@ -232,18 +231,7 @@ fn a_burst_of_four_lost_frames_stops_the_firmware_and_three_do_not() {
     assert_eq!(s["completed"], false);
     // five lost: the firmware never hears of it in time; the host holds 3 periods, applies
     // zero torque for one, and stops on the fifth
-    let o = pil(
-        &dir,
-        &[
-            "--set",
-            "simulation.duration_s=2",
-            "--drop-burst",
-            "1,5",
-            "--no-log",
-            "--summary",
-            "s5.json",
-        ],
-    );
+    let o = burst(&dir, "1,5", "s5.json");
     assert_eq!(o.code, 3, "{}{}", o.stdout, o.stderr);
     assert!(
         o.stderr
@@ -259,16 +247,7 @@ fn a_burst_of_four_lost_frames_stops_the_firmware_and_three_do_not() {
         ),
         (Some("no_answer"), Some(1004))
     );
-    let o = pil(
-        &dir,
-        &[
-            "--set",
-            "simulation.duration_s=2",
-            "--drop-burst",
-            "1,3",
-            "--no-log",
-        ],
-    );
+    let o = burst(&dir, "1,3", "s3.json");
     assert_eq!(o.code, 0, "{}{}", o.stdout, o.stderr);
     assert!(o.stdout.contains("held 3 "), "{}", o.stdout);
 }

@@ -6,12 +6,12 @@
 
 use std::path::Path;
 
-use serde_json::Value;
 use skinbot_workspace::{
     assert_one_line_error, paper_scenario, scratch, skinbot, skinbot_bin, workspace_root, Output,
 };
 
 use crate::common::figure::{assert_legends_clear, check_figure, Kind};
+use crate::common::json;
 
 fn fixture() -> String {
     workspace_root()
@@ -40,10 +40,6 @@ fn skinbot_env(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> Output {
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
         stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
     }
-}
-
-fn json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
 #[test]
