@@ -23,7 +23,8 @@ cargo build --release --locked --target thumbv7em-none-eabihf
 elf=target/thumbv7em-none-eabihf/release/skinbot-fw
 echo "flash and RAM (text = flash, data + bss = static RAM):"
 arm-none-eabi-size "$elf" target/thumbv7em-none-eabihf/release/no-panic-check \
-  target/thumbv7em-none-eabihf/release/skinbot-pil
+  target/thumbv7em-none-eabihf/release/skinbot-pil-musca-b1 \
+  target/thumbv7em-none-eabihf/release/skinbot-pil-netduinoplus2
 
 out=target/firmware-output.txt
 timeout 120 qemu-system-arm -M mps2-an386 -nographic -semihosting-config enable=on,target=native \

@@ -20,8 +20,8 @@ else
   echo "note: no python3; the independent Python MCAP reader is skipped"
 fi
 
-# The PIL tests run the firmware under QEMU's netduinoplus2: qemu-system-arm and the
-# Cortex-M4F target (firmware/run.sh installs the same; the tests build the image).
+# The PIL tests run the firmware under QEMU's musca-b1 and netduinoplus2: qemu-system-arm and the
+# Cortex-M4F target (firmware/run.sh installs the same; the tests build the images).
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
   echo "installing qemu-system-arm from Debian's packages (the PIL tests run the firmware under it)"
   if [ "$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi

@@ -1,15 +1,15 @@
-//! Processor in the loop: `skinbot pil` against the PIL image under QEMU (netduinoplus2), a
-//! board emulated on a pseudo-terminal, the firmware's refusals, its watchdog, and QEMU's
-//! lifetime under signals.
+//! Processor in the loop: `skinbot pil` against the PIL images under QEMU (musca-b1, the
+//! default, and netduinoplus2), a board emulated on a pseudo-terminal, the firmware's
+//! refusals, its watchdog, and QEMU's lifetime under signals.
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use skinbot_pil::{decode, encode, Command as Answer, Frame, Refusal, Sample, Station, Status};
-use skinbot_pil_host::qemu::Qemu;
-use skinbot_workspace::{pil_image, scratch, skinbot, skinbot_bin, workspace_root};
+use skinbot_pil_host::qemu::{Machine, Qemu};
+use skinbot_workspace::{pil_images, scratch, skinbot, skinbot_bin, workspace_root};
 
 use crate::common::json;
 
@@ -20,23 +20,39 @@ fn paper() -> String {
         .to_string()
 }
 
-fn qemu_args(image: &Path) -> Vec<String> {
+/// `machine`'s PIL image, built.
+fn image(machine: Machine) -> PathBuf {
+    pil_images().join(machine.image())
+}
+
+fn qemu_args(machine: Machine) -> Vec<String> {
     vec![
         "--qemu".into(),
+        "--machine".into(),
+        machine.name().into(),
         "--image".into(),
-        image.display().to_string(),
+        image(machine).display().to_string(),
     ]
 }
 
-/// `skinbot pil paper.toml --qemu ARGS` in `dir`.
-fn pil(dir: &Path, args: &[&str]) -> skinbot_workspace::Output {
-    let image = pil_image();
+/// `skinbot pil paper.toml --qemu --machine M ARGS` in `dir`.
+fn pil_on(machine: Machine, dir: &Path, args: &[&str]) -> skinbot_workspace::Output {
     let p = paper();
     let mut all: Vec<&str> = vec!["pil", &p];
-    let q = qemu_args(&image);
+    let q = qemu_args(machine);
     all.extend(q.iter().map(String::as_str));
     all.extend_from_slice(args);
     skinbot(dir, &all)
+}
+
+/// `skinbot pil paper.toml --qemu ARGS` in `dir`, on the default machine (musca-b1).
+fn pil(dir: &Path, args: &[&str]) -> skinbot_workspace::Output {
+    pil_on(Machine::MuscaB1, dir, args)
+}
+
+/// QEMU with `machine`'s image, and the link to it.
+fn start(machine: Machine) -> (Qemu, skinbot_pil_host::link::Link) {
+    Qemu::start(&image(machine), machine).unwrap()
 }
 
 /// Whether process `pid` is gone (or a zombie no one reaped: it runs no more).
@@ -101,6 +117,48 @@ fn the_paper_run_in_pil_is_the_host_f32_controller_bit_for_bit() {
         assert!(out.status.success(), "{text}");
         assert!(text.contains("/pil 2000"), "{text}");
     }
+}
+
+#[test]
+fn the_two_boards_answer_alike_to_the_bit() {
+    // the same image code on two chips and two UARTs: the STM32F405's USART1 and the
+    // Musca-B1's PL011. Equal torques on every period make equal trajectories, so equal
+    // summaries, to the last digit
+    let dir = scratch("pil_boards");
+    let mut summaries = Vec::new();
+    for machine in Machine::ALL {
+        let file = format!("{}.json", machine.name());
+        let o = pil_on(
+            machine,
+            &dir,
+            &[
+                "--set",
+                "simulation.duration_s=2",
+                "--no-log",
+                "--summary",
+                &file,
+            ],
+        );
+        assert_eq!(o.code, 0, "{machine:?}: {}{}", o.stdout, o.stderr);
+        assert!(
+            o.stdout.contains(&format!("QEMU {} (pid", machine.name())),
+            "{}",
+            o.stdout
+        );
+        let mut s = json(&dir.join(file));
+        let p = s["pil"].take();
+        assert_eq!(p["machine"], machine.name());
+        assert_eq!(p["exchanges"], 2_000, "{machine:?}");
+        assert_eq!(p["mismatches"], 0, "{machine:?}: {}", p["first_mismatch"]);
+        assert_eq!(p["refused_by_firmware"], 0, "{machine:?}");
+        // each board's meter counts the same step's instructions
+        let cost = p["cost_mean"].as_f64().unwrap();
+        assert!((1_500.0..3_000.0).contains(&cost), "{machine:?}: {cost}");
+        summaries.push((s, cost));
+    }
+    let ((musca, c1), (stm32, c2)) = (&summaries[0], &summaries[1]);
+    assert_eq!(musca, stm32);
+    assert!((c1 - c2).abs() < 20.0, "{c1} {c2}");
 }
 
 #[test]
@@ -256,9 +314,8 @@ fn a_burst_of_four_lost_frames_stops_the_firmware_and_three_do_not() {
 fn the_sliding_mode_runs_on_the_firmware_and_late_frames_are_refused_as_late() {
     let dir = scratch("pil_smc");
     let smc = workspace_root().join("scenarios/paper-smc.toml");
-    let image = pil_image();
     let mut args = vec!["pil".to_string(), smc.display().to_string()];
-    args.extend(qemu_args(&image));
+    args.extend(qemu_args(Machine::MuscaB1));
     for a in [
         "--set",
         "simulation.duration_s=1",
@@ -330,7 +387,7 @@ fn sample(seq: u32) -> Sample {
 
 #[test]
 fn the_firmware_refuses_garbage_truncated_and_wrong_version_frames_and_counts_them() {
-    let (mut q, mut link) = Qemu::start(&pil_image()).unwrap();
+    let (mut q, mut link) = start(Machine::MuscaB1);
     let scenario = skinbot_scenario::Scenario::load(Path::new(&paper())).unwrap();
     let cfg = skinbot_pil::Config::of(
         skinbot_pil::ControllerCode::BlfFuzzy,
@@ -338,7 +395,7 @@ fn the_firmware_refuses_garbage_truncated_and_wrong_version_frames_and_counts_th
         scenario.smc(),
     )
     .unwrap();
-    // the USART drops what comes before the firmware enables it: configure until answered
+    // the UART may drop what comes before the firmware enables it: configure until answered
     let start = Instant::now();
     'configured: for attempt in 0u32.. {
         let cfg = skinbot_pil::Config {
@@ -425,7 +482,14 @@ fn the_firmware_refuses_garbage_truncated_and_wrong_version_frames_and_counts_th
 
 #[test]
 fn the_image_ends_itself_when_the_host_is_gone() {
-    let (mut q, mut link) = Qemu::start(&pil_image()).unwrap();
+    // both boards: their SysTicks run at 40 and 168 MHz, each with its own reload
+    for machine in Machine::ALL {
+        watchdog_ends(machine);
+    }
+}
+
+fn watchdog_ends(machine: Machine) {
+    let (mut q, mut link) = start(machine);
     // a frame, answered (the firmware is up), then the host's end closes without a word
     let start = Instant::now();
     loop {
@@ -442,8 +506,8 @@ fn the_image_ends_itself_when_the_host_is_gone() {
     drop(link);
     let status = q
         .wait_exit(Duration::from_secs(5))
-        .expect("QEMU still runs 5 s after the last frame");
-    assert!(status.success(), "{status}");
+        .unwrap_or_else(|| panic!("{machine:?}: QEMU still runs 5 s after the last frame"));
+    assert!(status.success(), "{machine:?}: {status}");
     // its watchdog, not a crash: no sooner than its 3.4 s (of virtual time, which runs at
     // wall-clock speed while the image sleeps)
     assert!(
@@ -457,11 +521,10 @@ fn the_image_ends_itself_when_the_host_is_gone() {
 /// Starts `skinbot pil` on the paper's 20 s, and returns it with its QEMU's pid (from the
 /// line it prints first).
 fn running_pil(dir: &Path) -> (std::process::Child, u32) {
-    let image = pil_image();
     let mut child = Command::new(skinbot_bin())
         .arg("pil")
         .arg(paper())
-        .args(qemu_args(&image))
+        .args(qemu_args(Machine::MuscaB1))
         .arg("--no-log")
         .current_dir(dir)
         .stdout(Stdio::piped())
@@ -577,6 +640,7 @@ fn a_board_on_a_serial_port_is_driven_the_same_way() {
     let s = json(&dir.join("s.json"));
     assert_eq!(s["pil"]["exchanges"], 500);
     assert_eq!(s["pil"]["mismatches"], 0);
+    assert!(s["pil"]["machine"].is_null(), "a board on --serial");
     let p = &s["pil"];
     let intact = 500 - p["to_firmware"]["corrupted"].as_u64().unwrap();
     assert!(p["to_firmware"]["corrupted"].as_u64().unwrap() > 0);
@@ -650,6 +714,17 @@ fn bad_pil_options_are_one_line_errors() {
     skinbot_workspace::assert_one_line_error(&o);
     assert!(
         o.stderr.contains("--qemu /nonexistent.elf: no such image"),
+        "{}",
+        o.stderr
+    );
+    let o = skinbot(
+        &dir,
+        &["pil", &paper(), "--qemu", "--machine", "pdp11", "--no-log"],
+    );
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains("\"pdp11\": must be one of musca-b1, netduinoplus2"),
         "{}",
         o.stderr
     );

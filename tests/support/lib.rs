@@ -150,11 +150,12 @@ pub fn python_reader(log: &std::path::Path, args: &[&std::ffi::OsStr]) -> Option
     Some(text)
 }
 
-/// The PIL image (`firmware/pil`, for QEMU's netduinoplus2), built first if needed
-/// (`cargo build --release` in the firmware workspace, for thumbv7em-none-eabihf: the build
-/// `firmware/run.sh` made, so nothing is compiled twice). `qemu-system-arm` must be on the
-/// PATH: `firmware/run.sh` and `scripts/test.sh` install it.
-pub fn pil_image() -> PathBuf {
+/// The PIL images' directory (`firmware/pil`: `skinbot-pil-musca-b1` and
+/// `skinbot-pil-netduinoplus2`), built first if needed (`cargo build --release` in the firmware
+/// workspace, for thumbv7em-none-eabihf: the build `firmware/run.sh` made, so nothing is
+/// compiled twice). `qemu-system-arm` must be on the PATH: `firmware/run.sh` and
+/// `scripts/test.sh` install it.
+pub fn pil_images() -> PathBuf {
     static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     BUILT
         .get_or_init(|| {
@@ -178,7 +179,7 @@ pub fn pil_image() -> PathBuf {
                 qemu.is_ok_and(|o| o.status.success()),
                 "qemu-system-arm is not installed: scripts/test.sh and firmware/run.sh install it"
             );
-            fw.join("target/thumbv7em-none-eabihf/release/skinbot-pil")
+            fw.join("target/thumbv7em-none-eabihf/release")
         })
         .clone()
 }

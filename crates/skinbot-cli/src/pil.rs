@@ -9,14 +9,22 @@ use anyhow::Context;
 use skinbot_files::Plan;
 use skinbot_log::LogSpec;
 use skinbot_pil_host::inject::Faults;
-use skinbot_pil_host::{link::Link, qemu::Qemu, PilReport, PilSpec};
+use skinbot_pil_host::qemu::{Machine, Qemu};
+use skinbot_pil_host::{link::Link, PilReport, PilSpec};
 use skinbot_scenario::{Override, Scenario};
 
 use crate::run::{check_log_size, decimation, parse_override, Encoding};
 use crate::CliError;
 
-/// The PIL image's path in the repository, once `firmware/run.sh` has built it.
-pub const DEFAULT_IMAGE: &str = "firmware/target/thumbv7em-none-eabihf/release/skinbot-pil";
+/// Where `firmware/run.sh` puts the PIL images, a file per machine ([`Machine::image`]).
+pub const IMAGE_DIR: &str = "firmware/target/thumbv7em-none-eabihf/release";
+
+fn machine(name: &str) -> Result<Machine, String> {
+    Machine::from_name(name).ok_or_else(|| {
+        let names: Vec<_> = Machine::ALL.iter().map(|m| m.name()).collect();
+        format!("{name:?}: must be one of {}", names.join(", "))
+    })
+}
 
 /// Arguments of `skinbot pil`.
 #[derive(clap::Args, Debug)]
@@ -27,12 +35,16 @@ pub struct Args {
     /// Override a value of the scenario (as `run --set`).
     #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
     pub set: Vec<Override>,
-    /// Start the PIL image under qemu-system-arm (netduinoplus2, an STM32F405) and end it on every exit.
+    /// Start the PIL image under qemu-system-arm and end it on every exit.
     #[arg(long)]
     pub qemu: bool,
-    /// The PIL image for --qemu.
-    #[arg(long, value_name = "ELF", default_value = DEFAULT_IMAGE, requires = "qemu")]
-    pub image: PathBuf,
+    /// The QEMU machine for --qemu: musca-b1 (Arm Musca-B1, Cortex-M33, PL011 UART) or
+    /// netduinoplus2 (STM32F405, Cortex-M4F, USART1; slower under QEMU).
+    #[arg(long, value_name = "NAME", default_value = "musca-b1", value_parser = machine, requires = "qemu")]
+    pub machine: Machine,
+    /// The PIL image for --qemu [default: firmware/target/thumbv7em-none-eabihf/release/skinbot-pil-<machine>].
+    #[arg(long, value_name = "ELF", requires = "qemu")]
+    pub image: Option<PathBuf>,
     /// Drive a board through this serial port (or a pseudo-terminal).
     #[arg(long, value_name = "PATH")]
     pub serial: Option<PathBuf>,
@@ -208,7 +220,12 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let (mut qemu, mut link): (Option<Qemu>, Link) = match &a.serial {
         Some(path) => (None, Link::serial(path, a.baud).map_err(CliError::Input)?),
         None => {
-            let (q, l) = Qemu::start(&a.image).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
+            let image = a
+                .image
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(IMAGE_DIR).join(a.machine.image()));
+            let (q, l) =
+                Qemu::start(&image, a.machine).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
             (Some(q), l)
         }
     };
@@ -218,7 +235,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         s.kind().name(),
         match (&a.serial, &qemu) {
             (Some(p), _) => format!("{} at {} baud", p.display(), a.baud),
-            (None, Some(q)) => format!("QEMU netduinoplus2 (pid {})", q.pid()),
+            (None, Some(q)) => format!("QEMU {} (pid {})", a.machine.name(), q.pid()),
             _ => String::new(),
         },
         s.simulation().steps()
@@ -270,10 +287,13 @@ pub fn main(a: Args) -> Result<(), CliError> {
     if let Some(path) = &a.summary {
         let mut v = serde_json::to_value(&run.summary).context("cannot encode the summary")?;
         if let Some(m) = v.as_object_mut() {
-            m.insert(
-                "pil".into(),
-                serde_json::to_value(&run.report).context("cannot encode the summary")?,
-            );
+            let mut pil = serde_json::to_value(&run.report).context("cannot encode the summary")?;
+            // which board: the QEMU machine, or null for a board on --serial
+            if let Some(p) = pil.as_object_mut() {
+                let machine = a.serial.is_none().then(|| a.machine.name());
+                p.insert("machine".into(), serde_json::json!(machine));
+            }
+            m.insert("pil".into(), pil);
         }
         let text = serde_json::to_string_pretty(&v).context("cannot encode the summary")?;
         skinbot_files::write_file(path, text.as_bytes())?;

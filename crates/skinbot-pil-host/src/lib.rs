@@ -62,7 +62,7 @@ fn configure(
     };
     let cfg = Config::of(code, s.blf(), s.smc()).map_err(|e| Error::Config(e.to_string()))?;
     let mut out = [0u8; MAX_WIRE];
-    // sent again every 100 ms until answered (a USART drops what comes before it is enabled),
+    // sent again every 100 ms until answered (a UART drops what comes before it is enabled),
     // each time with the next seq; only the answer to the latest counts
     let start = std::time::Instant::now();
     let mut attempt = 0u32;

@@ -1,5 +1,5 @@
-//! The PIL image under QEMU's netduinoplus2, its USART1 on a Unix socket that skinbot listens
-//! on.
+//! The PIL image under QEMU (Arm's Musca-B1 or the Netduino Plus 2), its UART on a Unix
+//! socket that skinbot listens on.
 //! QEMU never outlives skinbot: it is killed when [`Qemu`] drops (every return and unwind
 //! path), it gets SIGKILL from the kernel when skinbot's process ends for any reason, a
 //! SIGKILL included (`PR_SET_PDEATHSIG`), and the image's own watchdog ends it 3.4 s after
@@ -23,9 +23,53 @@ fn which(name: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// The QEMU machine: the Netduino Plus 2, an STM32F405 (Cortex-M4F at 168 MHz), its USART1
-/// on QEMU's first serial port.
-pub const MACHINE: &str = "netduinoplus2";
+/// The QEMU machines the PIL image is built for (`firmware/pil/src/bin/`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Machine {
+    /// Arm's Musca-B1: a Cortex-M33 with FPU and DSP (it runs the thumbv7em-none-eabihf
+    /// build), UART0 a PL011 with a 16-byte receive FIFO. The fast one under QEMU: its UART
+    /// takes bytes while the CPU is elsewhere.
+    MuscaB1,
+    /// The Netduino Plus 2: an STM32F405 (Cortex-M4F at 168 MHz), its USART1. QEMU hands it
+    /// one byte per wakeup of its I/O thread, about 2.3 times slower.
+    Netduinoplus2,
+}
+
+impl Machine {
+    /// Every machine, the default first.
+    pub const ALL: [Machine; 2] = [Machine::MuscaB1, Machine::Netduinoplus2];
+
+    /// QEMU's name for it (`-M`), and the CLI's.
+    pub fn name(self) -> &'static str {
+        match self {
+            Machine::MuscaB1 => "musca-b1",
+            Machine::Netduinoplus2 => "netduinoplus2",
+        }
+    }
+
+    /// The machine called `name`.
+    pub fn from_name(name: &str) -> Option<Machine> {
+        Machine::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Its image's file name in `firmware/target/thumbv7em-none-eabihf/release/`.
+    pub fn image(self) -> &'static str {
+        match self {
+            Machine::MuscaB1 => "skinbot-pil-musca-b1",
+            Machine::Netduinoplus2 => "skinbot-pil-netduinoplus2",
+        }
+    }
+
+    /// `-icount shift=N`: an instruction takes 2^N ns of virtual time, chosen so that SysTick
+    /// (at the core clock, 40 or 168 MHz) ticks about 0.65 times an instruction and the
+    /// image's meter resolves the step's instructions to 2 or so.
+    fn icount_shift(self) -> u32 {
+        match self {
+            Machine::MuscaB1 => 4,
+            Machine::Netduinoplus2 => 2,
+        }
+    }
+}
 
 /// The QEMU program.
 pub const QEMU: &str = "qemu-system-arm";
@@ -41,19 +85,20 @@ pub struct Qemu {
 }
 
 impl Qemu {
-    /// Starts `image` under QEMU and returns it with the link to its USART1.
-    pub fn start(image: &Path) -> Result<(Qemu, Link), String> {
+    /// Starts `image` under QEMU's `machine` and returns it with the link to its UART.
+    pub fn start(image: &Path, machine: Machine) -> Result<(Qemu, Link), String> {
         if !image.is_file() {
             return Err(format!(
-                "--qemu {}: no such image (build it with `bash firmware/run.sh`, or `cargo build --release --target thumbv7em-none-eabihf --bin skinbot-pil` in firmware/)",
-                image.display()
+                "--qemu {}: no such image (build it with `bash firmware/run.sh`, or `cargo build --release --target thumbv7em-none-eabihf --bin {}` in firmware/)",
+                image.display(),
+                machine.image()
             ));
         }
         let dir = tempfile::Builder::new()
             .prefix("skinbot-pil-")
             .tempdir()
             .map_err(|e| format!("cannot make a directory for QEMU's socket: {e}"))?;
-        let sock: PathBuf = dir.path().join("usart1.sock");
+        let sock: PathBuf = dir.path().join("uart.sock");
         let listener = UnixListener::bind(&sock)
             .map_err(|e| format!("cannot listen on {}: {e}", sock.display()))?;
         listener
@@ -71,14 +116,14 @@ impl Qemu {
             }
             None => Command::new(QEMU),
         };
-        cmd.args(["-M", MACHINE, "-display", "none", "-monitor", "none"])
+        cmd.args(["-M", machine.name(), "-display", "none", "-monitor", "none"])
             .args([
                 "-chardev",
-                &format!("socket,id=usart1,path={}", sock.display()),
+                &format!("socket,id=uart,path={}", sock.display()),
             ])
-            .args(["-serial", "chardev:usart1"])
+            .args(["-serial", "chardev:uart"])
             .args(["-semihosting-config", "enable=on,target=native"])
-            .args(["-icount", "shift=0"])
+            .args(["-icount", &format!("shift={}", machine.icount_shift())])
             .arg("-kernel")
             .arg(image)
             .stdin(Stdio::null())
@@ -97,21 +142,21 @@ impl Qemu {
             match listener.accept() {
                 Ok((s, _)) => break s,
                 Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {}
-                Err(e) => return Err(format!("QEMU's USART1 did not connect: {e}")),
+                Err(e) => return Err(format!("QEMU's UART did not connect: {e}")),
             }
             if let Ok(Some(status)) = q.child.try_wait() {
                 return Err(format!("{QEMU} exited at start ({status}): {}", q.output()));
             }
             if start.elapsed() > CONNECT {
                 return Err(format!(
-                    "{QEMU} did not connect its USART1 within {CONNECT:?}"
+                    "{QEMU} did not connect its UART within {CONNECT:?}"
                 ));
             }
             std::thread::sleep(Duration::from_millis(5));
         };
         stream
             .set_nonblocking(false)
-            .map_err(|e| format!("QEMU's USART1: {e}"))?;
+            .map_err(|e| format!("QEMU's UART: {e}"))?;
         Ok((q, Link::new(OwnedFd::from(stream))))
     }
 
