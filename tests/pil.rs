@@ -162,6 +162,26 @@ fn the_two_boards_answer_alike_to_the_bit() {
 }
 
 #[test]
+fn bare_qemu_runs_the_musca_b1_image_where_firmware_run_sh_builds_it() {
+    // from the repository's root, as the README says: no --machine, no --image
+    pil_images();
+    let o = skinbot(
+        &workspace_root(),
+        &[
+            "pil",
+            &paper(),
+            "--qemu",
+            "--set",
+            "simulation.duration_s=0.5",
+            "--no-log",
+        ],
+    );
+    assert_eq!(o.code, 0, "{}{}", o.stdout, o.stderr);
+    assert!(o.stdout.contains("on QEMU musca-b1 (pid"), "{}", o.stdout);
+    assert!(o.stdout.contains("pil: 500 exchanges"), "{}", o.stdout);
+}
+
+#[test]
 fn injected_faults_are_counted_exactly_and_the_run_completes() {
     let dir = scratch("pil_faults");
     let o = pil(
@@ -508,11 +528,11 @@ fn watchdog_ends(machine: Machine) {
         .wait_exit(Duration::from_secs(5))
         .unwrap_or_else(|| panic!("{machine:?}: QEMU still runs 5 s after the last frame"));
     assert!(status.success(), "{machine:?}: {status}");
-    // its watchdog, not a crash: no sooner than its 3.4 s (of virtual time, which runs at
-    // wall-clock speed while the image sleeps)
+    // its watchdog, not a crash: no sooner than its 3.3 to 3.4 s (of virtual time, which runs
+    // at wall-clock speed while the image sleeps)
     assert!(
-        last.elapsed() > Duration::from_secs(3),
-        "{:?}",
+        last.elapsed() > Duration::from_millis(3_250),
+        "{machine:?}: {:?}",
         last.elapsed()
     );
     assert!(q.output().contains("watchdog"));
@@ -728,6 +748,46 @@ fn bad_pil_options_are_one_line_errors() {
         "{}",
         o.stderr
     );
+    // an image for the other machine (it would lock QEMU's CPU up at reset)
+    let stm32 = image(Machine::Netduinoplus2);
+    let o = skinbot(
+        &dir,
+        &[
+            "pil",
+            &paper(),
+            "--qemu",
+            "--image",
+            stm32.to_str().unwrap(),
+            "--no-log",
+        ],
+    );
+    assert_eq!(o.code, 1, "{}", o.stderr);
+    skinbot_workspace::assert_one_line_error(&o);
+    assert!(
+        o.stderr.contains(
+            "its entry point 0x08000401 is outside musca-b1's flash (0x10000000 to 0x12000000): an image for netduinoplus2 (--machine netduinoplus2)"
+        ),
+        "{}",
+        o.stderr
+    );
+    // QEMU's options with --serial, and the serial port's with --qemu
+    for args in [
+        vec!["--serial", "/dev/null", "--machine", "netduinoplus2"],
+        vec!["--serial", "/dev/null", "--image", "x.elf"],
+        vec!["--qemu", "--baud", "9600"],
+    ] {
+        let p = paper();
+        let o = skinbot(
+            &dir,
+            &[&["pil", p.as_str(), "--no-log"][..], &args].concat(),
+        );
+        assert_eq!(o.code, 2, "{args:?}: {}", o.stderr);
+        assert!(
+            o.stderr.contains("cannot be used with"),
+            "{args:?}: {}",
+            o.stderr
+        );
+    }
     let walk = workspace_root().join("scenarios/fuselage-walk.toml");
     let o = skinbot(&dir, &["pil", walk.to_str().unwrap(), "--qemu"]);
     assert_eq!(o.code, 2);

@@ -40,10 +40,17 @@ pub struct Args {
     pub qemu: bool,
     /// The QEMU machine for --qemu: musca-b1 (Arm Musca-B1, Cortex-M33, PL011 UART) or
     /// netduinoplus2 (STM32F405, Cortex-M4F, USART1; slower under QEMU).
-    #[arg(long, value_name = "NAME", default_value = "musca-b1", value_parser = machine, requires = "qemu")]
+    #[arg(
+        long,
+        value_name = "NAME",
+        default_value = "musca-b1",
+        value_parser = machine,
+        requires = "qemu",
+        conflicts_with = "serial"
+    )]
     pub machine: Machine,
     /// The PIL image for --qemu [default: firmware/target/thumbv7em-none-eabihf/release/skinbot-pil-<machine>].
-    #[arg(long, value_name = "ELF", requires = "qemu")]
+    #[arg(long, value_name = "ELF", requires = "qemu", conflicts_with = "serial")]
     pub image: Option<PathBuf>,
     /// Drive a board through this serial port (or a pseudo-terminal).
     #[arg(long, value_name = "PATH")]
@@ -53,7 +60,8 @@ pub struct Args {
         long,
         value_name = "N",
         default_value_t = 2_000_000,
-        requires = "serial"
+        requires = "serial",
+        conflicts_with = "qemu"
     )]
     pub baud: u32,
     /// Probability that a frame is lost, in each direction.

@@ -60,6 +60,44 @@ impl Machine {
         }
     }
 
+    /// Where its flash is (start, end): the image's entry point must be in it.
+    fn flash(self) -> (u32, u32) {
+        match self {
+            Machine::MuscaB1 => (0x1000_0000, 0x1200_0000),
+            Machine::Netduinoplus2 => (0x0800_0000, 0x0810_0000),
+        }
+    }
+
+    /// Checks that `image` is a 32-bit little-endian ARM ELF whose entry point is in this
+    /// machine's flash (an image for the other machine locks QEMU's CPU up at reset).
+    fn check_image(self, image: &Path) -> Result<(), String> {
+        let shown = image.display();
+        let mut head = [0u8; 0x1C];
+        std::fs::File::open(image)
+            .and_then(|mut f| f.read_exact(&mut head))
+            .map_err(|e| format!("--image {shown}: cannot read its ELF header: {e}"))?;
+        let half = |at: usize| u16::from_le_bytes([head[at], head[at + 1]]);
+        if head[..4] != *b"\x7fELF" || head[4] != 1 || head[5] != 1 || half(0x12) != 40 {
+            return Err(format!(
+                "--image {shown}: not a 32-bit little-endian ARM ELF (the PIL images are firmware/pil's)"
+            ));
+        }
+        let entry = u32::from_le_bytes([head[0x18], head[0x19], head[0x1A], head[0x1B]]);
+        let within = |m: Machine| (m.flash().0..m.flash().1).contains(&entry);
+        if within(self) {
+            return Ok(());
+        }
+        let (start, end) = self.flash();
+        let hint = match Machine::ALL.into_iter().find(|&m| within(m)) {
+            Some(m) => format!(": an image for {} (--machine {})", m.name(), m.name()),
+            None => String::new(),
+        };
+        Err(format!(
+            "--image {shown}: its entry point {entry:#010x} is outside {}'s flash ({start:#010x} to {end:#010x}){hint}",
+            self.name()
+        ))
+    }
+
     /// `-icount shift=N`: an instruction takes 2^N ns of virtual time, chosen so that SysTick
     /// (at the core clock, 40 or 168 MHz) ticks about 0.65 times an instruction and the
     /// image's meter resolves the step's instructions to 2 or so.
@@ -94,6 +132,7 @@ impl Qemu {
                 machine.image()
             ));
         }
+        machine.check_image(image)?;
         let dir = tempfile::Builder::new()
             .prefix("skinbot-pil-")
             .tempdir()

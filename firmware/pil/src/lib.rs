@@ -6,9 +6,9 @@
 //!
 //! - Waiting for a byte, the CPU spins on the ring (RAM only: under QEMU a device register
 //!   takes its I/O thread's lock), then sleeps in `wfi` until an interrupt.
-//! - The watchdog: with no byte received for [`WATCHDOG_PERIODS`] SysTick periods of 0.1 s,
-//!   the image exits through semihosting, so that a host killed without warning leaves no QEMU
-//!   behind. Under `-icount` virtual time runs at wall-clock speed while the CPU sleeps.
+//! - The watchdog: with no byte received for [`WATCHDOG_PERIODS`] SysTick periods of 0.1 s
+//!   (3.3 to 3.4 s: the wait starts within a period), the image exits through semihosting, so
+//!   that a host killed without warning leaves no QEMU behind. Under `-icount` virtual time runs at wall-clock speed while the CPU sleeps.
 //! - The step's cost: on a board, the DWT cycle counter's cycles; under QEMU (no DWT), SysTick
 //!   ticks around the controller step, converted to instructions by a calibration loop of
 //!   known length (under `-icount` one instruction is a fixed time, so ticks count them).
@@ -42,7 +42,7 @@ static RX_TAIL: AtomicU32 = AtomicU32::new(0);
 /// SysTick periods, for the watchdog.
 static PERIODS: AtomicU32 = AtomicU32::new(0);
 
-/// SysTick periods without a byte before the watchdog ends the image (3.4 s).
+/// SysTick periods without a byte before the watchdog ends the image (3.3 to 3.4 s).
 pub const WATCHDOG_PERIODS: u32 = 34;
 /// Polls of the ring before a wait sleeps: the next byte of a frame comes within them.
 const SPIN: u32 = 5_000;
@@ -119,9 +119,16 @@ fn ticks(reload: u32, f: &mut dyn FnMut()) -> u32 {
     }
 }
 
-/// The controller step's cost. On a board, its cycles by the DWT cycle counter; under QEMU,
-/// which has none (the counter stays at 0), its SysTick ticks less an empty closure's, scaled
-/// by the calibration loop's instructions per tick: instructions under `-icount`.
+/// [`ticks`] with interrupts masked, so that no interrupt handler's instructions count as the
+/// step's (in lockstep nothing arrives during the step; a PL011 keeps what does in its FIFO).
+fn masked_ticks(reload: u32, f: &mut dyn FnMut()) -> u32 {
+    cortex_m::interrupt::free(|_| ticks(reload, f))
+}
+
+/// The controller step's cost, measured with interrupts masked. On a board, its cycles by the
+/// DWT cycle counter; under QEMU, which has none (the counter stays at 0), its SysTick ticks
+/// less an empty closure's, scaled by the calibration loop's instructions per tick:
+/// instructions under `-icount`.
 struct Systick {
     reload: u32,
     empty: u32,
@@ -132,11 +139,13 @@ struct Systick {
 impl Meter for Systick {
     fn measure(&mut self, f: &mut dyn FnMut()) -> u32 {
         if self.dwt {
-            let start = DWT::cycle_count();
-            f();
-            return DWT::cycle_count().wrapping_sub(start);
+            return cortex_m::interrupt::free(|_| {
+                let start = DWT::cycle_count();
+                f();
+                DWT::cycle_count().wrapping_sub(start)
+            });
         }
-        let t = ticks(self.reload, f).saturating_sub(self.empty);
+        let t = masked_ticks(self.reload, f).saturating_sub(self.empty);
         let insns =
             u64::from(t) * u64::from(CALIBRATION_INSNS) / u64::from(self.calib_ticks.max(1));
         u32::try_from(insns).unwrap_or(u32::MAX)
@@ -159,7 +168,8 @@ pub fn run<U: Uart>(mut uart: U) -> ! {
     let c0 = DWT::cycle_count();
     cortex_m::asm::delay(1000);
     let has_dwt = DWT::cycle_count() != c0;
-    // a SysTick period of 0.1 s (within the 24-bit counter up to 167 MHz)
+    // a SysTick period of 0.1 s, or the 24-bit counter's longest, 2^24 ticks, for a clock over
+    // 167.77 MHz (99.9 ms at 168 MHz)
     let reload = (U::CORE_HZ / 10).clamp(2, 1 << 24) - 1;
     let mut syst = cp.SYST;
     syst.set_clock_source(SystClkSource::Core);
@@ -169,12 +179,12 @@ pub fn run<U: Uart>(mut uart: U) -> ! {
     syst.enable_counter();
     uart.start();
 
-    let calib_ticks = ticks(reload, &mut || unsafe {
+    let calib_ticks = masked_ticks(reload, &mut || unsafe {
         asm!("1:", "nop", "nop", "subs {n}, {n}, #1", "bne 1b", n = inout(reg) CALIBRATION_INSNS / 4 => _, options(nomem, nostack));
     });
     let mut meter = Systick {
         reload,
-        empty: ticks(reload, &mut || {}),
+        empty: masked_ticks(reload, &mut || {}),
         calib_ticks,
         dwt: has_dwt,
     };

@@ -21,6 +21,7 @@ const LCR_H: usize = UART0 + 0x2C;
 const CR: usize = UART0 + 0x30;
 const IFLS: usize = UART0 + 0x34;
 const IMSC: usize = UART0 + 0x38;
+const ICR: usize = UART0 + 0x44;
 /// FR: receive FIFO empty, transmit FIFO full.
 const RXFE: u32 = 1 << 4;
 const TXFF: u32 = 1 << 5;
@@ -31,11 +32,15 @@ const CR_ON: u32 = 1 | (1 << 8) | (1 << 9);
 /// IMSC: the receive and receive-timeout interrupts (the timeout takes what stays below the
 /// FIFO's trigger level on a board).
 const IMSC_RX: u32 = (1 << 4) | (1 << 6);
+/// ICR: every interrupt.
+const ICR_ALL: u32 = 0x7FF;
 /// 2 Mbaud from the 40 MHz UART clock: 40e6 / (16 × 2e6) = 1.25, so 1 and 0.25 × 64 = 16.
 const IBRD_2M: u32 = 1;
 const FBRD_2M: u32 = 16;
-/// UART0's receive interrupt: the SSE-200's expansion interrupt 7, NVIC line 32 + 7.
-const UART0_RX_IRQ: i16 = 39;
+/// UART0's combined interrupt (receive, receive timeout, and the rest, which stay masked):
+/// the SSE-200's expansion interrupt 12, NVIC line 32 + 12. The receive line alone (39) would
+/// miss the timeout, which a board needs for the bytes below the trigger level.
+const UART0_IRQ: i16 = 44;
 const NVIC_ISER1: usize = 0xE000_E104;
 
 fn reg(addr: usize) -> u32 {
@@ -58,11 +63,13 @@ impl Uart for Pl011 {
         set(IBRD, IBRD_2M);
         set(FBRD, FBRD_2M);
         set(LCR_H, LCR_8N1_FIFO);
+        // what came before the FIFOs were on (its receive interrupt stays raised otherwise)
+        set(ICR, ICR_ALL);
         // interrupt at 1/8 full (2 bytes), the rest by the receive timeout
         set(IFLS, 0);
         set(IMSC, IMSC_RX);
         set(CR, CR_ON);
-        set(NVIC_ISER1, 1 << (UART0_RX_IRQ - 32));
+        set(NVIC_ISER1, 1 << (UART0_IRQ - 32));
     }
 
     fn send(&mut self, b: u8) {
@@ -76,11 +83,12 @@ fn SysTick() {
     tick();
 }
 
-/// UART0's receive interrupt (no device crate, so the default handler dispatches): the FIFO,
-/// emptied into the ring.
+/// UART0's interrupt (no device crate, so the default handler dispatches): the FIFO, emptied
+/// into the ring. Emptying it clears both the receive and the timeout interrupt (an ICR write
+/// here instead could clear the interrupt of a byte that came after the last read).
 #[exception]
 unsafe fn DefaultHandler(irqn: i16) {
-    if irqn == UART0_RX_IRQ {
+    if irqn == UART0_IRQ {
         while reg(FR) & RXFE == 0 {
             receive((reg(DR) & 0xFF) as u8);
         }
