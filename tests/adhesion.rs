@@ -11,15 +11,19 @@ use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 fn adhesion_channel(path: &std::path::Path) -> Vec<(u64, f64, f64, String)> {
     let bytes = std::fs::read(path).unwrap();
     let mut out = Vec::new();
+    // the file's own descriptors, read once
+    let mut desc = None;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         if m.channel.topic != "/adhesion" {
             continue;
         }
-        let schema = m.channel.schema.as_ref().unwrap();
-        let pool = DescriptorPool::decode(&*schema.data).unwrap();
-        let d = pool.get_message_by_name("skinbot.Adhesion").unwrap();
-        let msg = DynamicMessage::decode(d, &*m.data).unwrap();
+        let d = desc.get_or_insert_with(|| {
+            let schema = m.channel.schema.as_ref().unwrap();
+            let pool = DescriptorPool::decode(&*schema.data).unwrap();
+            pool.get_message_by_name("skinbot.Adhesion").unwrap()
+        });
+        let msg = DynamicMessage::decode(d.clone(), &*m.data).unwrap();
         let f = |k: &str| f64::from(msg.get_field_by_name(k).unwrap().as_f32().unwrap());
         let limit = msg
             .get_field_by_name("limit")

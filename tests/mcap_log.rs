@@ -32,8 +32,13 @@ struct Read {
 }
 
 /// The fields the tests look at, from a message in either encoding: the timestamp (ns) and a
-/// `/log` message's text.
-fn fields(schema: &mcap::Schema, data: &[u8]) -> (Option<u64>, Option<String>) {
+/// `/log` message's text. `descriptors` keeps each protobuf schema's message descriptor, read
+/// from the file's FileDescriptorSet once.
+fn fields(
+    schema: &mcap::Schema,
+    data: &[u8],
+    descriptors: &mut HashMap<u16, prost_reflect::MessageDescriptor>,
+) -> (Option<u64>, Option<String>) {
     if schema.encoding == "jsonschema" {
         let v: Value = serde_json::from_slice(data).expect("every message is JSON");
         let ts = v
@@ -42,11 +47,13 @@ fn fields(schema: &mcap::Schema, data: &[u8]) -> (Option<u64>, Option<String>) {
         return (ts, v["message"].as_str().map(str::to_string));
     }
     assert_eq!(schema.encoding, "protobuf");
-    let pool = prost_reflect::DescriptorPool::decode(&*schema.data).expect("a FileDescriptorSet");
-    let d = pool
-        .get_message_by_name(&schema.name)
-        .expect("the schema's message is in its descriptors");
-    let m = prost_reflect::DynamicMessage::decode(d, data).expect("every message decodes");
+    let d = descriptors.entry(schema.id).or_insert_with(|| {
+        let pool =
+            prost_reflect::DescriptorPool::decode(&*schema.data).expect("a FileDescriptorSet");
+        pool.get_message_by_name(&schema.name)
+            .expect("the schema's message is in its descriptors")
+    });
+    let m = prost_reflect::DynamicMessage::decode(d.clone(), data).expect("every message decodes");
     let ts = m.get_field_by_name("timestamp").map(|t| {
         let t = t.as_message().unwrap();
         let s = t.get_field_by_name("seconds").unwrap().as_i64().unwrap();
@@ -96,10 +103,11 @@ fn read_back_as(path: &Path, encoding: &str) -> Read {
     let mut logs = Vec::new();
     let mut last_per: HashMap<String, u64> = HashMap::new();
     let mut last_time = 0;
+    let mut descriptors = HashMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let schema = m.channel.schema.as_ref().unwrap();
-        let (ts, text) = fields(schema, &m.data);
+        let (ts, text) = fields(schema, &m.data, &mut descriptors);
         assert_eq!(m.log_time, m.publish_time);
         let prev = last_per
             .insert(m.channel.topic.clone(), m.log_time)
