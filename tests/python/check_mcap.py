@@ -95,6 +95,26 @@ def protobuf_class(schema):
     return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
 
 
+def _fields(descriptor, cache={}):
+    """A message type's fields as (name, has presence, converter or None, repeated), worked
+    out once a type."""
+    fields = cache.get(descriptor.full_name)
+    if fields is None:
+        fields = []
+        for f in descriptor.fields:
+            if f.type == FieldDescriptor.TYPE_MESSAGE:
+                conv = as_dict
+            elif f.type == FieldDescriptor.TYPE_BYTES:
+                conv = lambda b: base64.b64encode(b).decode()
+            else:
+                conv = None
+            is_repeated = getattr(f, "is_repeated", None)
+            repeated = is_repeated if is_repeated is not None else f.label == FieldDescriptor.LABEL_REPEATED
+            fields.append((f.name, f.has_presence, conv, repeated))
+        cache[descriptor.full_name] = fields
+    return fields
+
+
 def as_dict(msg):
     """A protobuf message in Foxglove's JSON conventions: every field present but the unset
     optional ones (proto3 `optional`, and messages)."""
@@ -102,19 +122,14 @@ def as_dict(msg):
     if name in ("google.protobuf.Timestamp", "google.protobuf.Duration"):
         return {"sec": msg.seconds, "nsec": msg.nanos}
     out = {}
-    for f in msg.DESCRIPTOR.fields:
-        if f.has_presence and not msg.HasField(f.name):
+    for fname, presence, conv, repeated in _fields(msg.DESCRIPTOR):
+        if presence and not msg.HasField(fname):
             continue  # an unset optional field, left out as in Foxglove's JSON
-        v = getattr(msg, f.name)
-        if f.type == FieldDescriptor.TYPE_MESSAGE:
-            conv = as_dict
-        elif f.type == FieldDescriptor.TYPE_BYTES:
-            conv = lambda b: base64.b64encode(b).decode()
+        v = getattr(msg, fname)
+        if conv is None:
+            out[fname] = list(v) if repeated else v
         else:
-            conv = lambda x: x
-        is_repeated = getattr(f, "is_repeated", None)
-        repeated = is_repeated if is_repeated is not None else f.label == FieldDescriptor.LABEL_REPEATED
-        out[f.name] = [conv(x) for x in v] if repeated else conv(v)
+            out[fname] = [conv(x) for x in v] if repeated else conv(v)
     return out
 
 
@@ -386,17 +401,31 @@ def main() -> int:
 
 def compare(decoded, other):
     """Messages of `other` (a JSON log) equal to the decoded ones, in order; returns failures."""
+    schemas = dict(EXPECTED, **MISSION, **INSPECTION, **PIL)
+    # skinbot's own values are f32 (most of them); Foxglove's (/tf, the scenes, ...) are f64,
+    # exact. A first reading takes a skinbot message's JSON numbers to the nearest f32, so that
+    # a plain == (in C) settles the equal messages whose numbers are all f32; any other is read
+    # again as it is and decided by `equal`
+    def f32_of_text(text):
+        return f32(float(text))
+
+    def quick(topic, data):
+        f32s = schemas.get(topic, "").startswith("skinbot.")
+        return json.loads(data, parse_float=f32_of_text if f32s else float)
+
     with open(other, "rb") as f:
         theirs = [
-            (c.topic, m.log_time, json.loads(m.data))
+            (c.topic, m.log_time, m.data)
             for _, c, m in make_reader(f).iter_messages(log_time_order=False)
         ]
     if len(theirs) != len(decoded):
         print(f"{other}: {len(theirs)} messages, {len(decoded)} in the log")
         return 1
-    for mine, them in zip(decoded, theirs):
-        # skinbot's own values are f32; Foxglove's (/tf, the scenes, ...) are f64, exact
-        if not equal(mine, them, f32_values=dict(EXPECTED, **MISSION, **INSPECTION, **PIL)[mine[0]].startswith("skinbot.")):
+    for mine, (topic, t, data) in zip(decoded, theirs):
+        if mine == (topic, t, quick(topic, data)):
+            continue
+        them = (topic, t, json.loads(data))
+        if not equal(mine, them, f32_values=schemas[mine[0]].startswith("skinbot.")):
             print(f"differs from {other} at {mine[0]} t = {mine[1]} ns:\n  {mine[2]}\n  {them[2]}")
             return 1
     print(f"all {len(decoded)} messages equal those of {other}")

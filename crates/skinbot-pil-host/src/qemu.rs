@@ -2,8 +2,8 @@
 //! socket that skinbot listens on.
 //! QEMU never outlives skinbot: it is killed when [`Qemu`] drops (every return and unwind
 //! path), it gets SIGKILL from the kernel when skinbot's process ends for any reason, a
-//! SIGKILL included (`PR_SET_PDEATHSIG`), and the image's own watchdog ends it 3.4 s after
-//! its last byte.
+//! SIGKILL included (`PR_SET_PDEATHSIG`), and the image's own watchdog ends it 3.3 to 3.4 s
+//! after its last byte.
 
 use std::io::Read;
 use std::os::fd::OwnedFd;
@@ -31,7 +31,7 @@ pub enum Machine {
     /// takes bytes while the CPU is elsewhere.
     MuscaB1,
     /// The Netduino Plus 2: an STM32F405 (Cortex-M4F at 168 MHz), its USART1. QEMU hands it
-    /// one byte per wakeup of its I/O thread, about 2.3 times slower.
+    /// one byte per wakeup of its I/O thread, about 1.7 times slower.
     Netduinoplus2,
 }
 
