@@ -18,6 +18,7 @@ mod live;
 mod mcap_log;
 mod mission;
 mod pil;
+mod pil_start;
 mod plot;
 mod repo_rules;
 mod scenarios;

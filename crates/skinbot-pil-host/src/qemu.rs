@@ -125,6 +125,16 @@ pub struct Qemu {
 impl Qemu {
     /// Starts `image` under QEMU's `machine` and returns it with the link to its UART.
     pub fn start(image: &Path, machine: Machine) -> Result<(Qemu, Link), String> {
+        Qemu::start_with(image, machine, &[])
+    }
+
+    /// [`Qemu::start`] with `extra` arguments after QEMU's own (for example `-S` and `-gdb
+    /// unix:PATH` to start the image halted under QEMU's gdbstub).
+    pub fn start_with(
+        image: &Path,
+        machine: Machine,
+        extra: &[&str],
+    ) -> Result<(Qemu, Link), String> {
         if !image.is_file() {
             return Err(format!(
                 "--qemu {}: no such image (build it with `bash firmware/run.sh`, or `cargo build --release --target thumbv7em-none-eabihf --bin {}` in firmware/)",
@@ -165,6 +175,7 @@ impl Qemu {
             .args(["-icount", &format!("shift={}", machine.icount_shift())])
             .arg("-kernel")
             .arg(image)
+            .args(extra)
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
