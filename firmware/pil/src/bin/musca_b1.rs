@@ -59,16 +59,25 @@ impl Uart for Pl011 {
     /// The SSE-200's main clock, which QEMU's model runs its CPU and SysTick at.
     const CORE_HZ: u32 = 40_000_000;
 
+    /// Sets the UART up while the host may already be writing: whatever comes in, at
+    /// whichever write below, ends up in the ring or raises the interrupt that takes it there.
+    /// QEMU's PL011 raises its receive interrupt only when its FIFO goes from empty to one
+    /// byte (a PL011 when the FIFO crosses its trigger level), so clearing that interrupt with
+    /// bytes in the FIFO would leave them, and all after them, unannounced: the FIFO is
+    /// emptied after the clear, and from then on every byte finds it empty or its interrupt
+    /// raised.
     fn start(&mut self) {
         set(IBRD, IBRD_2M);
         set(FBRD, FBRD_2M);
         set(LCR_H, LCR_8N1_FIFO);
-        // what came before the FIFOs were on (its receive interrupt stays raised otherwise)
+        // what was raised before the FIFOs were on (the bytes behind it are taken below)
         set(ICR, ICR_ALL);
         // interrupt at 1/8 full (2 bytes), the rest by the receive timeout
         set(IFLS, 0);
         set(IMSC, IMSC_RX);
         set(CR, CR_ON);
+        // what came in since the clear (interrupts are masked until the loop's first wait)
+        drain();
         set(NVIC_ISER1, 1 << (UART0_IRQ - 32));
     }
 
@@ -83,15 +92,21 @@ fn SysTick() {
     tick();
 }
 
+/// Empties the receive FIFO into the ring. Emptying it clears both the receive and the
+/// timeout interrupt (an ICR write instead could clear the interrupt of a byte that came after
+/// the last read, and strand it).
+fn drain() {
+    while reg(FR) & RXFE == 0 {
+        receive((reg(DR) & 0xFF) as u8);
+    }
+}
+
 /// UART0's interrupt (no device crate, so the default handler dispatches): the FIFO, emptied
-/// into the ring. Emptying it clears both the receive and the timeout interrupt (an ICR write
-/// here instead could clear the interrupt of a byte that came after the last read).
+/// into the ring.
 #[exception]
 unsafe fn DefaultHandler(irqn: i16) {
     if irqn == UART0_IRQ {
-        while reg(FR) & RXFE == 0 {
-            receive((reg(DR) & 0xFF) as u8);
-        }
+        drain();
     }
 }
 
