@@ -65,12 +65,16 @@ fn configure(
     // sent again every 100 ms until answered (a UART drops what comes before it is enabled),
     // each time with the next seq; only the answer to the latest counts
     let start = std::time::Instant::now();
+    let within = Duration::from_secs(20);
+    let unanswered = |why: &str| {
+        Error::Link(format!(
+            "the firmware did not answer the configuration within 20 s{why}"
+        ))
+    };
     let mut attempt = 0u32;
     loop {
-        if start.elapsed() > Duration::from_secs(20) {
-            return Err(Error::Link(
-                "the firmware did not answer the configuration within 20 s".into(),
-            ));
+        if start.elapsed() > within {
+            return Err(unanswered(""));
         }
         let w = framed(&Frame::Config(Config {
             seq: attempt,
@@ -79,8 +83,12 @@ fn configure(
         for seg in segments(&w) {
             mirror.handle(seg, &mut NoMeter, &mut out);
         }
-        link.send(&w)
-            .map_err(|e| Error::Link(format!("cannot write to the link: {e}")))?;
+        // a firmware that stops reading fills the link: the writes end at the 20 s too
+        link.send_by(&w, start + within)
+            .map_err(|e| match e.kind() {
+                std::io::ErrorKind::TimedOut => unanswered(&format!(" ({e})")),
+                _ => Error::Link(format!("cannot write to the link: {e}")),
+            })?;
         let deadline = std::time::Instant::now() + Duration::from_millis(100);
         while let Some(left) = deadline.checked_duration_since(std::time::Instant::now()) {
             let Some(seg) = link
@@ -190,7 +198,7 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
             let t0 = Instant::now();
             let mut answers = Vec::with_capacity(segs.len());
             if !bytes.is_empty() {
-                if let Err(e) = link.send(&bytes) {
+                if let Err(e) = link.send_by(&bytes, Instant::now() + timeout) {
                     link_error = Some(Error::Link(format!("cannot write to the link: {e}")));
                     break;
                 }

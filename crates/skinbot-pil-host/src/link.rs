@@ -1,6 +1,8 @@
 //! The byte link to the firmware: a Unix socket to QEMU's serial port, or a serial device
-//! (a board's UART, or a pseudo-terminal) in raw mode at a baud rate. Reads wait with
-//! `poll(2)` for at most a timeout; segments are the bytes between two zeros.
+//! (a board's UART, or a pseudo-terminal) in raw mode at a baud rate. The descriptor is
+//! non-blocking: reads and writes wait with `poll(2)` for at most a timeout, so that an other
+//! end that stops reading (a full socket, a stuck UART) fails the write instead of hanging it.
+//! Segments are the bytes between two zeros.
 
 use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Write};
@@ -12,9 +14,10 @@ use std::time::{Duration, Instant};
 use rustix::event::{poll, PollFd, PollFlags, Timespec};
 use rustix::termios;
 
-/// `O_NOCTTY`: opening a terminal does not make it the process's controlling terminal.
-fn libc_o_noctty() -> i32 {
-    rustix::fs::OFlags::NOCTTY.bits() as i32
+/// `O_NOCTTY`: opening a terminal does not make it the process's controlling terminal;
+/// `O_NONBLOCK`: nor does the open wait for the modem's carrier (CLOCAL is set just after).
+fn open_flags() -> i32 {
+    (rustix::fs::OFlags::NOCTTY | rustix::fs::OFlags::NONBLOCK).bits() as i32
 }
 
 /// The baud rates a serial port can be set to (termios' own).
@@ -25,6 +28,30 @@ pub const BAUD_RATES: [u32; 16] = [
 
 /// How long a read waits for more of a segment it has begun, µs.
 const COALESCE_US: u64 = 100;
+
+/// How long [`Link::send`] waits for the other end to take bytes.
+pub const WRITE_TIMEOUT: Duration = Duration::from_secs(5);
+
+/// Makes `file`'s descriptor non-blocking.
+fn nonblocking(file: &File) -> io::Result<()> {
+    let flags = rustix::fs::fcntl_getfl(file)?;
+    rustix::fs::fcntl_setfl(file, flags | rustix::fs::OFlags::NONBLOCK)?;
+    Ok(())
+}
+
+/// Waits at most `left` for `file` to be ready for `flags`; false when the time ran out.
+fn ready(file: &File, flags: PollFlags, left: Duration) -> io::Result<bool> {
+    let ts = Timespec {
+        tv_sec: i64::try_from(left.as_secs()).unwrap_or(i64::MAX),
+        tv_nsec: i64::from(left.subsec_nanos()),
+    };
+    let mut fds = [PollFd::new(file, flags)];
+    match poll(&mut fds, Some(&ts)) {
+        Ok(0) => Ok(false),
+        Ok(_) | Err(rustix::io::Errno::INTR) => Ok(true),
+        Err(e) => Err(e.into()),
+    }
+}
 
 /// A link: what is written goes to the firmware; what it answers is read in segments.
 pub struct Link {
@@ -37,14 +64,16 @@ pub struct Link {
 }
 
 impl Link {
-    /// A link over an open socket or device.
-    pub fn new(fd: OwnedFd) -> Link {
-        Link {
-            file: File::from(fd),
+    /// A link over an open socket or device (made non-blocking).
+    pub fn new(fd: OwnedFd) -> io::Result<Link> {
+        let file = File::from(fd);
+        nonblocking(&file)?;
+        Ok(Link {
+            file,
             buf: Vec::with_capacity(4096),
             bytes_out: 0,
             bytes_in: 0,
-        }
+        })
     }
 
     /// The serial device at `path`, in raw mode (8N1, no flow control) at `baud`.
@@ -58,7 +87,7 @@ impl Link {
         let file = OpenOptions::new()
             .read(true)
             .write(true)
-            .custom_flags(libc_o_noctty())
+            .custom_flags(open_flags())
             .open(path)
             .map_err(|e| format!("--serial {}: cannot open it: {e}", path.display()))?;
         let raw = || -> rustix::io::Result<()> {
@@ -75,18 +104,43 @@ impl Link {
                 path.display()
             )
         })?;
-        Ok(Link {
-            file,
-            buf: Vec::with_capacity(4096),
-            bytes_out: 0,
-            bytes_in: 0,
+        Link::new(file.into()).map_err(|e| {
+            format!(
+                "--serial {}: cannot make it non-blocking: {e}",
+                path.display()
+            )
         })
     }
 
-    /// Writes `bytes`, all of them.
+    /// Writes `bytes`, all of them, waiting at most [`WRITE_TIMEOUT`] for the other end to
+    /// take them.
     pub fn send(&mut self, bytes: &[u8]) -> io::Result<()> {
-        self.file.write_all(bytes)?;
-        self.bytes_out += bytes.len() as u64;
+        self.send_by(bytes, Instant::now() + WRITE_TIMEOUT)
+    }
+
+    /// Writes `bytes`, all of them, by `deadline`: an error of kind `TimedOut` when the other
+    /// end has not taken them by then (what it took stays sent).
+    pub fn send_by(&mut self, mut bytes: &[u8], deadline: Instant) -> io::Result<()> {
+        while !bytes.is_empty() {
+            match self.file.write(bytes) {
+                Ok(0) => return Err(io::ErrorKind::WriteZero.into()),
+                Ok(n) => {
+                    self.bytes_out += n as u64;
+                    bytes = bytes.get(n..).unwrap_or(&[]);
+                }
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+                Err(e) if e.kind() == io::ErrorKind::WouldBlock => {
+                    let left = deadline.saturating_duration_since(Instant::now());
+                    if left.is_zero() || !ready(&self.file, PollFlags::OUT, left)? {
+                        return Err(io::Error::new(
+                            io::ErrorKind::TimedOut,
+                            "the firmware's end of the link takes no more bytes",
+                        ));
+                    }
+                }
+                Err(e) => return Err(e),
+            }
+        }
         Ok(())
     }
 
@@ -105,21 +159,20 @@ impl Link {
             if left.is_zero() {
                 return Ok(None);
             }
-            let ts = Timespec {
-                tv_sec: i64::try_from(left.as_secs()).unwrap_or(i64::MAX),
-                tv_nsec: i64::from(left.subsec_nanos()),
-            };
-            let mut fds = [PollFd::new(&self.file, PollFlags::IN)];
-            match poll(&mut fds, Some(&ts)) {
-                Ok(0) => continue,
-                Ok(_) => {}
-                Err(rustix::io::Errno::INTR) => continue,
-                Err(e) => return Err(e.into()),
+            if !ready(&self.file, PollFlags::IN, left)? {
+                continue;
             }
             let mut chunk = [0u8; 4096];
             let n = match self.file.read(&mut chunk) {
                 Ok(n) => n,
-                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        io::ErrorKind::Interrupted | io::ErrorKind::WouldBlock
+                    ) =>
+                {
+                    continue
+                }
                 Err(e) => return Err(e),
             };
             if n == 0 {

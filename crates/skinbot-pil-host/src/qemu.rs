@@ -204,10 +204,8 @@ impl Qemu {
             }
             std::thread::sleep(Duration::from_millis(5));
         };
-        stream
-            .set_nonblocking(false)
-            .map_err(|e| format!("QEMU's UART: {e}"))?;
-        Ok((q, Link::new(OwnedFd::from(stream))))
+        let link = Link::new(OwnedFd::from(stream)).map_err(|e| format!("QEMU's UART: {e}"))?;
+        Ok((q, link))
     }
 
     /// Whether QEMU gets SIGKILL when skinbot's process ends (util-linux's `setpriv` was on
