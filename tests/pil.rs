@@ -502,14 +502,41 @@ fn the_firmware_refuses_garbage_truncated_and_wrong_version_frames_and_counts_th
 
 #[test]
 fn the_image_ends_itself_when_the_host_is_gone() {
-    // both boards: their SysTicks run at 40 and 168 MHz, each with its own reload
+    // both boards: their SysTicks run at 40 and 168 MHz, each with its own reload; under
+    // load: QEMU pinned to core 0, which a busy loop shares
+    let _load = Busy::on_core_0();
     for machine in Machine::ALL {
         watchdog_ends(machine);
     }
 }
 
+/// A busy loop pinned to core 0, for as long as it lives.
+struct Busy(std::process::Child);
+
+impl Busy {
+    fn on_core_0() -> Busy {
+        let child = Command::new("taskset")
+            .args(["-c", "0", "sh", "-c", "while :; do :; done"])
+            .spawn()
+            .expect("taskset (util-linux) runs");
+        Busy(child)
+    }
+}
+
+impl Drop for Busy {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 fn watchdog_ends(machine: Machine) {
     let (mut q, mut link) = start(machine);
+    let pinned = Command::new("taskset")
+        .args(["-a", "-p", "-c", "0", &q.pid().to_string()])
+        .output()
+        .unwrap();
+    assert!(pinned.status.success(), "{pinned:?}");
     // a frame, answered (the firmware is up), then the host's end closes without a word
     let start = Instant::now();
     loop {
@@ -527,13 +554,14 @@ fn watchdog_ends(machine: Machine) {
     let status = q
         .wait_exit(Duration::from_secs(5))
         .unwrap_or_else(|| panic!("{machine:?}: QEMU still runs 5 s after the last frame"));
+    let took = last.elapsed();
     assert!(status.success(), "{machine:?}: {status}");
-    // its watchdog, not a crash: no sooner than its 3.3 to 3.4 s (of virtual time, which runs
-    // at wall-clock speed while the image sleeps)
+    // its watchdog, not a crash, and in wall time: 34 SysTick periods of 0.1 s counted from
+    // within the first (3.3 to 3.4 s), virtual time running at wall-clock speed while the image
+    // sleeps, also on a loaded core; plus QEMU's exit and this loop's 10 ms polls
     assert!(
-        last.elapsed() > Duration::from_millis(3_250),
-        "{machine:?}: {:?}",
-        last.elapsed()
+        took > Duration::from_millis(3_280) && took < Duration::from_millis(3_550),
+        "{machine:?}: {took:?}"
     );
     assert!(q.output().contains("watchdog"));
 }

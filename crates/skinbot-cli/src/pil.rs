@@ -9,15 +9,12 @@ use anyhow::Context;
 use skinbot_files::Plan;
 use skinbot_log::LogSpec;
 use skinbot_pil_host::inject::Faults;
-use skinbot_pil_host::qemu::{Machine, Qemu};
+use skinbot_pil_host::qemu::{self, Machine, Qemu};
 use skinbot_pil_host::{link::Link, PilReport, PilSpec};
 use skinbot_scenario::{Override, Scenario};
 
 use crate::run::{check_log_size, decimation, parse_override, Encoding};
 use crate::CliError;
-
-/// Where `firmware/run.sh` puts the PIL images, a file per machine ([`Machine::image`]).
-pub const IMAGE_DIR: &str = "firmware/target/thumbv7em-none-eabihf/release";
 
 fn machine(name: &str) -> Result<Machine, String> {
     Machine::from_name(name).ok_or_else(|| {
@@ -49,7 +46,9 @@ pub struct Args {
         conflicts_with = "serial"
     )]
     pub machine: Machine,
-    /// The PIL image for --qemu [default: firmware/target/thumbv7em-none-eabihf/release/skinbot-pil-<machine>].
+    /// The PIL image for --qemu [default: skinbot-pil-<machine> in $SKINBOT_PIL_IMAGES, beside
+    /// skinbot, or in firmware/target/thumbv7em-none-eabihf/release/ of the repository skinbot
+    /// was built from, the first that has it].
     #[arg(long, value_name = "ELF", requires = "qemu", conflicts_with = "serial")]
     pub image: Option<PathBuf>,
     /// Drive a board through this serial port (or a pseudo-terminal).
@@ -225,15 +224,20 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     // SIGINT and SIGTERM end the run at its next period: QEMU is stopped, the log finished
     skinbot_files::signals::stop_gracefully();
+    let mut image_used = None;
     let (mut qemu, mut link): (Option<Qemu>, Link) = match &a.serial {
         Some(path) => (None, Link::serial(path, a.baud).map_err(CliError::Input)?),
         None => {
-            let image = a
-                .image
-                .clone()
-                .unwrap_or_else(|| PathBuf::from(IMAGE_DIR).join(a.machine.image()));
+            let image = match &a.image {
+                Some(path) => path.clone(),
+                None => a
+                    .machine
+                    .find_image(&qemu::default_places())
+                    .map_err(|e| CliError::Other(anyhow::anyhow!(e)))?,
+            };
             let (q, l) =
                 Qemu::start(&image, a.machine).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
+            image_used = Some(image);
             (Some(q), l)
         }
     };
@@ -248,6 +252,9 @@ pub fn main(a: Args) -> Result<(), CliError> {
         },
         s.simulation().steps()
     );
+    if let Some(image) = &image_used {
+        crate::say!("  image: {}", image.display());
+    }
     let log = (!a.no_log).then_some(LogSpec {
         path: Some(target.as_path()),
         every,

@@ -60,6 +60,29 @@ impl Machine {
         }
     }
 
+    /// The first of `places` that holds this machine's image (a regular file named
+    /// [`Machine::image`]); the error names every place and path it tried.
+    pub fn find_image(self, places: &[Place]) -> Result<PathBuf, String> {
+        let mut tried = Vec::new();
+        for place in places {
+            match &place.dir {
+                Some(dir) => {
+                    let path = dir.join(self.image());
+                    if path.is_file() {
+                        return Ok(path);
+                    }
+                    tried.push(format!("{} ({})", path.display(), place.what));
+                }
+                None => tried.push(place.what.clone()),
+            }
+        }
+        Err(format!(
+            "--qemu: no image for {} found; tried {}: build it with `bash firmware/run.sh` in the repository, or name it with --image or ${IMAGES_VAR}",
+            self.name(),
+            tried.join(", ")
+        ))
+    }
+
     /// Where its flash is (start, end): the image's entry point must be in it.
     fn flash(self) -> (u32, u32) {
         match self {
@@ -107,6 +130,58 @@ impl Machine {
             Machine::Netduinoplus2 => 2,
         }
     }
+}
+
+/// The variable naming a directory of PIL images, the first place [`default_places`] gives.
+pub const IMAGES_VAR: &str = "SKINBOT_PIL_IMAGES";
+
+/// Where the images of the repository this crate was built from are (`firmware/run.sh` and
+/// `cargo build --release` in `firmware/` build them there).
+fn repository_images() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .nth(2)
+        .unwrap_or(Path::new("."));
+    root.join("firmware/target/thumbv7em-none-eabihf/release")
+}
+
+/// A directory where a machine's image may be, and what it is.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Place {
+    /// The directory (`None`: the place is not set, as a variable that is not).
+    pub dir: Option<PathBuf>,
+    /// What the place is, as the error names it.
+    pub what: String,
+}
+
+/// The places to look for an image that was not named, in this order: the directory in
+/// `$SKINBOT_PIL_IMAGES` (`var`), the directory of the running program (`exe`), and the
+/// firmware's target directory in the repository this program was built from.
+pub fn places(var: Option<&std::ffi::OsStr>, exe: Option<&Path>) -> Vec<Place> {
+    let var = var.filter(|v| !v.is_empty());
+    vec![
+        Place {
+            dir: var.map(PathBuf::from),
+            what: format!(
+                "${IMAGES_VAR}{}",
+                if var.is_some() { "" } else { " (not set)" }
+            ),
+        },
+        Place {
+            dir: exe.and_then(Path::parent).map(Path::to_path_buf),
+            what: "beside skinbot".into(),
+        },
+        Place {
+            dir: Some(repository_images()),
+            what: "the repository skinbot was built from".into(),
+        },
+    ]
+}
+
+/// [`places`] for this process: its environment and its executable.
+pub fn default_places() -> Vec<Place> {
+    let var = std::env::var_os(IMAGES_VAR);
+    places(var.as_deref(), std::env::current_exe().ok().as_deref())
 }
 
 /// The QEMU program.
