@@ -11,7 +11,8 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use skinbot_core::{BlfConfig, ControlInput, Model, Real, Sinusoid, SmcConfig, Time, Trajectory};
-use skinbot_log::{record, Encoding, LogSpec, Logger};
+use skinbot_log::{Encoding, LogSpec, Logger};
+use skinbot_run::record;
 use skinbot_scenario::Scenario;
 use skinbot_sim::{ControllerKind, Rk4};
 
@@ -169,7 +170,10 @@ fn whole_run(c: &mut Criterion) {
         ("log_one_sample", Encoding::Protobuf),
         ("log_one_sample_json", Encoding::Json),
     ] {
-        let mut lg = Logger::create(spec(encoding), &s, "blf-fuzzy", None).expect("logger");
+        let about = skinbot_run::header::about(&s);
+        let plane = skinbot_run::header::plane(&s);
+        let mut lg =
+            Logger::create(spec(encoding), &about, plane, "blf-fuzzy", None).expect("logger");
         let zero = Vector3::zeros();
         let held = skinbot_core::adhesion(
             &m,

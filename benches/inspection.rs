@@ -9,20 +9,22 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use skinbot_log::{record, Encoding, LogSpec};
+use skinbot_log::{Encoding, LogSpec};
+use skinbot_run::record;
 use skinbot_scenario::Scenario;
 
 fn barrel(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let s = Scenario::load(&root.join("scenarios/barrel-inspection.toml")).expect("the barrel");
-    let m = s.mission().expect("an inspection");
+    let spec = s.mission().expect("an inspection");
+    let m = &skinbot_run::plan::mission(spec).expect("the barrel is planned");
     let robot_s = m.phase_ns() * m.phases.len() as u64 / 1_000_000_000;
     let dir = std::env::temp_dir().join(format!("skinbot-bench-barrel-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let target = dir.join("barrel.mcap");
     let spec = LogSpec {
         path: Some(&target),
-        every: skinbot_log::default_every(&s),
+        every: skinbot_run::default_every(&s),
         encoding: Encoding::Protobuf,
     };
     let mut g = c.benchmark_group("barrel_inspection");

@@ -388,8 +388,15 @@ fn an_inspection_log_read_back() {
     ) {
         assert!(text.contains("inspection: 40 x "), "{text}");
     }
-    let o = skinbot(&dir, &["plot", "side.mcap", "-o", "figs"]);
+    // drawn from the log alone, its attached scenario taken out
+    let removed =
+        crate::common::without_attachments(&dir.join("side.mcap"), &dir.join("bare.mcap"));
+    assert!(removed.iter().any(|n| n.ends_with(".toml")), "{removed:?}");
+    let o = skinbot(&dir, &["plot", "bare.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
+    for name in skinbot_plot_names() {
+        assert!(dir.join(format!("figs/{name}.svg")).is_file(), "{name}");
+    }
     let svg = check_figure(
         &dir.join("figs"),
         "fig_inspection_coverage",
@@ -402,4 +409,16 @@ fn an_inspection_log_read_back() {
     assert_legends_clear(&svg, "fig_inspection_coverage");
     check_figure(&dir.join("figs"), "fig_inspection_3d", "side", Kind::ThreeD);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every figure of an inspection's log.
+fn skinbot_plot_names() -> [&'static str; 6] {
+    [
+        "fig_walk_footholds",
+        "fig_walk_phases",
+        "fig_walk_3d",
+        "fig_static_margin",
+        "fig_inspection_coverage",
+        "fig_inspection_3d",
+    ]
 }

@@ -234,8 +234,12 @@ fn a_mission_log_is_in_world_coordinates() {
             "phase {index} ends at {t} ns"
         );
     }
-    // and `plot` draws its footholds and phases from the log alone
-    let o = skinbot(&dir, &["plot", "walk.mcap", "-o", "figs"]);
+    // and `plot` draws its footholds and phases from the log alone: its scenario, attached,
+    // taken out first
+    let removed =
+        crate::common::without_attachments(&dir.join("walk.mcap"), &dir.join("bare.mcap"));
+    assert!(removed.iter().any(|n| n.ends_with(".toml")), "{removed:?}");
+    let o = skinbot(&dir, &["plot", "bare.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);
     for name in ["fig_walk_footholds", "fig_walk_phases"] {
         let svg = check_figure(&dir.join("figs"), name, "fuselage-walk", Kind::Charts);
@@ -249,7 +253,7 @@ fn a_mission_log_is_in_world_coordinates() {
         Kind::ThreeD,
     );
     assert!(svg.contains("skin, R = 1.98 m"), "the scenario's radius");
-    // the static margin map, from the scenario the log attaches
+    // the static margin map, from the log's /gait/margin
     let svg = check_figure(
         &dir.join("figs"),
         "fig_static_margin",

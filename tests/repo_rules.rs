@@ -217,15 +217,18 @@ fn the_modules_of_every_crate_form_a_dag() {
             panic!("{}: import cycle {}", dir.display(), c.join(" -> "));
         }
     }
-    // the graphs are not trivially empty: in the simulator the runner uses the sample and the
-    // gait runs phases with the runner, not the other way round; in the log the writer uses
-    // the scenes, which write through `out`; the core's faults name the limit
+    // the graphs are not trivially empty: in the simulator the runner and the metrics use the
+    // sample; a walk runs phases, not the other way round; in the log the writer uses the
+    // scenes, which write through `out`; the core's faults name the limit
     let sim = module_graph(&workspace_root().join("crates/skinbot-sim/src"));
     assert!(
-        sim["gait"].contains("run")
-            && !sim["run"].contains("gait")
-            && sim["metrics"].contains("sample"),
+        sim["run"].contains("sample") && sim["metrics"].contains("sample"),
         "{sim:?}"
+    );
+    let run = module_graph(&workspace_root().join("crates/skinbot-run/src"));
+    assert!(
+        run["walk"].contains("phase") && !run["phase"].contains("walk"),
+        "{run:?}"
     );
     let log = module_graph(&workspace_root().join("crates/skinbot-log/src"));
     assert!(
@@ -292,16 +295,32 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "skinbot-scenario",
         &["skinbot-core", "skinbot-sim", "skinbot-files"],
     ),
-    ("skinbot-sweep", &["skinbot-scenario", "skinbot-files"]),
+    // running: the loop, walks and inspections, what a run reports
     (
-        "skinbot-log",
+        "skinbot-run",
         &[
             "skinbot-core",
             "skinbot-sim",
             "skinbot-scenario",
+            "skinbot-log",
+        ],
+    ),
+    (
+        "skinbot-sweep",
+        &[
+            "skinbot-scenario",
+            "skinbot-run",
+            "skinbot-table",
             "skinbot-files",
         ],
     ),
+    // the log is a format: the simulator's types in, messages out; no scenario file
+    (
+        "skinbot-log",
+        &["skinbot-core", "skinbot-sim", "skinbot-files"],
+    ),
+    // a typed table, as Parquet and CSV: a sweep's rows, what its figures draw
+    ("skinbot-table", &["skinbot-files"]),
     ("skinbot-live", &["skinbot-log"]),
     // the PIL protocol, no_std (the firmware builds it), and the host's side of it
     ("skinbot-pil", &["skinbot-core"]),
@@ -311,18 +330,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-pil",
             "skinbot-sim",
             "skinbot-scenario",
+            "skinbot-run",
             "skinbot-log",
             "skinbot-files",
         ],
     ),
+    // figures from a log (or the samples a log is made of) and from a table alone
     (
         "skinbot-plot",
         &[
             "skinbot-core",
             "skinbot-sim",
-            "skinbot-scenario",
-            "skinbot-sweep",
             "skinbot-log",
+            "skinbot-table",
             "skinbot-files",
         ],
     ),
@@ -333,6 +353,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-files",
             "skinbot-sim",
             "skinbot-scenario",
+            "skinbot-run",
             "skinbot-sweep",
             "skinbot-log",
             "skinbot-live",
@@ -348,6 +369,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "skinbot-core",
             "skinbot-sim",
             "skinbot-scenario",
+            "skinbot-run",
             "skinbot-sweep",
             "skinbot-log",
         ],
@@ -402,8 +424,8 @@ fn forbidden_edges(deps: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
     bad
 }
 
-#[test]
-fn crate_dependencies_point_down() {
+/// The workspace's metadata (`cargo metadata --no-deps`).
+fn metadata() -> serde_json::Value {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = std::process::Command::new(cargo)
         .args([
@@ -421,7 +443,59 @@ fn crate_dependencies_point_down() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The skinbot crates `krate` depends on at any depth, through dependencies of every kind
+/// (normal, dev, build): what `cargo tree -p KRATE` shows of the workspace.
+fn below(metadata: &serde_json::Value, krate: &str) -> BTreeSet<String> {
+    let mut edges: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for p in metadata["packages"].as_array().unwrap() {
+        let deps = p["dependencies"].as_array().unwrap().iter();
+        edges.insert(
+            p["name"].as_str().unwrap().to_string(),
+            deps.map(|d| d["name"].as_str().unwrap().to_string())
+                .filter(|d| d.starts_with("skinbot-"))
+                .collect(),
+        );
+    }
+    let mut seen = BTreeSet::new();
+    let mut todo = vec![krate.to_string()];
+    while let Some(k) = todo.pop() {
+        for d in edges.get(&k).into_iter().flatten() {
+            if seen.insert(d.clone()) {
+                todo.push(d.clone());
+            }
+        }
+    }
+    seen
+}
+
+#[test]
+fn the_log_and_the_figures_have_no_scenario_or_sweep_below_them() {
+    let meta = metadata();
+    for krate in ["skinbot-log", "skinbot-plot"] {
+        let tree = below(&meta, krate);
+        for banned in ["skinbot-scenario", "skinbot-sweep", "skinbot-run"] {
+            assert!(
+                !tree.contains(banned),
+                "{krate} depends on {banned}: {tree:?}"
+            );
+        }
+    }
+    // the walk sees through a crate: plot -> log -> sim -> core
+    let plot = below(&meta, "skinbot-plot");
+    assert!(
+        plot.contains("skinbot-core") && plot.contains("skinbot-sim"),
+        "{plot:?}"
+    );
+    // and the command line has everything below it
+    assert!(below(&meta, "skinbot-cli").contains("skinbot-scenario"));
+}
+
+#[test]
+fn crate_dependencies_point_down() {
+    let meta = metadata();
     let deps = normal_deps(&meta);
     for (krate, _) in ALLOWED {
         assert!(

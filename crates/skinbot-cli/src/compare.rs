@@ -10,7 +10,7 @@ use skinbot_sim::ControllerKind;
 use crate::CliError;
 use skinbot_files::Plan;
 use skinbot_plot::Series;
-use skinbot_scenario::Summary;
+use skinbot_run::Summary;
 
 /// Arguments of `skinbot compare`.
 #[derive(clap::Args, Debug)]
@@ -61,12 +61,14 @@ const SMC_NOTE: &str = "The sliding-mode law is MODEL.md section 6's (s = ė1 + 
 pub fn main(a: Args) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
     let every = crate::run::decimation(&s, a.log_rate)?;
+    // planned once, walked with each controller
+    let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
     let targets =
         ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name(), k.name())));
     // every output (both logs, every figure) checked against the input and each other first
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        match s.mission() {
+        match &mission {
             Some(m) => crate::run::check_samples(&a.scenario, m.log_samples(every), || {
                 format!("a walk of {} phases", m.phases.len())
             })?,
@@ -78,7 +80,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         }
     }
     if let Some(dir) = &a.plot {
-        let names: &[&str] = match s.mission() {
+        let names: &[&str] = match &mission {
             Some(_) => &skinbot_plot::WALK_FIGURES,
             None => &skinbot_plot::COMPARE_FIGURES,
         };
@@ -88,7 +90,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
     }
-    if let Some(m) = s.mission() {
+    if let Some(m) = &mission {
         let logs = (!a.no_log).then(|| {
             targets.each_ref().map(|t| skinbot_log::LogSpec {
                 path: Some(t.as_path()),
@@ -116,7 +118,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
             every,
             encoding: a.encoding.into(),
         });
-        let (_, summary, written) = skinbot_log::record::run(&s, kind, log, None, |smp| {
+        let (_, summary, written) = skinbot_run::record::run(&s, kind, log, None, |smp| {
             if a.plot.is_some() {
                 series.push(smp)
             }

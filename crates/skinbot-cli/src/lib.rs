@@ -45,30 +45,13 @@ impl CliError {
     }
 }
 
+/// The libraries' errors (skinbot-files' one type: the log's, the figures', the sweep's):
+/// bad input is exit code 2, the rest 1.
 impl From<skinbot_files::Error> for CliError {
     fn from(e: skinbot_files::Error) -> Self {
         match e {
-            skinbot_files::Error::Refused(m) => CliError::Input(m),
+            skinbot_files::Error::Input(m) => CliError::Input(m),
             skinbot_files::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
-        }
-    }
-}
-
-impl From<skinbot_log::Error> for CliError {
-    fn from(e: skinbot_log::Error) -> Self {
-        match e {
-            skinbot_log::Error::Input(m) => CliError::Input(m),
-            skinbot_log::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
-            skinbot_log::Error::File(f) => f.into(),
-        }
-    }
-}
-
-impl From<skinbot_plot::Error> for CliError {
-    fn from(e: skinbot_plot::Error) -> Self {
-        match e {
-            skinbot_plot::Error::Input(m) => CliError::Input(m),
-            skinbot_plot::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
         }
     }
 }

@@ -5,13 +5,37 @@
 use std::path::Path;
 
 use anyhow::Context;
-use skinbot_log::record::walk;
 use skinbot_log::{LogSpec, Sink};
-use skinbot_scenario::{InspectionSummary, Mission, Scenario, WalkSummary};
+use skinbot_plot::{WalkRow, WalkRows};
+use skinbot_run::record::walk;
+use skinbot_run::{InspectionSummary, WalkSummary};
+use skinbot_scenario::Scenario;
 use skinbot_sim::gait::GaitError;
-use skinbot_sim::ControllerKind;
+use skinbot_sim::{ControllerKind, Mission};
 
 use crate::CliError;
+
+/// The phases of a walk's summary, as the figures draw them.
+fn rows_of(w: &WalkSummary, radius: f64) -> WalkRows {
+    WalkRows {
+        controller: w.controller.to_string(),
+        radius,
+        rows: w
+            .phases
+            .iter()
+            .map(|p| WalkRow {
+                mover: p.mover.to_string(),
+                holder: (p.holder_s_m, p.holder_phi_deg),
+                target: (p.foothold_s_m, p.foothold_phi_deg),
+                // a phase the walk stopped in did not land
+                end: p.completed.then_some((p.end_s_m, p.end_phi_deg)),
+                clearance_min: p.clearance_min,
+                margin_min: p.adhesion_margin_min,
+                error_max_abs: p.error_max_abs(),
+            })
+            .collect(),
+    }
+}
 
 /// A walk goes on until a signal asks it to stop.
 fn keep_going(_: &skinbot_sim::gait::WalkSample<'_>) -> bool {
@@ -265,7 +289,7 @@ pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), C
     if let Some(dir) = spec.plot {
         let rows: Vec<skinbot_plot::WalkRows> = runs
             .iter()
-            .map(|r| skinbot_plot::WalkRows::from_summary(&r.summary, m.walk.fuselage.radius()))
+            .map(|r| rows_of(&r.summary, m.walk.fuselage.radius()))
             .collect();
         let files = skinbot_plot::walk_figures(dir, &rows, s.name())?;
         if !spec.json {

@@ -102,7 +102,9 @@ pub struct RunArgs {
 /// Runs `skinbot check`.
 pub fn check(a: CheckArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
-    if let Some(m) = s.mission() {
+    // planned here: reading a scenario plans nothing
+    let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
+    if let Some(m) = &mission {
         let every = decimation(&s, None)?;
         let samples = m.log_samples(every);
         let rate = u64::from(m.walk.rate_hz) / every;
@@ -176,8 +178,8 @@ fn print_inspection_plan(plan: &InspectionPlan, phases: usize, phase_ns: u64) {
 }
 
 /// The mission's static margin map (MODEL.md section 12) every 15°, and its minimum.
-fn print_margin_map(m: &skinbot_scenario::Mission) {
-    let rows = m.static_margin(15.0);
+fn print_margin_map(m: &skinbot_sim::Mission) {
+    let rows = skinbot_run::margin::static_margin(&m.walk, 15.0);
     if rows.is_empty() {
         return;
     }
@@ -188,7 +190,7 @@ fn print_margin_map(m: &skinbot_scenario::Mission) {
     for r in &rows {
         crate::say!("  {:>6.0}  {:>9.6}  {}", r.phi_deg, r.margin, r.limit);
     }
-    if let Some(min) = m.static_margin_min() {
+    if let Some(min) = skinbot_run::margin::static_margin_min(&m.walk) {
         crate::say!(
             "  minimum {:.6} ({}) at φ = {:.1}°",
             min.margin,
@@ -221,15 +223,16 @@ pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliEr
 }
 
 /// The log decimation for `--log-rate` (the default: every sample, an inspection's at
-/// [`skinbot_log::INSPECTION_LOG_HZ`]), or a one-line input error.
+/// [`skinbot_run::INSPECTION_LOG_HZ`]), or a one-line input error.
 pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
-    skinbot_log::decimation(s, log_rate).map_err(CliError::Input)
+    skinbot_run::decimation(s, log_rate).map_err(CliError::Input)
 }
 
 /// Runs `skinbot run`.
 pub fn main(a: RunArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
     let every = decimation(&s, a.log_rate)?;
+    let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
     let target = a
         .output
         .clone()
@@ -237,7 +240,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     // every output checked against the input and the others before anything runs
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        match s.mission() {
+        match &mission {
             Some(m) => check_samples(&a.scenario, m.log_samples(every), || {
                 format!("a walk of {} phases", m.phases.len())
             })?,
@@ -282,7 +285,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         every,
         encoding: a.encoding.into(),
     });
-    if let Some(m) = s.mission() {
+    if let Some(m) = &mission {
         let spec = crate::mission::RunSpec {
             summary: a.summary.as_deref(),
             log,
@@ -290,7 +293,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         };
         return crate::mission::run(&s, m, spec);
     }
-    let (result, summary, written) = skinbot_log::record::run(&s, s.kind(), log, live, |_| {
+    let (result, summary, written) = skinbot_run::record::run(&s, s.kind(), log, live, |_| {
         !skinbot_files::signals::stop_requested()
     })?;
     crate::summary::print(&summary);

@@ -1,6 +1,6 @@
 //! The terminal summary of a run.
 
-use skinbot_scenario::Summary;
+use skinbot_run::Summary;
 
 /// Prints the terminal summary of a run.
 pub fn print(s: &Summary) {

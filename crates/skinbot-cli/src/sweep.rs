@@ -60,16 +60,6 @@ pub struct MergeArgs {
     allow_incomplete: bool,
 }
 
-impl From<skinbot_sweep::Error> for CliError {
-    fn from(e: skinbot_sweep::Error) -> Self {
-        match e {
-            skinbot_sweep::Error::Input(m) => CliError::Input(m),
-            skinbot_sweep::Error::Io(m) => CliError::Other(anyhow::anyhow!(m)),
-            skinbot_sweep::Error::File(f) => f.into(),
-        }
-    }
-}
-
 /// The shard from `--shard`, or the scheduler's environment, or none.
 fn resolve_shard(
     a: &Args,

@@ -16,6 +16,7 @@
 
 #![deny(missing_docs)]
 
+mod error;
 mod input;
 mod output;
 mod plan;
@@ -25,15 +26,4 @@ pub use input::open_regular;
 pub use output::{write_file, Output};
 pub use plan::Plan;
 
-/// What went wrong with a file.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// An output the command must not write (it is a directory, an input, another output):
-    /// bad input, refused before anything runs.
-    #[error("{0}")]
-    Refused(String),
-    /// A file could not be created, written or renamed; the message names it and gives the
-    /// system's words.
-    #[error("{0}")]
-    Io(String),
-}
+pub use error::{Context, Error, Result};

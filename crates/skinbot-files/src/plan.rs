@@ -62,7 +62,7 @@ impl Plan {
     /// exist yet.
     pub fn directory(&self, flag: &str, dir: &Path) -> Result<(), Error> {
         match std::fs::metadata(dir) {
-            Ok(m) if !m.is_dir() => Err(Error::Refused(format!(
+            Ok(m) if !m.is_dir() => Err(Error::Input(format!(
                 "{flag} {}: exists and is not a directory",
                 dir.display()
             ))),
@@ -74,7 +74,7 @@ impl Plan {
     /// checking it against the inputs and the outputs added before.
     pub fn output(&mut self, what: &str, path: &Path) -> Result<(), Error> {
         let shown = path.display();
-        let bad = |why: String| Error::Refused(format!("{what} {shown}: {why}"));
+        let bad = |why: String| Error::Input(format!("{what} {shown}: {why}"));
         let text = path.as_os_str().to_string_lossy();
         let dotted = text == "." || text == ".." || text.ends_with("/.") || text.ends_with("/..");
         if text.is_empty() || text.ends_with('/') || dotted || path.file_name().is_none() {

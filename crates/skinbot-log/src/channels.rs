@@ -4,17 +4,18 @@
 //! f32 fields are the log's f32s, widened); Foxglove's are in Foxglove's JSON conventions
 //! (times as `{sec, nsec}`, enums as numbers, unset fields left out, bytes in base64).
 
-use std::io::{BufReader, Read};
 use std::path::Path;
 
-use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
 use serde_json::Value;
 
-use crate::error::{Context, Error, Result};
+use crate::encoding::{Encoding, LogMessage};
+use crate::error::{Context, Error, Io, Result};
 use crate::messages::{
     Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, Pil, RobotDescription,
+    StaticMargin,
 };
-use crate::reader::{decode, MAX_RECORD};
+use crate::reader::decode;
+use crate::stream::Stream;
 
 /// One channel of a log: its messages in log order.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,53 +31,74 @@ pub struct Channel {
 }
 
 /// A skinbot message of type `M` as a JSON value.
-fn typed<M>(encoding: &str, data: &[u8]) -> Result<Value>
+fn typed<M>(encoding: Encoding, data: &[u8]) -> Result<Value>
 where
     M: prost::Message + Default + serde::de::DeserializeOwned + serde::Serialize,
 {
-    Ok(serde_json::to_value(decode::<M>(encoding, data)?)?)
+    serde_json::to_value(decode::<M>(encoding, data)?).io()
 }
 
 /// A Foxglove message of type `M` as a JSON value in Foxglove's conventions.
-fn foxglove<M>(encoding: &str, data: &[u8]) -> Result<Value>
+fn foxglove<M>(encoding: Encoding, data: &[u8]) -> Result<Value>
 where
     M: prost::Message + Default + serde::Serialize,
 {
     match encoding {
-        "json" => serde_json::from_slice(data).map_err(|e| Error::Input(format!("bad JSON: {e}"))),
-        "protobuf" => {
+        Encoding::Json => {
+            serde_json::from_slice(data).map_err(|e| Error::Input(format!("bad JSON: {e}")))
+        }
+        Encoding::Protobuf => {
             let m = M::decode(data).map_err(|e| Error::Input(format!("bad protobuf: {e}")))?;
-            let mut v = serde_json::to_value(m)?;
+            let mut v = serde_json::to_value(m).io()?;
             crate::encoding::foxglove_json(&mut v);
             Ok(v)
         }
-        other => Err(Error::Input(format!(
-            "message encoding {other:?}: skinbot writes protobuf or json"
-        ))),
     }
 }
 
+/// A schema's decoder into a JSON value.
+type Decoder = fn(Encoding, &[u8]) -> Result<Value>;
+
 /// The message `data` of schema `schema` in `encoding`, decoded; `None` for a schema skinbot
 /// does not write.
-fn value(schema: &str, encoding: &str, data: &[u8]) -> Option<Result<Value>> {
+fn value(schema: &str, encoding: Encoding, data: &[u8]) -> Option<Result<Value>> {
     use foxglove::messages as fx;
-    Some(match schema {
-        "skinbot.JointState" => typed::<JointState>(encoding, data),
-        "skinbot.Cartesian" => typed::<Cartesian>(encoding, data),
-        "skinbot.Controller" => typed::<Controller>(encoding, data),
-        "skinbot.Adhesion" => typed::<Adhesion>(encoding, data),
-        "skinbot.RobotDescription" => typed::<RobotDescription>(encoding, data),
-        "skinbot.Gait" => typed::<Gait>(encoding, data),
-        "skinbot.PhaseEnd" => typed::<PhaseEnd>(encoding, data),
-        "skinbot.Pil" => typed::<Pil>(encoding, data),
-        "foxglove.FrameTransforms" => foxglove::<fx::FrameTransforms>(encoding, data),
-        "foxglove.SceneUpdate" => foxglove::<fx::SceneUpdate>(encoding, data),
-        "foxglove.Grid" => foxglove::<fx::Grid>(encoding, data),
-        "foxglove.Log" => foxglove::<fx::Log>(encoding, data),
-        "foxglove.JointStates" => foxglove::<fx::JointStates>(encoding, data),
-        "foxglove.Event" => foxglove::<fx::Event>(encoding, data),
-        _ => return None,
-    })
+    let decoders: [(&str, Decoder); 15] = [
+        (JointState::NAME, typed::<JointState>),
+        (Cartesian::NAME, typed::<Cartesian>),
+        (Controller::NAME, typed::<Controller>),
+        (Adhesion::NAME, typed::<Adhesion>),
+        (RobotDescription::NAME, typed::<RobotDescription>),
+        (Gait::NAME, typed::<Gait>),
+        (PhaseEnd::NAME, typed::<PhaseEnd>),
+        (StaticMargin::NAME, typed::<StaticMargin>),
+        (Pil::NAME, typed::<Pil>),
+        (fx::FrameTransforms::NAME, foxglove::<fx::FrameTransforms>),
+        (fx::SceneUpdate::NAME, foxglove::<fx::SceneUpdate>),
+        (fx::Grid::NAME, foxglove::<fx::Grid>),
+        (fx::Log::NAME, foxglove::<fx::Log>),
+        (fx::JointStates::NAME, foxglove::<fx::JointStates>),
+        (fx::Event::NAME, foxglove::<fx::Event>),
+    ];
+    let (_, decode) = decoders.iter().find(|(name, _)| *name == schema)?;
+    Some(decode(encoding, data))
+}
+
+/// The channel of `topic` in `channels`, added (with `schema`) at its first message.
+fn channel<'c>(channels: &'c mut Vec<Channel>, topic: &str, schema: &str) -> &'c mut Channel {
+    let i = match channels.iter().position(|c| c.topic == topic) {
+        Some(i) => i,
+        None => {
+            channels.push(Channel {
+                topic: topic.to_string(),
+                schema: schema.to_string(),
+                times_ns: Vec::new(),
+                messages: Vec::new(),
+            });
+            channels.len() - 1
+        }
+    };
+    &mut channels[i]
 }
 
 /// Every channel of the log at `path` but those of `skip`, in the order of their first
@@ -84,58 +106,27 @@ fn value(schema: &str, encoding: &str, data: &[u8]) -> Option<Result<Value>> {
 /// (and the message, for one that does not decode); a channel of a schema skinbot does not
 /// write is refused.
 pub fn read(path: &Path, skip: &[&str]) -> Result<Vec<Channel>> {
-    let shown = path.display().to_string();
-    let file = skinbot_files::open_regular(path)
-        .map_err(|e| Error::Io(format!("cannot read {shown}: {e}")))?;
-    let mut file = BufReader::with_capacity(1 << 16, file);
-    let options = LinearReaderOptions::default().with_record_length_limit(MAX_RECORD);
-    let mut reader = MessageReader::new_with_options(options);
+    let mut stream = Stream::open(path)?;
+    let shown = stream.shown.clone();
     let mut channels: Vec<Channel> = Vec::new();
-    while let Some(event) = reader.next_event() {
-        let event =
-            event.map_err(|e| Error::Input(format!("{shown}: not a valid MCAP file ({e})")))?;
-        let m = match event {
-            MessageReadEvent::ReadRequest(n) => {
-                let got = file
-                    .read(reader.insert(n.min(1 << 24)))
-                    .map_err(|e| Error::Io(format!("cannot read {shown}: {e}")))?;
-                reader.notify_read(got);
-                if got == 0 {
-                    return Err(Error::Input(format!(
-                        "{shown}: truncated MCAP file (it ends before its footer)"
-                    )));
-                }
-                continue;
-            }
-            MessageReadEvent::Message(m) => m,
-        };
+    stream.until(|m| {
         let topic = m.channel.topic.as_str();
         if skip.contains(&topic) {
-            continue;
+            return Ok(None::<()>);
         }
         let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
-        let Some(v) = value(schema, &m.channel.message_encoding, &m.data) else {
+        let at = || format!("{shown}: {topic} at t = {} ns", m.log_time);
+        let encoding = Encoding::of_message(&m.channel.message_encoding).with_context(at)?;
+        let Some(v) = value(schema, encoding, &m.data) else {
             return Err(Error::Input(format!(
                 "{shown}: channel {topic} has schema {schema:?}, which skinbot does not write (not a skinbot log)"
             )));
         };
-        let v = v.with_context(|| format!("{shown}: {topic} at t = {} ns", m.log_time))?;
-        let i = match channels.iter().position(|c| c.topic == topic) {
-            Some(i) => i,
-            None => {
-                channels.push(Channel {
-                    topic: topic.to_string(),
-                    schema: schema.to_string(),
-                    times_ns: Vec::new(),
-                    messages: Vec::new(),
-                });
-                channels.len() - 1
-            }
-        };
-        if let Some(c) = channels.get_mut(i) {
-            c.times_ns.push(m.log_time);
-            c.messages.push(v);
-        }
-    }
+        let v = v.with_context(at)?;
+        let c = channel(&mut channels, topic, schema);
+        c.times_ns.push(m.log_time);
+        c.messages.push(v);
+        Ok(None)
+    })?;
     Ok(channels)
 }

@@ -14,9 +14,10 @@ use foxglove::messages::{
 };
 use serde_json::Value;
 
-use crate::error::Result;
+use crate::error::{Io, Result};
 use crate::messages::{
     Adhesion, Cartesian, Controller, Gait, JointState, PhaseEnd, Pil, RobotDescription,
+    StaticMargin,
 };
 
 /// How the messages of a log are encoded.
@@ -46,10 +47,26 @@ impl Encoding {
             Encoding::Json => "jsonschema",
         }
     }
+
+    /// The encoding of a channel whose MCAP message encoding is `name`; an error for one
+    /// skinbot does not write.
+    pub fn of_message(name: &str) -> Result<Encoding> {
+        [Encoding::Protobuf, Encoding::Json]
+            .into_iter()
+            .find(|e| e.message_encoding() == name)
+            .ok_or_else(|| {
+                crate::Error::Input(format!(
+                    "message encoding {name:?}: skinbot writes protobuf or json"
+                ))
+            })
+    }
 }
 
 /// The FileDescriptorSet of `proto/skinbot.proto` (with `google/protobuf/timestamp.proto`).
 pub const SKINBOT_FDS: &[u8] = include_bytes!("../proto/skinbot.fds");
+
+/// The FileDescriptorSet of `proto/skinbot_walk.proto`: a walk's plan (`skinbot.StaticMargin`).
+pub const SKINBOT_WALK_FDS: &[u8] = include_bytes!("../proto/skinbot_walk.fds");
 
 /// A message the log writes: its schema in each encoding, and its encoder.
 pub(crate) trait LogMessage {
@@ -63,11 +80,14 @@ pub(crate) trait LogMessage {
 
 macro_rules! skinbot_message {
     ($t:ty, $name:literal, $json:literal) => {
+        skinbot_message!($t, $name, $json, SKINBOT_FDS);
+    };
+    ($t:ty, $name:literal, $json:literal, $fds:expr) => {
         impl LogMessage for $t {
             const NAME: &'static str = $name;
             fn schema(encoding: Encoding) -> Cow<'static, [u8]> {
                 match encoding {
-                    Encoding::Protobuf => Cow::Borrowed(SKINBOT_FDS),
+                    Encoding::Protobuf => Cow::Borrowed($fds),
                     Encoding::Json => Cow::Borrowed(include_bytes!(concat!("../schemas/", $json))),
                 }
             }
@@ -75,7 +95,7 @@ macro_rules! skinbot_message {
                 match encoding {
                     // the same bytes as prost::Message::encode (tested)
                     Encoding::Protobuf => crate::wire::Wire::wire(self, buf),
-                    Encoding::Json => serde_json::to_writer(buf, self)?,
+                    Encoding::Json => serde_json::to_writer(buf, self).io()?,
                 }
                 Ok(())
             }
@@ -90,6 +110,12 @@ skinbot_message!(Cartesian, "skinbot.Cartesian", "skinbot.Cartesian.json");
 skinbot_message!(Controller, "skinbot.Controller", "skinbot.Controller.json");
 skinbot_message!(Adhesion, "skinbot.Adhesion", "skinbot.Adhesion.json");
 skinbot_message!(Pil, "skinbot.Pil", "skinbot.Pil.json");
+skinbot_message!(
+    StaticMargin,
+    "skinbot.StaticMargin",
+    "skinbot.StaticMargin.json",
+    SKINBOT_WALK_FDS
+);
 skinbot_message!(
     RobotDescription,
     "skinbot.RobotDescription",
@@ -112,11 +138,11 @@ macro_rules! foxglove_message {
             }
             fn encode_to(&self, encoding: Encoding, buf: &mut Vec<u8>) -> Result<()> {
                 match encoding {
-                    Encoding::Protobuf => prost::Message::encode(self, buf)?,
+                    Encoding::Protobuf => prost::Message::encode(self, buf).io()?,
                     Encoding::Json => {
-                        let mut v = serde_json::to_value(self)?;
+                        let mut v = serde_json::to_value(self).io()?;
                         foxglove_json(&mut v);
-                        serde_json::to_writer(buf, &v)?;
+                        serde_json::to_writer(buf, &v).io()?;
                     }
                 }
                 Ok(())
@@ -174,24 +200,28 @@ mod tests {
     use super::*;
     use foxglove::messages::{Color, LinePrimitive, SceneEntity};
 
-    /// `proto/skinbot.fds` is what protox compiles from `proto/skinbot.proto` today
-    /// (`SKINBOT_BLESS=1 cargo test -p skinbot-log fds` rewrites it after an edit).
+    /// `proto/skinbot.fds` and `proto/skinbot_walk.fds` are what protox compiles from their
+    /// `.proto` today (`SKINBOT_BLESS=1 cargo test -p skinbot-log fds` rewrites them after an
+    /// edit).
     #[test]
     fn fds_is_compiled_from_the_proto() {
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/proto");
-        let fds = protox::Compiler::new([dir])
-            .unwrap()
-            .include_imports(true)
-            .open_file("skinbot.proto")
-            .unwrap()
-            .encode_file_descriptor_set();
-        if std::env::var_os("SKINBOT_BLESS").is_some() {
-            std::fs::write(format!("{dir}/skinbot.fds"), &fds).unwrap();
+        for (name, have) in [("skinbot", SKINBOT_FDS), ("skinbot_walk", SKINBOT_WALK_FDS)] {
+            let fds = protox::Compiler::new([dir])
+                .unwrap()
+                .include_imports(true)
+                .open_file(format!("{name}.proto"))
+                .unwrap()
+                .encode_file_descriptor_set();
+            if std::env::var_os("SKINBOT_BLESS").is_some() {
+                std::fs::write(format!("{dir}/{name}.fds"), &fds).unwrap();
+                continue;
+            }
+            assert!(
+                fds == have,
+                "proto/{name}.fds is stale: run SKINBOT_BLESS=1 cargo test -p skinbot-log fds"
+            );
         }
-        assert!(
-            fds == SKINBOT_FDS,
-            "proto/skinbot.fds is stale: run SKINBOT_BLESS=1 cargo test -p skinbot-log fds"
-        );
     }
 
     /// Every field of every Rust message is in the descriptor with the same tag and kind, and
@@ -362,6 +392,41 @@ mod tests {
             V::F64(15.0)
         );
         assert_eq!(*m.get_field_by_name("end_error").unwrap(), V::F64(14.0));
+    }
+
+    /// The walk's margin map: every field in the descriptor, its arrays in f64.
+    #[test]
+    fn the_static_margin_matches_its_descriptor() {
+        use prost::Message as _;
+        use prost_reflect::{DescriptorPool, DynamicMessage, ReflectMessage, Value as V};
+        let m = crate::messages::StaticMargin {
+            timestamp: crate::messages::time(0),
+            phi_deg: vec![0.0, 1.0],
+            margin: vec![0.75, 0.1 + 0.2],
+            limit: vec!["tip".into(), "slip".into()],
+            inspection: true,
+            margin_min: 0.2,
+        };
+        let pool = DescriptorPool::decode(SKINBOT_WALK_FDS).unwrap();
+        let d = pool.get_message_by_name("skinbot.StaticMargin").unwrap();
+        let back = DynamicMessage::decode(d, m.encode_to_vec().as_slice()).unwrap();
+        assert_eq!(back.unknown_fields().count(), 0);
+        for f in back.descriptor().fields() {
+            assert!(
+                back.has_field(&f),
+                "{}: in the .proto, not written",
+                f.name()
+            );
+        }
+        let margins = back.get_field_by_name("margin").unwrap();
+        let V::List(margins) = &*margins else {
+            panic!("{margins:?}")
+        };
+        // the f64 itself, not its f32 rounding
+        assert_eq!(margins[1], V::F64(0.1 + 0.2));
+        let mut buf = Vec::new();
+        crate::wire::Wire::wire(&m, &mut buf);
+        assert_eq!(buf, m.encode_to_vec());
     }
 
     /// JSON carries enum numbers, as Foxglove's JSON schemas say, not the crate's names, and

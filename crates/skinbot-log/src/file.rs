@@ -7,10 +7,9 @@ use std::io::BufWriter;
 
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Writer};
-use skinbot_scenario::Scenario;
 
-use crate::error::{Context, Error, Result};
-use crate::spec::{LogSpec, Subject};
+use crate::error::{Context, Error, Io, Result};
+use crate::spec::{About, LogSpec, Subject};
 use crate::URDF;
 
 /// Messages bound for the writer thread, in order.
@@ -55,7 +54,7 @@ pub(crate) fn write_batches(
         let mut start = 0;
         for (header, end) in &batch.headers {
             let bytes = batch.data.get(start..*end).unwrap_or_default();
-            w.write_to_known_channel(header, bytes)?;
+            w.write_to_known_channel(header, bytes).io()?;
             start = *end;
         }
         batch.headers.clear();
@@ -63,7 +62,7 @@ pub(crate) fn write_batches(
         // back to the logger to be filled again (dropped if it has enough spares)
         let _ = back.try_send(batch);
     }
-    w.finish().context("cannot finish the MCAP file")?;
+    w.finish().io().context("cannot finish the MCAP file")?;
     w.into_inner()
         .into_inner()
         .map_err(|e| Error::Io(format!("cannot flush the MCAP file: {}", e.error())))?;
@@ -74,28 +73,26 @@ pub(crate) fn write_batches(
 /// the URDF).
 pub(crate) fn write_records(
     w: &mut Writer<BufWriter<File>>,
-    scenario: &Scenario,
+    about: &About<'_>,
     subject: Subject<'_>,
     controller: &'static str,
     spec: LogSpec<'_>,
 ) -> Result<()> {
     let (every, encoding) = (spec.every.max(1), spec.encoding);
-    let sim = &scenario.simulation();
     let mut meta = BTreeMap::new();
     meta.insert(
         "skinbot_version".to_string(),
         env!("CARGO_PKG_VERSION").to_string(),
     );
-    meta.insert("scenario".to_string(), scenario.name().to_string());
-    meta.insert("scenario_toml".to_string(), scenario.source().to_string());
+    meta.insert("scenario".to_string(), about.name.to_string());
+    meta.insert("scenario_toml".to_string(), about.source.to_string());
     // `compare` runs the scenario with both controllers: say which one this log holds
-    let description = if scenario.kind().name() == controller {
-        scenario.description().to_string()
+    let description = if about.own_controller == controller {
+        about.description.to_string()
     } else {
         format!(
             "{} (run with the {controller} controller by skinbot compare; the scenario's own is {})",
-            scenario.description(),
-            scenario.kind().name()
+            about.description, about.own_controller
         )
     };
     meta.insert("description".to_string(), description);
@@ -105,7 +102,10 @@ pub(crate) fn write_records(
         encoding.message_encoding().to_string(),
     );
     let (duration_s, rate_hz, substeps) = match subject {
-        Subject::Plane { .. } => (sim.duration_s(), sim.control_rate_hz(), sim.substeps()),
+        Subject::Plane { plane, .. } => {
+            let t = plane.timing;
+            (t.duration_s(), t.control_rate_hz(), t.substeps())
+        }
         Subject::Walk(m) => {
             meta.insert("mission".to_string(), "true".to_string());
             meta.insert("phases".to_string(), m.phases.len().to_string());
@@ -127,20 +127,23 @@ pub(crate) fn write_records(
     w.write_metadata(&Metadata {
         name: "skinbot".to_string(),
         metadata: meta,
-    })?;
+    })
+    .io()?;
     w.attach(&Attachment {
         log_time: 0,
         create_time: 0,
-        name: format!("{}.toml", scenario.name()),
+        name: format!("{}.toml", about.name),
         media_type: "application/toml".to_string(),
-        data: std::borrow::Cow::Borrowed(scenario.source().as_bytes()),
-    })?;
+        data: std::borrow::Cow::Borrowed(about.source.as_bytes()),
+    })
+    .io()?;
     w.attach(&Attachment {
         log_time: 0,
         create_time: 0,
         name: "skinbot.urdf".to_string(),
         media_type: "application/xml".to_string(),
         data: std::borrow::Cow::Borrowed(URDF.as_bytes()),
-    })?;
+    })
+    .io()?;
     Ok(())
 }

@@ -1,47 +1,31 @@
-//! The MCAP log of a skinbot run or walk, in protobuf (the default) or JSON, both of which
-//! Foxglove opens as they are: every channel, field and unit is in `docs/log.md`.
+//! The MCAP log of a skinbot run or walk: the format, in protobuf (the default) or JSON, both
+//! of which Foxglove opens as they are. Every channel, field and unit is in `docs/log.md`.
 //!
-//! - Writing: a [`Logger`] opened on a run's scenario takes every control sample; the file
-//!   goes through skinbot-files (a temporary renamed when [`Logger::finish`] succeeds), and
-//!   every message can go to a live view too ([`Sink`], which skinbot-live implements).
-//!   Every time in a log is simulation time in integer nanoseconds, so the same scenario
-//!   gives the same bytes.
-//! - Reading: [`reader`] streams a log once, in bounded memory, and yields its samples as
-//!   typed values, from either encoding; [`channels`] reads every channel, each message as
-//!   a JSON value that is the same from either encoding.
-//! - Running: [`record`] runs a scenario (or walks a mission) with its log.
+//! - Writing: a [`Logger`] opened for a run on the [`Plane`] or a planned
+//!   [`Mission`](skinbot_sim::Mission), and told [`About`] its scenario, takes every control
+//!   sample (the simulator's [`Sample`](skinbot_sim::Sample)); the file goes through
+//!   skinbot-files (a temporary renamed when [`Logger::finish`] succeeds), and every message
+//!   can go to a live view too ([`Sink`], which skinbot-live implements). Every time in a log
+//!   is simulation time in integer nanoseconds, so the same run gives the same bytes. What a
+//!   walk's figures need (its static margin map) is logged with it.
+//! - Reading: [`reader`] streams a log once, in bounded memory, and yields its samples, a
+//!   walk's phases, its margin map and an inspection's coverage as typed values, from either
+//!   encoding; [`channels`] reads every channel, each message as a JSON value that is the
+//!   same from either encoding.
 //!
-//! The paper's run with its log, in a dozen lines:
-//!
-//! ```
-//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
-//! # let tmp = tempfile::tempdir()?;
-//! # let log_path = tmp.path().join("paper.mcap");
-//! use std::path::Path;
-//! use skinbot_log::{record, Encoding, LogSpec};
-//! use skinbot_scenario::Scenario;
-//!
-//! let scenario = Scenario::load(Path::new("scenarios/paper.toml"))?;
-//! let spec = LogSpec { path: Some(&log_path), every: 1, encoding: Encoding::Protobuf };
-//! let (result, summary, log) =
-//!     record::run(&scenario, scenario.kind(), Some(spec), None, |_sample| true)?;
-//! assert!(result.completed && log.is_some());
-//! println!("{}", summary.one_line()); // completed blf-fuzzy: ok after 20000 steps; ...
-//! # assert_eq!(result.steps, 20_000);
-//! # Ok(())
-//! # }
-//! ```
-//!
-//! The modules form a DAG: `topics`, `messages` ← `wire`, `encoding` ← `out` ← `scene` ←
-//! `walk_scene` ← `writer` ← `walk` ← `record`; `reader` ← `channels` beside them. This crate depends on
-//! skinbot-core, -sim and -scenario (what a log holds), and skinbot-files (how it is
-//! written); it writes nothing to stdout or stderr.
+//! Running a scenario with its log is skinbot-run's. The modules form a DAG: `topics`,
+//! `messages` ← `wire` ← `encoding` ← `out` ← `scene` ← `coverage_scene`, `walk_scene` ←
+//! `writer` ← `walk`; `file` writes the records besides messages; `stream` ← `reader` ←
+//! `channels` read; `coverage_colour` is the coverage's colour scale, `spec` what a log is
+//! asked to hold, `sink` the live view's side. This crate depends on skinbot-core and -sim
+//! (what a log holds) and skinbot-files (how it is written, and the errors); it writes nothing
+//! to stdout or stderr.
 
 #![deny(missing_docs)]
 
 pub mod channels;
-pub mod coverage_scene;
+pub mod coverage_colour;
+mod coverage_scene;
 pub mod encoding;
 mod error;
 mod file;
@@ -49,10 +33,10 @@ mod logged_coverage;
 pub mod messages;
 mod out;
 pub mod reader;
-pub mod record;
 mod scene;
 mod sink;
 mod spec;
+mod stream;
 pub mod topics;
 mod walk;
 mod walk_scene;
@@ -63,7 +47,7 @@ pub use encoding::Encoding;
 pub use error::{Error, Result};
 pub use messages::Level;
 pub use sink::{Schema, Sink};
-pub use spec::{decimation, default_every, LogSpec, INSPECTION_LOG_HZ};
+pub use spec::{About, LogSpec, Plane};
 pub use topics::TOPICS;
 pub use writer::Logger;
 

@@ -4,6 +4,7 @@
 
 use foxglove::messages::{packed_element_field::NumericType, Grid};
 
+use crate::encoding::Encoding;
 use crate::error::{Error, Result};
 
 /// Most cells a grid read back may hold (the planner's own limit on a target).
@@ -34,12 +35,12 @@ fn bad(what: String) -> Error {
 }
 
 /// Decodes the message `data` of `/inspection/coverage` in `encoding`.
-pub(crate) fn decode(encoding: &str, data: &[u8], time_ns: u64) -> Result<LoggedCoverage> {
+pub(crate) fn decode(encoding: Encoding, data: &[u8], time_ns: u64) -> Result<LoggedCoverage> {
     let g: Grid = match encoding {
-        "protobuf" => {
+        Encoding::Protobuf => {
             prost::Message::decode(data).map_err(|e| bad(format!("bad protobuf: {e}")))?
         }
-        "json" => {
+        Encoding::Json => {
             // Foxglove's JSON writes a field's type as its number; the crate reads the name
             let mut v: serde_json::Value =
                 serde_json::from_slice(data).map_err(|e| bad(format!("bad JSON: {e}")))?;
@@ -56,7 +57,6 @@ pub(crate) fn decode(encoding: &str, data: &[u8], time_ns: u64) -> Result<Logged
             }
             serde_json::from_value(v).map_err(|e| bad(format!("bad JSON: {e}")))?
         }
-        other => return Err(bad(format!("message encoding {other:?}"))),
     };
     from_grid(&g, time_ns)
 }
@@ -200,10 +200,10 @@ mod tests {
             String::from_utf8_lossy(&buf).contains("\"type\":3"),
             "numbers"
         );
-        assert_eq!(decode("json", &buf, 7).unwrap(), c);
+        assert_eq!(decode(Encoding::Json, &buf, 7).unwrap(), c);
         let mut buf = Vec::new();
         prost::Message::encode(&g, &mut buf).unwrap();
-        assert_eq!(decode("protobuf", &buf, 7).unwrap(), c);
+        assert_eq!(decode(Encoding::Protobuf, &buf, 7).unwrap(), c);
     }
 
     /// A crafted grid is an error naming what is wrong, never a read out of bounds.
@@ -233,9 +233,10 @@ mod tests {
         });
         assert!(bad(g).contains("must be finite"));
         assert!(bad(grid([3, 3, 9, 3, 3, 3], [0; 6])).contains("kind 9"));
-        assert!(decode("cbor", &[], 0)
+        // an encoding skinbot does not write is refused by name
+        assert!(Encoding::of_message("cbor")
             .unwrap_err()
             .to_string()
-            .contains("cbor"));
+            .contains("\"cbor\": skinbot writes protobuf or json"));
     }
 }

@@ -216,6 +216,32 @@ pub struct RobotDescription {
     pub data: String,
 }
 
+/// `skinbot.StaticMargin` on `/gait/margin`: a walk's static margin map m_s(φ) (MODEL.md
+/// section 12), once at t = 0 (missions only): the worst stance at rest of either frame
+/// holding, every degree from the crown to the belly, and an inspection's `margin_min`. In
+/// f64, so that a figure drawn from the log is the one drawn from the walk.
+#[derive(Clone, PartialEq, prost::Message, Serialize, Deserialize)]
+pub struct StaticMargin {
+    /// 0
+    #[prost(message, required, tag = "1")]
+    pub timestamp: Timestamp,
+    /// angle from the crown, °
+    #[prost(double, repeated, tag = "2")]
+    pub phi_deg: Vec<f64>,
+    /// the static margin there
+    #[prost(double, repeated, tag = "3")]
+    pub margin: Vec<f64>,
+    /// the limit that sets it
+    #[prost(string, repeated, tag = "4")]
+    pub limit: Vec<String>,
+    /// the walk is an inspection
+    #[prost(bool, tag = "5")]
+    pub inspection: bool,
+    /// the inspection's margin_min (0 for a drawn path)
+    #[prost(double, tag = "6")]
+    pub margin_min: f64,
+}
+
 /// `skinbot.Gait` on `/gait`: a walk's state at every logged sample (missions only).
 #[derive(Clone, PartialEq, prost::Message, Serialize, Deserialize)]
 pub struct Gait {

@@ -34,6 +34,8 @@ pub(crate) struct Channels {
     pub(crate) gait: Option<(u16, u16)>,
     /// `/scene/coverage` and `/inspection/coverage`, for an inspection.
     pub(crate) coverage: Option<(u16, u16)>,
+    /// `/gait/margin`, for a walk.
+    pub(crate) margin: Option<u16>,
 }
 
 /// Where the encoded messages go.

@@ -6,12 +6,17 @@
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
 //! # let tmp = tempfile::tempdir()?;
 //! # let log_path = tmp.path().join("paper.mcap");
-//! # let s = skinbot_scenario::Scenario::load(std::path::Path::new("scenarios/paper.toml"))?;
+//! # use skinbot_sim::{ControllerKind, Reference, SimConfig, Simulation};
+//! # let about = skinbot_log::About { name: "paper", description: "", source: "", own_controller: "blf-fuzzy" };
+//! # let reference = Reference::Sinusoid(skinbot_core::Sinusoid::paper());
+//! # let timing = SimConfig::paper();
+//! # let plane = skinbot_log::Plane { timing: &timing, reference: &reference, bounds: nalgebra::Vector3::repeat(0.005) };
 //! # let spec = skinbot_log::LogSpec { path: Some(&log_path), every: 1, encoding: Default::default() };
-//! # let (_, summary, _) = skinbot_log::record::run(&s, s.kind(), Some(spec), None, |_| true)?;
+//! # let mut log = skinbot_log::Logger::create(spec, &about, plane, "blf-fuzzy", None)?;
+//! # let result = Simulation::paper(ControllerKind::BlfFuzzy).run(|s| log.sample(s));
+//! # log.finish()?;
 //! use skinbot_log::reader::{Item, Reader};
 //!
 //! let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
@@ -25,29 +30,31 @@
 //! println!("e1 x in ({:.5}, {:.5}) m", lo[0], hi[0]);
 //! // the log holds f32s: the run's own range, rounded
 //! # for i in 0..3 {
-//! #     assert_eq!((lo[i], hi[i]), ((summary.error_min[i] as f32).into(), (summary.error_max[i] as f32).into()));
+//! #     let m = &result.metrics;
+//! #     assert_eq!((lo[i], hi[i]), ((m.error_min[i] as f32).into(), (m.error_max[i] as f32).into()));
 //! # }
 //! # Ok(())
 //! # }
 //! ```
 
-use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
-use mcap::sans_io::{LinearReaderOptions, MessageReadEvent, MessageReader};
+use mcap::sans_io::LinearReaderOptions;
 
+use crate::encoding::{Encoding, LogMessage};
 use crate::error::{Context, Error, Result};
 pub use crate::logged_coverage::LoggedCoverage;
-use crate::messages::{Cartesian, Controller, JointState, PhaseEnd};
+use crate::messages::{Cartesian, Controller, JointState, PhaseEnd, StaticMargin};
+use crate::stream::Stream;
+pub use crate::stream::MAX_RECORD;
 use crate::topics;
-
-/// Largest MCAP record read, bytes: skinbot's largest is the scenario attachment (at most
-/// 1 MiB) and its chunks are 512 KiB.
-pub const MAX_RECORD: usize = 32 << 20;
 
 /// Most phases a mission log may hold (the planner's own limit).
 pub const MAX_PHASES: usize = skinbot_sim::gait::MAX_PHASES + 1;
+
+/// Most angles of a static margin map read back (one a degree from 0° to 180° is written).
+pub const MAX_MARGIN_ANGLES: usize = 3601;
 
 /// Longest scenario name kept from a log's metadata.
 const MAX_NAME: usize = 64;
@@ -72,6 +79,8 @@ pub enum Item {
     Sample(LoggedSample),
     /// The end of a walk's phase (`/gait/phase`).
     PhaseEnd(PhaseEnd),
+    /// A walk's static margin map (`/gait/margin`).
+    Margin(StaticMargin),
     /// An inspection's every target cell at its end (`/inspection/coverage`).
     Coverage(Box<LoggedCoverage>),
 }
@@ -85,162 +94,225 @@ struct Pending {
     controller: Option<Controller>,
 }
 
-/// A skinbot log being read: an iterator of its [`Item`]s. An error (a file that is not MCAP,
-/// a truncated one, a channel of the wrong schema, a sample with a message missing) names
-/// the file and ends the iteration.
-pub struct Reader {
-    file: BufReader<File>,
-    reader: MessageReader,
-    shown: String,
+impl Pending {
+    fn any(&self) -> bool {
+        self.cartesian.is_some() || self.joint.is_some() || self.controller.is_some()
+    }
+
+    /// The sample, once its three messages are in.
+    fn complete(&mut self, time_ns: u64) -> Option<LoggedSample> {
+        if self.cartesian.is_none() || self.joint.is_none() || self.controller.is_none() {
+            return None;
+        }
+        Some(LoggedSample {
+            time_ns,
+            joint: self.joint.take()?,
+            cartesian: self.cartesian.take()?,
+            controller: self.controller.take()?,
+        })
+    }
+}
+
+/// What the reader has seen so far.
+#[derive(Default)]
+struct Seen {
     pending: Pending,
     /// Messages of /robot/cartesian, /robot/joint_state and /controller.
     counts: [u64; 3],
     phases: usize,
-    coverage_seen: bool,
+    coverage: bool,
+    margin: bool,
+}
+
+/// A skinbot log being read: an iterator of its [`Item`]s. An error (a file that is not MCAP,
+/// a truncated one, a channel of the wrong schema, a sample with a message missing) names
+/// the file and ends the iteration.
+pub struct Reader {
+    stream: Stream,
+    seen: Seen,
     done: bool,
 }
 
-impl Reader {
-    /// Opens the log at `path` (a regular file).
-    pub fn open(path: &Path) -> Result<Self> {
-        let file = skinbot_files::open_regular(path)
-            .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
-        // no record, and no chunk buffer, larger than MAX_RECORD: a corrupt or crafted size
-        // field is an error, not an allocation of exabytes
-        let options = LinearReaderOptions::default().with_record_length_limit(MAX_RECORD);
-        Ok(Reader {
-            file: BufReader::with_capacity(1 << 16, file),
-            reader: MessageReader::new_with_options(options),
-            shown: path.display().to_string(),
-            pending: Pending::default(),
-            counts: [0; 3],
-            phases: 0,
-            coverage_seen: false,
-            done: false,
-        })
-    }
+/// The schema skinbot writes on `topic`, for the topics the reader reads.
+fn expected(topic: &str) -> Option<&'static str> {
+    Some(match topic {
+        topics::INSPECTION_COVERAGE => "foxglove.Grid",
+        topics::GAIT_PHASE => PhaseEnd::NAME,
+        topics::GAIT_MARGIN => StaticMargin::NAME,
+        topics::CARTESIAN => Cartesian::NAME,
+        topics::JOINT_STATE => JointState::NAME,
+        topics::CONTROLLER => Controller::NAME,
+        _ => return None,
+    })
+}
 
+/// A message of a topic the reader reads, with where it is (for errors).
+struct Msg<'m> {
+    topic: &'m str,
+    encoding: &'m str,
+    time_ns: u64,
+    data: &'m [u8],
+    /// The file.
+    shown: &'m str,
+    /// The file, the topic and the time.
+    at: String,
+}
+
+impl Msg<'_> {
+    /// An error of the file's content.
     fn bad(&self, what: String) -> Error {
         Error::Input(format!("{}: {what}", self.shown))
     }
 
-    /// The next item, `None` at the end of the file.
-    fn step(&mut self) -> Result<Option<Item>> {
-        while let Some(event) = self.reader.next_event() {
-            let event = event.map_err(|e| self.bad(format!("not a valid MCAP file ({e})")))?;
-            let m = match event {
-                MessageReadEvent::ReadRequest(n) => {
-                    let buf = self.reader.insert(n.min(1 << 24));
-                    let got = self
-                        .file
-                        .read(buf)
-                        .map_err(|e| Error::Io(format!("cannot read {}: {e}", self.shown)))?;
-                    self.reader.notify_read(got);
-                    if got == 0 {
-                        return Err(
-                            self.bad("truncated MCAP file (it ends before its footer)".into())
-                        );
-                    }
-                    continue;
-                }
-                MessageReadEvent::Message(m) => m,
-            };
-            let encoding = m.channel.message_encoding.clone();
-            let topic = m.channel.topic.as_str();
-            let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());
-            let at = format!("{}: {topic} at t = {} ns", self.shown, m.log_time);
-            let expected = match topic {
-                topics::INSPECTION_COVERAGE => "foxglove.Grid",
-                topics::GAIT_PHASE => "skinbot.PhaseEnd",
-                topics::CARTESIAN => "skinbot.Cartesian",
-                topics::JOINT_STATE => "skinbot.JointState",
-                topics::CONTROLLER => "skinbot.Controller",
-                _ => continue,
-            };
-            let wrong_schema = schema != Some(expected);
-            if topic == topics::INSPECTION_COVERAGE {
-                if wrong_schema || self.coverage_seen {
-                    return Err(self.bad(format!(
-                        "channel {topic}: one message of schema {expected} (not a skinbot log)"
-                    )));
-                }
-                self.coverage_seen = true;
-                let c =
-                    crate::logged_coverage::decode(&encoding, &m.data, m.log_time).context(&at)?;
-                return Ok(Some(Item::Coverage(Box::new(c))));
-            }
-            if topic == topics::GAIT_PHASE {
-                if wrong_schema {
-                    return Err(self.bad(format!(
-                        "channel {topic} has schema {:?}, not {expected} (not a skinbot log)",
-                        schema.unwrap_or("")
-                    )));
-                }
-                if self.phases >= MAX_PHASES {
-                    return Err(self.bad(format!(
-                        "more than {MAX_PHASES} phases on {}",
-                        topics::GAIT_PHASE
-                    )));
-                }
-                self.phases += 1;
-                let e: PhaseEnd = decode(&encoding, &m.data).context(&at)?;
-                return Ok(Some(Item::PhaseEnd(e)));
-            }
-            let time = m.log_time;
-            if self.pending.time != Some(time) {
-                let p = &self.pending;
-                if p.cartesian.is_some() || p.joint.is_some() || p.controller.is_some() {
-                    return Err(Error::Input(format!(
-                        "{at}: the messages of a sample are incomplete (not a skinbot log)"
-                    )));
-                }
-                self.pending.time = Some(time);
-            }
-            if wrong_schema {
-                return Err(self.bad(format!(
-                    "channel {topic} has schema {:?}, not {expected} (not a skinbot log)",
-                    schema.unwrap_or("")
+    /// The message decoded, its errors saying where.
+    fn decode<M>(&self) -> Result<M>
+    where
+        M: prost::Message + Default + serde::de::DeserializeOwned,
+    {
+        Encoding::of_message(self.encoding)
+            .and_then(|e| decode(e, self.data))
+            .context(&self.at)
+    }
+}
+
+impl Seen {
+    /// The item `m` completes, if any.
+    fn take(&mut self, shown: &str, m: &mcap::Message<'_>) -> Result<Option<Item>> {
+        let topic = m.channel.topic.as_str();
+        let Some(want) = expected(topic) else {
+            return Ok(None);
+        };
+        let msg = Msg {
+            topic,
+            encoding: &m.channel.message_encoding,
+            time_ns: m.log_time,
+            data: &m.data,
+            shown,
+            at: format!("{shown}: {topic} at t = {} ns", m.log_time),
+        };
+        let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
+        if topic == topics::INSPECTION_COVERAGE {
+            return self.coverage(&msg, schema == want);
+        }
+        if schema != want {
+            return Err(msg.bad(format!(
+                "channel {topic} has schema {schema:?}, not {want} (not a skinbot log)"
+            )));
+        }
+        match topic {
+            topics::GAIT_PHASE => self.phase_end(&msg),
+            topics::GAIT_MARGIN => self.margin(&msg),
+            _ => self.sample_part(&msg),
+        }
+    }
+
+    fn coverage(&mut self, m: &Msg<'_>, right_schema: bool) -> Result<Option<Item>> {
+        if !right_schema || self.coverage {
+            return Err(m.bad(format!(
+                "channel {}: one message of schema foxglove.Grid (not a skinbot log)",
+                m.topic
+            )));
+        }
+        self.coverage = true;
+        let c = Encoding::of_message(m.encoding)
+            .and_then(|e| crate::logged_coverage::decode(e, m.data, m.time_ns))
+            .context(&m.at)?;
+        Ok(Some(Item::Coverage(Box::new(c))))
+    }
+
+    fn phase_end(&mut self, m: &Msg<'_>) -> Result<Option<Item>> {
+        if self.phases >= MAX_PHASES {
+            return Err(m.bad(format!("more than {MAX_PHASES} phases on {}", m.topic)));
+        }
+        self.phases += 1;
+        Ok(Some(Item::PhaseEnd(m.decode()?)))
+    }
+
+    fn margin(&mut self, m: &Msg<'_>) -> Result<Option<Item>> {
+        if self.margin {
+            return Err(m.bad(format!(
+                "channel {}: one message (not a skinbot log)",
+                m.topic
+            )));
+        }
+        self.margin = true;
+        let v: StaticMargin = m.decode()?;
+        let n = v.phi_deg.len();
+        if n > MAX_MARGIN_ANGLES || v.margin.len() != n || v.limit.len() != n {
+            return Err(Error::Input(format!(
+                "{}: {n} angles, {} margins and {} limits: as many of each, at most {MAX_MARGIN_ANGLES}",
+                m.at,
+                v.margin.len(),
+                v.limit.len()
+            )));
+        }
+        Ok(Some(Item::Margin(v)))
+    }
+
+    /// A sample's message; the sample once its three are in.
+    fn sample_part(&mut self, m: &Msg<'_>) -> Result<Option<Item>> {
+        if self.pending.time != Some(m.time_ns) {
+            if self.pending.any() {
+                return Err(Error::Input(format!(
+                    "{}: the messages of a sample are incomplete (not a skinbot log)",
+                    m.at
                 )));
             }
-            match topic {
-                topics::CARTESIAN => {
-                    self.pending.cartesian = Some(decode(&encoding, &m.data).context(&at)?);
-                    self.counts[0] += 1;
-                }
-                topics::JOINT_STATE => {
-                    self.pending.joint = Some(decode(&encoding, &m.data).context(&at)?);
-                    self.counts[1] += 1;
-                }
-                _ => {
-                    self.pending.controller = Some(decode(&encoding, &m.data).context(&at)?);
-                    self.counts[2] += 1;
-                }
+            self.pending.time = Some(m.time_ns);
+        }
+        match m.topic {
+            topics::CARTESIAN => {
+                self.pending.cartesian = Some(m.decode()?);
+                self.counts[0] += 1;
             }
-            let p = &mut self.pending;
-            if let (Some(_), Some(_), Some(_)) = (&p.cartesian, &p.joint, &p.controller) {
-                let (Some(cartesian), Some(joint), Some(controller)) =
-                    (p.cartesian.take(), p.joint.take(), p.controller.take())
-                else {
-                    continue;
-                };
-                return Ok(Some(Item::Sample(LoggedSample {
-                    time_ns: time,
-                    joint,
-                    cartesian,
-                    controller,
-                })));
+            topics::JOINT_STATE => {
+                self.pending.joint = Some(m.decode()?);
+                self.counts[1] += 1;
+            }
+            _ => {
+                self.pending.controller = Some(m.decode()?);
+                self.counts[2] += 1;
             }
         }
+        Ok(self.pending.complete(m.time_ns).map(Item::Sample))
+    }
+
+    /// At the end: as many of each of a sample's messages.
+    fn check_counts(&self, shown: &str) -> Result<()> {
         let [c, j, k] = self.counts;
         if c != j || c != k {
-            return Err(self.bad(format!(
-                "not a skinbot log (messages: {} {c}, {} {j}, {} {k})",
+            return Err(Error::Input(format!(
+                "{shown}: not a skinbot log (messages: {} {c}, {} {j}, {} {k})",
                 topics::CARTESIAN,
                 topics::JOINT_STATE,
                 topics::CONTROLLER,
             )));
         }
-        Ok(None)
+        Ok(())
+    }
+}
+
+impl Reader {
+    /// Opens the log at `path` (a regular file).
+    pub fn open(path: &Path) -> Result<Self> {
+        Ok(Reader {
+            stream: Stream::open(path)?,
+            seen: Seen::default(),
+            done: false,
+        })
+    }
+
+    /// The next item, `None` at the end of the file.
+    fn step(&mut self) -> Result<Option<Item>> {
+        let seen = &mut self.seen;
+        let shown = self.stream.shown.clone();
+        match self.stream.until(|m| seen.take(&shown, m))? {
+            Some(item) => Ok(Some(item)),
+            None => {
+                self.seen.check_counts(&self.stream.shown)?;
+                Ok(None)
+            }
+        }
     }
 }
 
@@ -260,16 +332,17 @@ impl Iterator for Reader {
 }
 
 /// Decodes one of skinbot's messages in the channel's encoding.
-pub(crate) fn decode<M>(encoding: &str, data: &[u8]) -> Result<M>
+pub(crate) fn decode<M>(encoding: Encoding, data: &[u8]) -> Result<M>
 where
     M: prost::Message + Default + serde::de::DeserializeOwned,
 {
     match encoding {
-        "protobuf" => M::decode(data).map_err(|e| Error::Input(format!("bad protobuf: {e}"))),
-        "json" => serde_json::from_slice(data).map_err(|e| Error::Input(format!("bad JSON: {e}"))),
-        other => Err(Error::Input(format!(
-            "message encoding {other:?}: skinbot writes protobuf or json"
-        ))),
+        Encoding::Protobuf => {
+            M::decode(data).map_err(|e| Error::Input(format!("bad protobuf: {e}")))
+        }
+        Encoding::Json => {
+            serde_json::from_slice(data).map_err(|e| Error::Input(format!("bad JSON: {e}")))
+        }
     }
 }
 
@@ -316,20 +389,6 @@ pub fn scenario_name(path: &Path) -> Option<String> {
                     .take(MAX_NAME)
                     .collect(),
             )
-        }
-        _ => None,
-    })
-}
-
-/// The scenario the log at `path` was run from: its TOML attachment (the effective scenario,
-/// `--set` overrides included; written at the start, after the chunk of the channels).
-/// `None` when the log has none or cannot be read.
-pub fn scenario_source(path: &Path) -> Option<String> {
-    first_record(path, |r| match r {
-        mcap::records::Record::Attachment { header, data, .. }
-            if header.media_type == "application/toml" =>
-        {
-            String::from_utf8(data.into_owned()).ok()
         }
         _ => None,
     })

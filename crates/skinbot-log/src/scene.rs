@@ -12,8 +12,9 @@ use foxglove::messages::{
     Vector3 as FVector3,
 };
 use nalgebra::{UnitQuaternion, Vector3};
-use skinbot_scenario::Scenario;
 use skinbot_sim::Sample;
+
+use crate::spec::Plane;
 
 use crate::error::Result;
 use crate::messages::time;
@@ -187,15 +188,15 @@ pub(crate) fn joint_states(s: &Sample<'_>, ns: u64) -> JointStates {
 }
 
 /// The surface and the desired path: sent once, kept until replaced.
-pub(crate) fn static_scene(out: &mut Out, scenario: &Scenario) -> Result<()> {
+pub(crate) fn static_scene(out: &mut Out, plane: &Plane<'_>) -> Result<()> {
     use skinbot_core::{Time, Trajectory};
-    let sim = &scenario.simulation();
+    let sim = plane.timing;
     let n = 600u64;
     let end_ns = sim.steps() * sim.period_ns();
     let pts: Vec<Vector3<f64>> = (0..=n)
         .map(|i| {
             let t = Time::from_nanos(end_ns / n * i + end_ns % n * i / n);
-            scenario.reference().sample(t).pos
+            plane.reference.sample(t).pos
         })
         .collect();
     // the plane z = 0 of the surface frame, under the whole workspace and the base
@@ -232,7 +233,7 @@ pub(crate) fn static_scene(out: &mut Out, scenario: &Scenario) -> Result<()> {
         color(0.2, 0.5, 1.0, 1.0),
     );
     // the barrier: the box ±b around the reference point, which e1 must never leave
-    let b = scenario.blf().bounds();
+    let b = plane.bounds;
     let mut barrier = entity(0, "reference", "barrier");
     barrier.cubes.push(CubePrimitive {
         pose: Some(origin()),

@@ -1,9 +1,11 @@
-//! What a log is asked to hold: where it goes, its rate, its encoding ([`LogSpec`]), and
-//! whether it is a run on the plane or a walk on a fuselage.
+//! What a log is asked to hold: where it goes, its rate, its encoding ([`LogSpec`]), what it
+//! says of its scenario ([`About`]), and whether it is a run on the plane ([`Plane`]) or a
+//! walk on a fuselage.
 
 use std::path::Path;
 
-use skinbot_scenario::{Mission, Scenario};
+use nalgebra::Vector3;
+use skinbot_sim::{Mission, Reference, SimConfig};
 
 use crate::encoding::Encoding;
 
@@ -18,40 +20,29 @@ pub struct LogSpec<'a> {
     pub encoding: Encoding,
 }
 
-/// An inspection's default log rate, Hz (or the largest divisor of the control rate below
-/// it): a two-hour walk at 1 kHz would log 7 million samples, 3 GB.
-pub const INSPECTION_LOG_HZ: u32 = 20;
-
-/// The default decimation of `s`'s log: every control tick, an inspection's at
-/// [`INSPECTION_LOG_HZ`].
-pub fn default_every(s: &Scenario) -> u64 {
-    let control = s.simulation().control_rate_hz();
-    if s.mission().is_none_or(|m| m.inspection.is_none()) {
-        return 1;
-    }
-    let rate = (1..=INSPECTION_LOG_HZ.min(control))
-        .rev()
-        .find(|d| control.is_multiple_of(*d))
-        .unwrap_or(1);
-    u64::from(control / rate)
+/// What a log says of the scenario of the run it holds (its metadata and its attachment).
+#[derive(Clone, Copy, Debug)]
+pub struct About<'a> {
+    /// The scenario's name.
+    pub name: &'a str,
+    /// Its description.
+    pub description: &'a str,
+    /// The TOML it was read from (the effective one, its overrides applied): attached.
+    pub source: &'a str,
+    /// The controller the scenario selects (`compare` logs a run of the other one too).
+    pub own_controller: &'static str,
 }
 
-/// The decimation of a log at `log_rate` Hz (none: [`default_every`]); refused, with the
-/// one-line reason, unless the rate divides the control rate.
-pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, String> {
-    let control = s.simulation().control_rate_hz();
-    match log_rate {
-        // an inspection runs for hours: its log defaults to a rate of its own
-        None => Ok(default_every(s)),
-        Some(r) if r > 0 && r <= control && control.is_multiple_of(r) => Ok(u64::from(control / r)),
-        Some(r) => Err(format!(
-            "--log-rate {r}: must be a divisor of the control rate {control} Hz (for example {control} or {})",
-            (1..=control)
-                .rev()
-                .find(|d| control.is_multiple_of(*d) && *d <= control / 10)
-                .unwrap_or(1)
-        )),
-    }
+/// A run on the plane, as its log draws it: its timing, the reference the desired path is
+/// drawn from, and the barrier's bounds b.
+#[derive(Clone, Copy)]
+pub struct Plane<'a> {
+    /// The timing.
+    pub timing: &'a SimConfig,
+    /// The reference.
+    pub reference: &'a Reference,
+    /// The barrier bounds b, m.
+    pub bounds: Vector3<f64>,
 }
 
 /// What a log holds: a run on the plane, or a walk on a fuselage.
@@ -59,6 +50,7 @@ pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, String> {
 pub(crate) enum Subject<'a> {
     /// `pil`: with the `/pil` channel.
     Plane {
+        plane: Plane<'a>,
         pil: bool,
     },
     Walk(&'a Mission),

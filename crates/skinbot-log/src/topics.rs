@@ -36,6 +36,9 @@ pub const PIL: &str = "/pil";
 pub const GAIT: &str = "/gait";
 /// A walk's phases, one message at each phase's end (`skinbot.PhaseEnd`; missions only).
 pub const GAIT_PHASE: &str = "/gait/phase";
+/// A walk's static margin map, once at t = 0 (`skinbot.StaticMargin`; missions only): what
+/// its margin figure is drawn from.
+pub const GAIT_MARGIN: &str = "/gait/margin";
 
 /// An inspection's target skin as a mesh coloured by coverage, the tiles that changed at
 /// each phase's end (`foxglove.SceneUpdate`; inspections only).

@@ -13,14 +13,14 @@
 //! - `/gait` at the log rate: the phase, the mover, the segment, the attached state of each
 //!   frame, the foot and its clearance; `/gait/phase` once per phase: its row of the table.
 
-use skinbot_scenario::{Mission, Scenario};
 use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
 use skinbot_sim::inspection::{Coverage, Grid};
+use skinbot_sim::Mission;
 
 use crate::error::Result;
 use crate::messages::{time, PhaseEnd};
 use crate::sink::Sink;
-use crate::spec::{LogSpec, Subject};
+use crate::spec::{About, LogSpec, Subject};
 use crate::walk_scene::{slot, Now};
 use crate::writer::Logger;
 use crate::Level;
@@ -30,12 +30,12 @@ impl Logger {
     /// [`Logger::create`] does for a run.
     pub fn create_walk(
         spec: LogSpec<'_>,
-        scenario: &Scenario,
+        about: &About<'_>,
         mission: &Mission,
         controller: &'static str,
         live: Option<Box<dyn Sink>>,
     ) -> Result<Self> {
-        Self::open(spec, scenario, Subject::Walk(mission), controller, live)
+        Self::open(spec, about, Subject::Walk(mission), controller, live)
     }
 
     /// Logs a sample of a walk (every `every`-th control tick of the mission's clock).

@@ -7,8 +7,8 @@ use foxglove::messages::{
 };
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 use skinbot_core::SkinPoint;
-use skinbot_scenario::Mission;
 use skinbot_sim::gait::Which;
+use skinbot_sim::Mission;
 use skinbot_sim::Sample;
 
 use foxglove::messages::{SceneEntity, SpherePrimitive};
@@ -17,7 +17,7 @@ use skinbot_core::{Fuselage, PlaneFrame};
 
 use crate::coverage_scene::CoverageScene;
 use crate::error::Result;
-use crate::messages::{time, Gait};
+use crate::messages::{time, Gait, StaticMargin};
 use crate::out::Out;
 use crate::scene::{
     arm_frames, color, due, entity, joint_states, line_entity, origin, point, quaternion,
@@ -153,6 +153,33 @@ pub(crate) fn what(e: &mut SceneEntity, text: String) {
         key: "what".to_string(),
         value: text,
     });
+}
+
+/// m_s every degree from the crown to the belly, and an inspection's `margin_min`: the
+/// walk's margin map (MODEL.md section 12), once at t = 0 on `/gait/margin`.
+pub(crate) fn static_margin(out: &mut Out, mission: &Mission) -> Result<()> {
+    let Some(ch) = out.ch.margin else {
+        return Ok(());
+    };
+    let mut m = StaticMargin {
+        timestamp: time(0),
+        inspection: mission.inspection.is_some(),
+        margin_min: mission
+            .inspection
+            .as_ref()
+            .map_or(0.0, |p| p.inspection.margin_min),
+        ..Default::default()
+    };
+    if let Ok(map) = skinbot_sim::gait::margin_map(&mission.walk) {
+        for deg in 0..=180u32 {
+            if let Ok(at) = map.at(f64::from(deg).to_radians()) {
+                m.phi_deg.push(f64::from(deg));
+                m.margin.push(at.margin);
+                m.limit.push(at.limit.name().to_string());
+            }
+        }
+    }
+    out.write(ch, 0, &m)
 }
 
 impl WalkScene {

@@ -7,7 +7,8 @@
 use foxglove::messages::Timestamp;
 
 use crate::messages::{
-    Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, Pil, RobotDescription, Xyz,
+    Adhesion, Cartesian, Controller, Gait, Joint, JointState, PhaseEnd, Pil, RobotDescription,
+    StaticMargin, Xyz,
 };
 
 const VARINT: u8 = 0;
@@ -164,6 +165,13 @@ impl Wire for Adhesion {
 impl Wire for RobotDescription {
     fn wire(&self, buf: &mut Vec<u8>) {
         string(buf, 1, &self.data);
+    }
+}
+
+/// A walk's `/gait/margin`, once: prost's own encoder.
+impl Wire for StaticMargin {
+    fn wire(&self, buf: &mut Vec<u8>) {
+        prost::Message::encode_raw(self, buf);
     }
 }
 

@@ -12,17 +12,16 @@ use foxglove::messages::{
 };
 use mcap::WriteOptions;
 use skinbot_files::Output;
-use skinbot_scenario::Scenario;
 use skinbot_sim::Sample;
 
 use crate::encoding::LogMessage;
-use crate::error::{Context, Error, Result};
+use crate::error::{Context, Error, Io, Result};
 use crate::file::{write_batches, write_records, Batch, BATCHES};
 use crate::messages::*;
 use crate::out::{Channels, Out};
 use crate::scene::{static_scene, Scene3d};
 use crate::sink::{Schema, Sink};
-use crate::spec::{LogSpec, Subject};
+use crate::spec::{About, LogSpec, Plane, Subject};
 use crate::walk_scene::WalkScene;
 use crate::{topics, URDF};
 
@@ -45,64 +44,53 @@ pub struct Logger {
 }
 
 impl Logger {
-    /// Opens `spec.path` (as a temporary file beside it until [`Logger::finish`]) and writes
-    /// the header, schemas, channels, metadata and the scenario as an attachment. Samples are
-    /// logged every `spec.every`-th control tick. Every message also goes to `live`.
+    /// Opens `spec.path` (as a temporary file beside it until [`Logger::finish`]) for the log
+    /// of a run of `plane` with `controller`, and writes the header, schemas, channels,
+    /// metadata and the scenario `about` as an attachment. Samples are logged every
+    /// `spec.every`-th control tick. Every message also goes to `live`.
     pub fn create(
         spec: LogSpec<'_>,
-        scenario: &Scenario,
+        about: &About<'_>,
+        plane: Plane<'_>,
         controller: &'static str,
         live: Option<Box<dyn Sink>>,
     ) -> Result<Self> {
-        Self::open(
-            spec,
-            scenario,
-            Subject::Plane { pil: false },
-            controller,
-            live,
-        )
+        let subject = Subject::Plane { plane, pil: false };
+        Self::open(spec, about, subject, controller, live)
     }
 
     /// [`Logger::create`] for `skinbot pil`: the log has the `/pil` channel too
     /// ([`Logger::pil`]).
     pub fn create_pil(
         spec: LogSpec<'_>,
-        scenario: &Scenario,
+        about: &About<'_>,
+        plane: Plane<'_>,
         controller: &'static str,
     ) -> Result<Self> {
-        Self::open(
-            spec,
-            scenario,
-            Subject::Plane { pil: true },
-            controller,
-            None,
-        )
+        let subject = Subject::Plane { plane, pil: true };
+        Self::open(spec, about, subject, controller, None)
     }
 
     /// Opens the log of `subject` (see [`Logger::create`]).
     pub(crate) fn open(
         spec: LogSpec<'_>,
-        scenario: &Scenario,
+        about: &About<'_>,
         subject: Subject<'_>,
         controller: &'static str,
         live: Option<Box<dyn Sink>>,
     ) -> Result<Self> {
-        let file = spec
-            .path
-            .map(Output::create)
-            .transpose()
-            .map_err(Error::from)?;
+        let file = spec.path.map(Output::create).transpose()?;
         let shown = spec
             .path
             .map_or("the live view".into(), |p| p.display().to_string());
         // on an error the Output is dropped, which removes its temporary file
-        Self::start(file, scenario, subject, controller, spec, live)
+        Self::start(file, about, subject, controller, spec, live)
             .with_context(|| format!("cannot write {shown}"))
     }
 
     fn start(
         file: Option<(Output, File)>,
-        scenario: &Scenario,
+        about: &About<'_>,
         subject: Subject<'_>,
         controller: &'static str,
         spec: LogSpec<'_>,
@@ -126,6 +114,7 @@ impl Logger {
             Some((out, file)) => {
                 let w = opts
                     .create(BufWriter::new(file))
+                    .io()
                     .context("cannot start the MCAP file")?;
                 (Some(out), Some(w))
             }
@@ -136,8 +125,9 @@ impl Logger {
         let mut channel = |topic: &str, name: &str, data: Cow<'static, [u8]>| {
             let id = match w.as_mut() {
                 Some(w) => {
-                    let sid = w.add_schema(name, encoding.schema_encoding(), &data)?;
-                    w.add_channel(sid, topic, encoding.message_encoding(), &BTreeMap::new())?
+                    let sid = w.add_schema(name, encoding.schema_encoding(), &data).io()?;
+                    w.add_channel(sid, topic, encoding.message_encoding(), &BTreeMap::new())
+                        .io()?
                 }
                 None => {
                     next_id += 1;
@@ -173,7 +163,7 @@ impl Logger {
             events: ch!(Event, topics::EVENTS),
             log: ch!(Log, topics::LOG),
             pil: match subject {
-                Subject::Plane { pil: true } => Some(ch!(Pil, topics::PIL)),
+                Subject::Plane { pil: true, .. } => Some(ch!(Pil, topics::PIL)),
                 _ => None,
             },
             gait: match subject {
@@ -189,9 +179,13 @@ impl Logger {
                 )),
                 _ => None,
             },
+            margin: match subject {
+                Subject::Plane { .. } => None,
+                Subject::Walk(_) => Some(ch!(StaticMargin, topics::GAIT_MARGIN)),
+            },
         };
         if let Some(w) = w.as_mut() {
-            write_records(w, scenario, subject, controller, spec)?;
+            write_records(w, about, subject, controller, spec)?;
         }
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES);
         let (back, spare) = std::sync::mpsc::sync_channel::<Batch>(BATCHES + 1);
@@ -229,14 +223,18 @@ impl Logger {
             adhesion: Adhesion::default(),
             walk: match subject {
                 Subject::Plane { .. } => None,
-                Subject::Walk(m) => Some(WalkScene::new(m, scenario.name())),
+                Subject::Walk(m) => Some(WalkScene::new(m, about.name)),
             },
             offset_ns: 0,
             error: None,
         };
         match (subject, lg.walk.as_mut()) {
-            (Subject::Walk(m), Some(w)) => w.static_scene(&mut lg.out, m)?,
-            _ => static_scene(&mut lg.out, scenario)?,
+            (Subject::Walk(m), Some(w)) => {
+                w.static_scene(&mut lg.out, m)?;
+                crate::walk_scene::static_margin(&mut lg.out, m)?;
+            }
+            (Subject::Plane { plane, .. }, _) => static_scene(&mut lg.out, &plane)?,
+            (Subject::Walk(_), None) => {}
         }
         let ch = lg.out.ch.robot_description;
         lg.out.write(
@@ -320,7 +318,7 @@ impl Logger {
     }
 
     /// Keeps the first error of a sample's logging for [`Logger::finish`].
-    pub(crate) fn keep(&mut self, r: Result<()>) {
+    pub fn keep(&mut self, r: Result<()>) {
         if let (Err(e), None) = (r, &self.error) {
             self.error = Some(e);
         }

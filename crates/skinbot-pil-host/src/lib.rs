@@ -24,12 +24,12 @@ use std::time::{Duration, Instant};
 
 use nalgebra::Vector3;
 use skinbot_log::messages::Pil;
-use skinbot_log::record::Recorder;
 use skinbot_log::{Level, LogSpec};
 use skinbot_pil::{
     decode, Command, Config, ControllerCode, Frame, NoMeter, Refusal, Sample, Station, Status,
     MAX_WIRE,
 };
+use skinbot_run::record::Recorder;
 use skinbot_scenario::Scenario;
 use skinbot_sim::{Actuation, ControllerKind, Metrics, RunResult, TimedFault};
 
@@ -434,7 +434,7 @@ pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, E
             final_state: skinbot_sim::plant::join(&c.q, &c.qd),
         }
     };
-    let (result, summary, log) = skinbot_log::record::run_pil(s, kind.name(), spec.log, drive)?;
+    let (result, summary, log) = skinbot_run::record::run_pil(s, kind.name(), spec.log, drive)?;
     if let Some(e) = link_error {
         return Err(e);
     }

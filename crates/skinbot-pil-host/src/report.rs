@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use serde::Serialize;
-use skinbot_scenario::Summary;
+use skinbot_run::Summary;
 use skinbot_sim::RunResult;
 
 use crate::inject::Counts;

@@ -2,7 +2,7 @@
 //! cell) and the scenario it attaches (the planned path, the keep-outs): the barrel unrolled
 //! (s across, φ up) with the cells shaded by their passes, and the barrel in 3-D coloured the
 //! same way, seen from above and from below. The colours are the log's 3D view's
-//! (`skinbot_log::coverage_scene::colour`).
+//! (`skinbot_log::coverage_colour::colour`).
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -10,9 +10,8 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use skinbot_core::{Fuselage, SkinPoint};
-use skinbot_log::coverage_scene::{colour, shade, Shade, DISPLAY_CELL};
+use skinbot_log::coverage_colour::{colour, shade, Shade, DISPLAY_CELL};
 use skinbot_log::reader::LoggedCoverage;
-use skinbot_scenario::Mission;
 use skinbot_sim::inspection::CellKind;
 
 use crate::font::{err, FONT};
@@ -78,41 +77,22 @@ pub(crate) fn cut_at_seam(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-/// The two figures of the inspection `m` whose log held `c` and the phases `walk`.
+/// The two figures of the inspection whose log held `c` and the phases `walk`, on the
+/// fuselage of `walk.radius`.
 pub fn coverage_figures(
     dir: &Path,
-    m: &Mission,
     c: &LoggedCoverage,
     walk: &WalkRows,
     scenario: &str,
 ) -> crate::Result<Vec<PathBuf>> {
-    let plan = m
-        .inspection
-        .as_ref()
-        .ok_or_else(|| crate::error::error!("the scenario is not an inspection"))?;
-    let g = &plan.grid;
-    if (g.ns, g.nc) != c.size {
-        crate::error::bail!(
-            "/inspection/coverage has {} × {} cells, the attached scenario's target {} × {}",
-            c.size.0,
-            c.size.1,
-            g.ns,
-            g.nc
-        );
-    }
-    let radius = m.walk.fuselage.radius();
+    let fuselage = Fuselage::try_new(walk.radius)
+        .map_err(|e| crate::Error::Input(format!("fuselage radius {}: {e}", walk.radius)))?;
     let name = printable(scenario);
     let mut files = write_svg_png(dir, COVERAGE_FIGURES[0], |a| {
-        draw_unrolled(a, &name, c, walk, radius)
+        draw_unrolled(a, &name, c, walk, walk.radius)
     })?;
     files.extend(write_svg_png(dir, COVERAGE_FIGURES[1], |a| {
-        draw_barrel(
-            a,
-            &name,
-            c,
-            &m.walk.fuselage,
-            walk.rows.first().map(|r| r.holder),
-        )
+        draw_barrel(a, &name, c, &fuselage, walk.rows.first().map(|r| r.holder))
     })?);
     Ok(files)
 }

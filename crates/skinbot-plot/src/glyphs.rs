@@ -9,7 +9,6 @@
 //! from the outlines. Text is left to right in one font: what plotters writes for the
 //! figures' titles, ticks, axis names and legends.
 
-use crate::error::Context;
 use std::fmt::Write as _;
 use std::sync::LazyLock;
 
@@ -130,7 +129,7 @@ fn length(v: &str, font_size: f32) -> crate::Result<f32> {
     let n: f32 = num
         .trim()
         .parse()
-        .with_context(|| format!("the length {v:?} is not a number"))?;
+        .map_err(|e| crate::error::error!("the length {v:?} is not a number: {e}"))?;
     Ok(n * unit)
 }
 
@@ -146,7 +145,7 @@ fn text_path(
         get(name).map_or(Ok(0.0), |v| {
             v.trim()
                 .parse()
-                .with_context(|| format!("<text {name}={v:?}> is not a number"))
+                .map_err(|e| crate::error::error!("<text {name}={v:?}> is not a number: {e}"))
         })
     };
     let size = num("font-size")?;

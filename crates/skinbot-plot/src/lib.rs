@@ -14,12 +14,17 @@
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! # std::env::set_current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;
 //! # let tmp = tempfile::tempdir()?;
-//! # let log_path = tmp.path().join("paper-blf-fuzzy.mcap");
-//! # let s = skinbot_scenario::Scenario::load(std::path::Path::new("scenarios/paper.toml"))?;
+//! # let log_path = tmp.path().join("paper.mcap");
+//! # use skinbot_sim::{ControllerKind, Reference, SimConfig, Simulation};
+//! # let about = skinbot_log::About { name: "paper", description: "", source: "", own_controller: "blf-fuzzy" };
+//! # let reference = Reference::Sinusoid(skinbot_core::Sinusoid::paper());
+//! # let timing = SimConfig::paper();
+//! # let plane = skinbot_log::Plane { timing: &timing, reference: &reference, bounds: nalgebra::Vector3::repeat(0.005) };
 //! # let spec = skinbot_log::LogSpec { path: Some(&log_path), every: 1, encoding: Default::default() };
-//! # skinbot_log::record::run(&s, s.kind(), Some(spec), None, |_| true)?;
+//! # let mut log = skinbot_log::Logger::create(spec, &about, plane, "blf-fuzzy", None)?;
+//! # let _ = Simulation::paper(ControllerKind::BlfFuzzy).run(|s| log.sample(s));
+//! # log.finish()?;
 //! # let figures = tmp.path().join("figures");
 //! let s = skinbot_plot::Series::from_mcap(&log_path)?;
 //! for f in skinbot_plot::paper::fig5(&figures, &s)? {
@@ -132,26 +137,17 @@ pub fn log_figures(dir: &Path, log: &Path, s: &Series) -> Result<Vec<PathBuf>> {
     })?;
     let name = &s.phases[0].scenario;
     let mut files = walk_figures(dir, std::slice::from_ref(&rows), name)?;
-    // the margin map from the scenario the log attaches (the effective one, overrides
-    // included): re-read with the scenario's own rules, so a crafted one is refused
-    let source = skinbot_log::reader::scenario_source(log).ok_or_else(|| {
+    let margin = s.margin.as_ref().ok_or_else(|| {
         Error::Input(format!(
-            "{}: no scenario attached (a walk's log carries its scenario)",
-            log.display()
+            "{}: no {} (a walk's log carries its static margin map)",
+            log.display(),
+            skinbot_log::topics::GAIT_MARGIN
         ))
     })?;
-    let scenario = skinbot_scenario::Scenario::from_toml(&source, &log.display().to_string())
-        .map_err(|e| Error::Input(format!("the scenario attached to {e}")))?;
-    let m = scenario.mission().ok_or_else(|| {
-        Error::Input(format!(
-            "{}: the attached scenario has no [mission] though the log is a walk's",
-            log.display()
-        ))
-    })?;
-    files.extend(margin_figure(dir, m, name)?);
+    files.extend(margin_figure(dir, margin, name)?);
     if let Some(c) = &s.coverage {
         files.extend(
-            coverage_figures(dir, m, c, &rows, name)
+            coverage_figures(dir, c, &rows, name)
                 .map_err(|e| Error::Input(format!("{}: {e}", log.display())))?,
         );
     }

@@ -1,10 +1,10 @@
 //! The static margin map of a walk (MODEL.md section 12): m_s against the angle from the
-//! crown, with the inspection's `margin_min` when it has one, read back from the scenario a
-//! log attaches.
+//! crown, with the inspection's `margin_min` when it has one, as a mission log holds it
+//! (`/gait/margin`).
 
 use std::path::{Path, PathBuf};
 
-use skinbot_scenario::Mission;
+use skinbot_log::messages::StaticMargin;
 
 use crate::draw::{register_font, write_figure, Figure, Trace};
 use crate::style::{printable, C_BOUND, C_REF};
@@ -12,14 +12,15 @@ use crate::style::{printable, C_BOUND, C_REF};
 /// The figure's file name (without extension).
 pub const MARGIN_FIGURE: &str = "fig_static_margin";
 
-/// Draws m_s(φ) every degree from 0° to 180° for the mission `m` of the scenario named
-/// `scenario` into `dir`, with `margin_min` when `m` is an inspection.
-pub fn margin_figure(dir: &Path, m: &Mission, scenario: &str) -> crate::Result<Vec<PathBuf>> {
+/// Draws the static margin map `m` (m_s every degree from 0° to 180°) of the scenario named
+/// `scenario` into `dir`, with its `margin_min` when it is an inspection's.
+pub fn margin_figure(dir: &Path, m: &StaticMargin, scenario: &str) -> crate::Result<Vec<PathBuf>> {
     register_font();
     let map: Vec<(f64, f64)> = m
-        .static_margin(1.0)
+        .phi_deg
         .iter()
-        .map(|r| (r.phi_deg, r.margin))
+        .copied()
+        .zip(m.margin.iter().copied())
         .collect();
     let mut traces = vec![Trace {
         label: "static margin m_s, the worst stance at rest".into(),
@@ -29,8 +30,8 @@ pub fn margin_figure(dir: &Path, m: &Mission, scenario: &str) -> crate::Result<V
         marker: false,
         clipped: false,
     }];
-    if let Some(p) = &m.inspection {
-        let min = p.inspection.margin_min;
+    if m.inspection {
+        let min = m.margin_min;
         traces.push(Trace {
             label: format!("margin_min = {min}: a foothold needs at least this"),
             points: vec![(0.0, min), (180.0, min)],

@@ -1,8 +1,7 @@
-//! A walk's phases as the figures need them, from a walk's summary or from a mission log's
-//! `/gait/phase` messages.
+//! A walk's phases as the figures need them: from a mission log's `/gait/phase` messages, or
+//! made by the caller from the walks themselves.
 
 use skinbot_log::messages::PhaseEnd;
-use skinbot_scenario::WalkSummary;
 
 /// One phase, as the figures need it.
 #[derive(Clone, Debug)]
@@ -35,28 +34,6 @@ pub struct WalkRows {
 }
 
 impl WalkRows {
-    /// The phases of a walk's summary.
-    pub fn from_summary(w: &WalkSummary, radius: f64) -> Self {
-        WalkRows {
-            controller: w.controller.to_string(),
-            radius,
-            rows: w
-                .phases
-                .iter()
-                .map(|p| WalkRow {
-                    mover: p.mover.to_string(),
-                    holder: (p.holder_s_m, p.holder_phi_deg),
-                    target: (p.foothold_s_m, p.foothold_phi_deg),
-                    // a phase the walk stopped in did not land
-                    end: p.completed.then_some((p.end_s_m, p.end_phi_deg)),
-                    clearance_min: p.clearance_min,
-                    margin_min: p.adhesion_margin_min,
-                    error_max_abs: p.error_max_abs(),
-                })
-                .collect(),
-        }
-    }
-
     /// The phases of a mission log's `/gait/phase` messages (the one the walk stopped in
     /// too, up to where it stopped, as `compare --plot` draws it).
     pub fn from_phase_ends(controller: &str, ends: &[PhaseEnd]) -> Self {

@@ -102,6 +102,8 @@ pub struct Series {
     pub scenario: String,
     /// An inspection log's every target cell at its end (`/inspection/coverage`).
     pub coverage: Option<Box<skinbot_log::reader::LoggedCoverage>>,
+    /// A mission log's static margin map (`/gait/margin`).
+    pub margin: Option<skinbot_log::messages::StaticMargin>,
 }
 
 fn a3(v: nalgebra::Vector3<f64>) -> [f64; 3] {
@@ -216,6 +218,7 @@ impl Series {
             match item? {
                 Item::PhaseEnd(e) => s.phases.push(e),
                 Item::Coverage(c) => s.coverage = Some(c),
+                Item::Margin(m) => s.margin = Some(m),
                 Item::Sample(smp) => s.add_logged(&smp).map_err(|e| {
                     crate::error::error!("{shown}: the sample at t = {} ns: {e}", smp.time_ns)
                 })?,

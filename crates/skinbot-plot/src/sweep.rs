@@ -14,7 +14,7 @@ use crate::font::{err, register_font, FONT};
 use crate::style::{
     controller_colour, legend, printable, title_font, write_svg_png, C_BOUND, C_PASS,
 };
-use skinbot_sweep::{Column, Table};
+use skinbot_table::{Column, Table};
 
 /// The figures of `skinbot sweep --plot` (each as `.svg` and `.png`).
 pub const SWEEP_FIGURES: [&str; 3] = [

@@ -274,7 +274,7 @@ impl NativeScenario {
                     ScenarioError::new_err(format!("kind {k:?}: must be \"blf-fuzzy\" or \"smc\""))
                 })?,
         };
-        let every = skinbot_log::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
+        let every = skinbot_run::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
         let spec = log.as_deref().map(|path| LogSpec {
             path: Some(path),
             every,
@@ -287,7 +287,9 @@ impl NativeScenario {
                     s.name()
                 )));
             }
-            return walk::walk(py, s, m, kind, spec, every);
+            let m =
+                skinbot_run::plan::mission(m).map_err(|e| ScenarioError::new_err(e.to_string()))?;
+            return walk::walk(py, s, &m, kind, spec, every);
         }
         if let Some(ctl) = controller {
             return py_controlled(py, s, kind, &ctl, spec, every);
@@ -296,7 +298,7 @@ impl NativeScenario {
         let outcome = py.detach(|| {
             guarded(|| {
                 let mut cols = Columns::default();
-                let r = skinbot_log::record::run(s, kind, spec, None, |smp| {
+                let r = skinbot_run::record::run(s, kind, spec, None, |smp| {
                     if smp.tick % every == 0 {
                         cols.push(smp);
                     }
@@ -345,7 +347,7 @@ fn py_controlled<'py>(
     let mut cols = Columns::default();
     // the callable's exception (or Ctrl-C), raised once the log is finished
     let mut raised: Option<PyErr> = None;
-    let drive = |rec: &mut skinbot_log::record::Recorder<'_>| {
+    let drive = |rec: &mut skinbot_run::record::Recorder<'_>| {
         let mut sim = s.to_simulation(kind);
         let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
         let mut faults = Vec::new();
@@ -406,7 +408,7 @@ fn py_controlled<'py>(
         }
     };
     let outcome = guarded(|| {
-        skinbot_log::record::run_driven(s, "python", log, None, drive)
+        skinbot_run::record::run_driven(s, "python", log, None, drive)
             .map_err(|e| PyOSError::new_err(format!("{e:#}")))
     });
     if let Some(e) = raised {

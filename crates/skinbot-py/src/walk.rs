@@ -1,4 +1,4 @@
-//! `Scenario.run` of a mission: the walk on the fuselage by skinbot-log's `record::walk`, the
+//! `Scenario.run` of a mission: the walk on the fuselage by skinbot-run's `record::walk`, the
 //! code path of `skinbot run`, with the GIL released; its samples in mission time.
 
 use std::path::PathBuf;
@@ -8,9 +8,9 @@ use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use skinbot_log::LogSpec;
-use skinbot_scenario::{Mission, Scenario};
+use skinbot_scenario::Scenario;
 use skinbot_sim::gait::WalkSample;
-use skinbot_sim::ControllerKind;
+use skinbot_sim::{ControllerKind, Mission};
 
 use crate::{guarded, Columns, InternalError, SIGNAL_CHECK_EVERY};
 
@@ -78,7 +78,7 @@ pub(crate) fn walk<'py>(
                 }
                 true
             };
-            let walked = skinbot_log::record::walk(s, m, kind, log, None, &mut on_sample)
+            let walked = skinbot_run::record::walk(s, m, kind, log, None, &mut on_sample)
                 .map_err(|e| PyOSError::new_err(format!("{e:#}")))?;
             let json = serde_json::to_string(&walked.summary)
                 .map_err(|e| InternalError::new_err(format!("cannot encode the summary: {e}")))?;

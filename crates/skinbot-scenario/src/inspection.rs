@@ -1,11 +1,11 @@
 //! `[inspection]`: a barrel to inspect (MODEL.md section 12) instead of a drawn path. Its
-//! values become the simulator's validated `Inspection`, the planner turns it into the
-//! mission's path, and every error names the field.
+//! values become the simulator's validated `Inspection` (skinbot-run's planner turns it into
+//! the mission's path), and every error names the field.
 
 use serde::Deserialize;
 use skinbot_core::SuctionCups;
-use skinbot_sim::gait::{Phase, Walk};
-use skinbot_sim::inspection::{Inspection, InspectionError, InspectionPlan, KeepOut};
+use skinbot_sim::gait::Walk;
+use skinbot_sim::inspection::{Inspection, KeepOut};
 
 use crate::arr::Arr;
 use crate::error::{At, ScenarioError};
@@ -66,15 +66,13 @@ pub(crate) fn default_standoff(w: &Walk) -> (f64, f64) {
     (-0.005, w.clearance + fall + 0.005)
 }
 
-/// The inspection of `raw` for the walk `w` with steps of `step` m: its plan (the path it
-/// walks is its route's) and the phases.
-pub(crate) fn plan(
+/// The inspection of `raw` for the walk `w`, validated (skinbot-run plans its route).
+pub(crate) fn inspection(
     raw: &RawInspection,
     w: &Walk,
     cups: &SuctionCups<f64>,
-    step: f64,
     at: &At<'_>,
-) -> Result<(InspectionPlan, Vec<Phase>), ScenarioError> {
+) -> Result<Inspection, ScenarioError> {
     let rad = |a: Arr<2>| (a.0[0].to_radians(), a.0[1].to_radians());
     let keep_outs = raw
         .keep_out
@@ -89,7 +87,7 @@ pub(crate) fn plan(
     let standoff = raw
         .standoff
         .map_or_else(|| default_standoff(w), |a| (a.0[0], a.0[1]));
-    let insp = Inspection::try_new(
+    Inspection::try_new(
         (raw.s.0[0], raw.s.0[1]),
         rad(raw.phi_deg),
         keep_outs,
@@ -101,16 +99,5 @@ pub(crate) fn plan(
         raw.kappa,
         cups.ring_radius() + 0.5 * d_cup,
     )
-    .map_err(at.in_table("inspection"))?;
-    let bad = |message: String| ScenarioError::Mission {
-        file: at.file.to_string(),
-        field: "inspection".to_string(),
-        message,
-    };
-    let (plan, phases) = InspectionPlan::new(w, insp, step).map_err(|e| match e {
-        InspectionError::Param(p) => at.in_table("inspection")(p),
-        InspectionError::Gait(g) => bad(format!("the planned path cannot be walked: {g}")),
-        other => bad(other.to_string()),
-    })?;
-    Ok((plan, phases))
+    .map_err(at.in_table("inspection"))
 }

@@ -1,6 +1,6 @@
-//! `[mission]` to a planned walk: every value through the type it builds, and the plan made
-//! (and every foothold checked reachable) when the scenario is read, so `skinbot check`
-//! refuses a path the robot cannot walk, naming the waypoint.
+//! `[mission]` to a walk to plan: every value through the type it builds. Reading plans
+//! nothing: skinbot-run plans the footholds (and checks every one reachable) in `check` and
+//! before a walk, naming the waypoint in its errors ([`ScenarioError::Mission`]).
 
 use skinbot_core::{
     BlfGains, Fuselage, FuzzyBasis, Guards, Period, RobotParams, SkinPoint, SmcGains, SuctionCups,
@@ -9,37 +9,24 @@ use skinbot_core::{
 use crate::error::{At, ScenarioError};
 use crate::inspection::RawInspection;
 use crate::raw::{RawFrame, RawMission};
-use skinbot_sim::gait::{plan, FrameSpec, GaitError, Phase, Walk};
-use skinbot_sim::inspection::InspectionPlan;
+use skinbot_sim::gait::{FrameSpec, Walk};
+use skinbot_sim::inspection::Inspection;
 use skinbot_sim::plant::{Disturbance, Friction};
 
-/// A mission: the walk's parameters, its path and the planned phases.
+/// A mission as the file gives it, validated and not planned: the walk's parameters, the
+/// drawn path or the inspection whose route the planner lays, the step.
 #[derive(Clone, Debug)]
-pub struct Mission {
+pub struct MissionSpec {
     /// Everything the phases share.
     pub walk: Walk,
-    /// The inspection path.
+    /// The drawn path (`mission.path`); empty for an inspection.
     pub path: Vec<SkinPoint<f64>>,
     /// The step asked for, m.
     pub step: f64,
-    /// The planned phases.
-    pub phases: Vec<Phase>,
-    /// The inspection (`[inspection]`) whose route the path is, when it is one.
-    pub inspection: Option<InspectionPlan>,
-}
-
-impl Mission {
-    /// A phase's duration, ns: the gait's own timing (its steps × its period; a mission whose
-    /// timing the gait refuses is refused when it is read, so 0 is never reached).
-    pub fn phase_ns(&self) -> u64 {
-        skinbot_sim::gait::phase_timing(&self.walk).map_or(0, |c| c.steps() * c.period_ns())
-    }
-
-    /// Control samples of the whole walk, and so log samples at decimation `every`.
-    pub fn log_samples(&self, every: u64) -> u64 {
-        let period = 1_000_000_000 / u64::from(self.walk.rate_hz.max(1));
-        (self.phase_ns() / period * self.phases.len() as u64).div_ceil(every.max(1))
-    }
+    /// The inspection (`[inspection]`), validated.
+    pub inspection: Option<Inspection>,
+    /// The file as errors name it (with its `--set` overrides).
+    pub file: String,
 }
 
 fn frame(
@@ -98,7 +85,7 @@ pub(crate) fn mission(
     inspection: Option<&RawInspection>,
     shared: Shared<'_>,
     at: &At<'_>,
-) -> Result<Mission, ScenarioError> {
+) -> Result<MissionSpec, ScenarioError> {
     let Shared {
         robot,
         guards,
@@ -201,7 +188,7 @@ pub(crate) fn mission(
         })
         .collect();
     // a phase is a whole number of control periods, and the walk at most 1e9 RK4 steps
-    let timing = skinbot_sim::gait::phase_timing(&walk).map_err(|e| {
+    skinbot_sim::gait::phase_timing(&walk).map_err(|e| {
         bad(
             "step_durations",
             format!(
@@ -216,62 +203,18 @@ pub(crate) fn mission(
     let step = raw
         .step
         .unwrap_or_else(|| skinbot_sim::gait::max_step(&walk));
-    let (path, phases, inspection) = match inspection {
-        Some(raw_insp) => {
-            let (p, phases) = crate::inspection::plan(raw_insp, &walk, &cups, step, at)?;
-            (p.route.path.clone(), phases, Some(p))
-        }
-        None => {
-            let phases = drawn(&walk, &path, step, &bad)?;
-            (path, phases, None)
-        }
-    };
-    let rk4 = (phases.len() as u64)
-        .saturating_mul(timing.steps())
-        .saturating_mul(u64::from(substeps));
-    if rk4 > skinbot_sim::timing::MAX_INTEGRATION_STEPS {
-        return Err(bad(
-            "path",
-            format!(
-                "{} phases of {} RK4 steps: {rk4} steps, at most {} per run (shorten the path or the phases)",
-                phases.len(),
-                timing.steps() * u64::from(substeps),
-                skinbot_sim::timing::MAX_INTEGRATION_STEPS
-            ),
-        ));
-    }
-    if phases.len() > skinbot_sim::gait::MAX_PHASES {
-        return Err(bad(
-            "path",
-            format!(
-                "{} phases planned: at most {}",
-                phases.len(),
-                skinbot_sim::gait::MAX_PHASES
-            ),
-        ));
-    }
-    Ok(Mission {
+    let inspection = inspection
+        .map(|raw_insp| crate::inspection::inspection(raw_insp, &walk, &cups, at))
+        .transpose()?;
+    Ok(MissionSpec {
         walk,
-        path,
+        path: if inspection.is_some() {
+            Vec::new()
+        } else {
+            path
+        },
         step,
-        phases,
         inspection,
-    })
-}
-
-/// The phases of a drawn path, its errors naming the waypoint.
-fn drawn(
-    walk: &Walk,
-    path: &[SkinPoint<f64>],
-    step: f64,
-    bad: &dyn Fn(&str, String) -> ScenarioError,
-) -> Result<Vec<Phase>, ScenarioError> {
-    plan(walk, path, step).map_err(|e| match e {
-        GaitError::Reach { waypoint, reason } => bad(&format!("path[{waypoint}]"), reason),
-        GaitError::Step { step, max } => bad(
-            "step",
-            format!("{step}: must be > 0 and at most {max} m (the stroke less 1 cm at each end)"),
-        ),
-        other => bad("path", other.to_string()),
+        file: at.file.to_string(),
     })
 }

@@ -6,7 +6,7 @@ use skinbot_sim::plant::Plant;
 use skinbot_sim::run::Simulation;
 use skinbot_sim::{Initial, Reference, SimConfig};
 
-use crate::Mission;
+use crate::MissionSpec;
 
 /// A validated scenario: every part is a validated type, and the parts agree with each
 /// other (the controllers run at the simulation's period, the initial state lies inside
@@ -25,7 +25,7 @@ pub struct Scenario {
     pub(crate) simulation: SimConfig,
     pub(crate) cups: SuctionCups<f64>,
     pub(crate) stop_on_adhesion_loss: bool,
-    pub(crate) mission: Option<Mission>,
+    pub(crate) mission: Option<MissionSpec>,
 }
 
 impl Scenario {
@@ -55,9 +55,9 @@ impl Scenario {
         &self.description
     }
 
-    /// The walk on a fuselage (`[mission]`), planned; `None` for a scenario with a
-    /// `[reference]`.
-    pub fn mission(&self) -> Option<&Mission> {
+    /// The walk on a fuselage (`[mission]`, or an `[inspection]`), not planned
+    /// (skinbot-run plans it); `None` for a scenario with a `[reference]`.
+    pub fn mission(&self) -> Option<&MissionSpec> {
         self.mission.as_ref()
     }
 

@@ -74,7 +74,8 @@ impl Which {
         }
     }
 
-    fn other(self) -> Self {
+    /// The other frame.
+    pub fn other(self) -> Self {
         match self {
             Which::Inner => Which::Outer,
             Which::Outer => Which::Inner,
@@ -174,7 +175,8 @@ impl Walk {
         }
     }
 
-    fn frame(&self, which: Which) -> &FrameSpec {
+    /// The frame `which`.
+    pub fn frame(&self, which: Which) -> &FrameSpec {
         match which {
             Which::Inner => &self.inner,
             Which::Outer => &self.outer,
@@ -374,12 +376,5 @@ pub fn margin_map(w: &Walk) -> Result<MarginMap<f64>, ParamError> {
 
 mod phase;
 mod plan;
-use phase::phase_model;
-pub use phase::{phase_timing, run_phase, LIFT_OFF};
-pub use plan::{
-    max_step, passing_gap, plan, plan_segments, run_walk, wrap, WalkReport, MAX_PHASES,
-    STROKE_MARGIN,
-};
-
-#[cfg(test)]
-mod tests;
+pub use phase::{phase_model, phase_timing, step_reference, LIFT_OFF};
+pub use plan::{max_step, passing_gap, plan, plan_segments, wrap, MAX_PHASES, STROKE_MARGIN};

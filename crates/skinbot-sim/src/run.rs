@@ -129,6 +129,45 @@ impl Simulation {
         }
     }
 
+    /// The paper's Section 5 run with controller `kind`, from the validated types' `paper()`
+    /// values: what `scenarios/paper.toml` describes (MODEL.md section 7's choices), for
+    /// examples and tests that need no scenario file. The cups are MODEL.md's, and losing
+    /// adhesion does not end the run.
+    pub fn paper(kind: ControllerKind) -> Self {
+        use skinbot_core::{Guards, Model, RobotParams, Sinusoid};
+        // the angles from degrees, as a scenario file gives them (30° and 60° are not the
+        // nearest f64s of π/6 and π/3 that `Model::paper` computes)
+        let params = RobotParams::try_new(6.0, 0.05, 0.2, 1.0, 9.81, 30f64.to_radians())
+            .expect("the paper's robot");
+        let guards = Guards::try_new(60f64.to_radians(), 1e-3, None).expect("the paper's guards");
+        let model = Model::try_new(params, guards).expect("the paper's model");
+        let blf = BlfConfig::paper(model).expect("the paper's gains are valid");
+        let smc = SmcConfig::paper(model).expect("the paper's gains are valid");
+        let reference = Reference::Sinusoid(Sinusoid::paper());
+        let r0 = reference.sample(Time::ZERO);
+        let offset = Vector3::from(Initial::PAPER_POSITION_OFFSET);
+        let initial = Initial::at_offset(&model, &r0, offset, Vector3::zeros(), &blf.bounds())
+            .expect("the paper's start is inside the guards and the barrier");
+        let alpha = model.params().alpha();
+        let plant = Plant::new(
+            model,
+            crate::plant::Friction::paper(),
+            crate::plant::Disturbance::paper(),
+            crate::plant::Slope::constant(alpha).expect("the paper's 30°"),
+        );
+        Self::from_parts(
+            plant,
+            reference,
+            kind,
+            &blf,
+            &smc,
+            &initial,
+            SimConfig::paper(),
+            SuctionCups::paper(),
+            false,
+        )
+    }
+
     /// The same run with the BLF-fuzzy estimate starting at Φ(0) = `phi0` (see
     /// [`BlfConfig::init_state_with`]); the sliding mode has no estimate and is unchanged.
     #[must_use]

@@ -14,23 +14,12 @@
 pub mod merge;
 mod rows;
 mod run;
-pub mod table;
 
 pub use merge::{merge, parts, Merged};
 pub use rows::{check_names, reserved, table, totals, walk_sweep, Ran, Row};
 pub use run::{output_names, run, write_outputs, Finished, Shard, MAX_JOBS, MAX_SHARDS};
-pub use table::{Column, Table};
+pub use skinbot_table::{Column, Table};
 
-/// What went wrong in a sweep.
-#[derive(Debug, thiserror::Error)]
-pub enum Error {
-    /// Bad input: a sweep file, a shard, a part file that is not what it should be.
-    #[error("{0}")]
-    Input(String),
-    /// A file could not be read or written, or a table could not be encoded.
-    #[error("{0}")]
-    Io(String),
-    /// An output refused or not written.
-    #[error(transparent)]
-    File(#[from] skinbot_files::Error),
-}
+/// What went wrong in a sweep: bad input (a sweep file, a shard, a part file that is not what
+/// it should be), or a file that could not be read or written.
+pub use skinbot_files::Error;

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use crate::table::Table;
 use crate::{Error, MAX_SHARDS};
+use skinbot_table::Table;
 
 /// The part files of `dir` (`part-I-of-N.parquet`) as (I, N, path) in order: all N of one
 /// sweep, or an error that says which are missing or foreign.

@@ -6,10 +6,10 @@ use serde_json::{json, Value as Json};
 use skinbot_scenario::sweep::Sweep;
 use toml::Value;
 
-use skinbot_scenario::{Summary, WalkSummary};
+use skinbot_run::{Summary, WalkSummary};
 
-use crate::table::{Column, Table};
 use crate::Error;
+use skinbot_table::{Column, Table};
 
 /// One run of a case.
 pub struct Row {
@@ -37,7 +37,7 @@ type Metric = (&'static str, fn(&Summary) -> f64);
 type WalkMetric = (&'static str, fn(&WalkSummary) -> f64);
 
 /// An inspection's value, NaN for a drawn path.
-fn insp(s: &WalkSummary, f: fn(&skinbot_scenario::InspectionSummary) -> f64) -> f64 {
+fn insp(s: &WalkSummary, f: fn(&skinbot_run::InspectionSummary) -> f64) -> f64 {
     s.inspection.as_ref().map_or(f64::NAN, f)
 }
 

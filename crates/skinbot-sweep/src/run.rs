@@ -7,12 +7,12 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde_json::json;
 use sha2::Digest;
+use skinbot_run::Summary;
 use skinbot_scenario::sweep::Sweep;
-use skinbot_scenario::Summary;
 
 use crate::rows::{self, Ran, Row};
-use crate::table::Table;
 use crate::Error;
+use skinbot_table::Table;
 
 /// Most shards a sweep may be split into.
 pub const MAX_SHARDS: u64 = 100_000;
@@ -142,8 +142,8 @@ fn sha256(text: &str) -> String {
 /// Stops a walk when the sweep is asked to stop.
 struct Stop<'a>(&'a (dyn Fn() -> bool + Sync));
 
-impl skinbot_scenario::MissionObserver for Stop<'_> {
-    fn sample(&mut self, _: &skinbot_scenario::WalkSample<'_>) -> bool {
+impl skinbot_run::MissionObserver for Stop<'_> {
+    fn sample(&mut self, _: &skinbot_run::WalkSample<'_>) -> bool {
         !(self.0)()
     }
 }
@@ -151,27 +151,32 @@ impl skinbot_scenario::MissionObserver for Stop<'_> {
 /// Runs case `index` with every controller of the sweep; `None` when `stop` stopped it.
 fn run_case(sweep: &Sweep, index: u64, stop: &(dyn Fn() -> bool + Sync)) -> Option<Vec<Row>> {
     let case = sweep.case(index);
-    let scenario = sweep.scenario(&case);
+    // the case's scenario, its mission planned once for every controller
+    let ready = sweep
+        .scenario(&case)
+        .map_err(|e| e.to_string())
+        .and_then(|s| {
+            let m = s.mission().map(skinbot_run::plan::mission).transpose();
+            m.map(|m| (s, m)).map_err(|e| e.to_string())
+        });
     let mut out = Vec::with_capacity(sweep.controllers.len());
     for &kind in &sweep.controllers {
-        let outcome = match &scenario {
-            Ok(s) => match s.mission() {
-                Some(m) => {
-                    let w = skinbot_scenario::walk(s, m, kind, &mut Stop(stop));
-                    if w.summary.interrupted {
-                        return None;
-                    }
-                    Ok(Ran::Walk(Box::new(w.summary)))
+        let outcome = match &ready {
+            Ok((s, Some(m))) => {
+                let w = skinbot_run::walk(s, m, kind, &mut Stop(stop));
+                if w.summary.interrupted {
+                    return None;
                 }
-                None => {
-                    let r = s.to_simulation(kind).run_while(|_| !stop());
-                    if r.interrupted {
-                        return None;
-                    }
-                    Ok(Ran::Run(Box::new(Summary::new(s, &r))))
+                Ok(Ran::Walk(Box::new(w.summary)))
+            }
+            Ok((s, None)) => {
+                let r = s.to_simulation(kind).run_while(|_| !stop());
+                if r.interrupted {
+                    return None;
                 }
-            },
-            Err(e) => Err(e.to_string()),
+                Ok(Ran::Run(Box::new(Summary::new(s, &r))))
+            }
+            Err(e) => Err(e.clone()),
         };
         out.push(Row {
             case: index,

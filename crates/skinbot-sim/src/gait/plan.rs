@@ -1,5 +1,4 @@
-//! The planner and the walk: footholds along an inspection path, then the phases run one
-//! after the other, each from where the last one ended.
+//! The planner: footholds along an inspection path (skinbot-run walks them).
 //!
 //! The gait is an inchworm along the path: the outer frame starts holding at the path's first
 //! point and the inner frame's foot just ahead of it (the stroke's near end, 1 cm inside). In
@@ -11,9 +10,7 @@
 use nalgebra::Vector2;
 use skinbot_core::{Model, SkinPoint};
 
-use super::phase::phase_timing;
-use super::{phase_model, run_phase, GaitError, Phase, PhaseReport, Walk, WalkObserver, Which};
-use crate::controller::ControllerKind;
+use super::{phase_model, GaitError, Phase, Walk, Which};
 
 /// How far inside each end of the stroke a foothold is planned, m: room for the lift (the
 /// foot rises h above the plane) and for the tracking error.
@@ -295,84 +292,4 @@ fn reachable(w: &Walk, p: &Phase, waypoint: usize) -> Result<(), GaitError> {
         })?;
     }
     Ok(())
-}
-
-/// What a walk did, phase by phase.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WalkReport {
-    /// Every phase that ended on its foothold, in order.
-    pub phases: Vec<PhaseReport>,
-    /// The phase that ran and failed (the walk stopped there), up to where it stopped.
-    pub failed: Option<Box<PhaseReport>>,
-}
-
-impl WalkReport {
-    /// How far the robot walked: the inner frame's steps added up, m (the outer frame
-    /// follows it).
-    pub fn distance(&self) -> f64 {
-        self.phases
-            .iter()
-            .filter(|p| p.phase.mover == Which::Inner)
-            .map(|p| p.step_length)
-            .fold(0.0, |a, b| a + b)
-    }
-}
-
-/// Runs the planned phases in order with `kind`: each new holder stands where the last
-/// mover ended, each new mover starts at its own foothold; phase i starts at mission time
-/// i × the phase's duration. `obs` sees every sample and every phase's end. On a failure,
-/// the phases that ran come with it.
-pub fn run_walk(
-    w: &Walk,
-    phases: &[Phase],
-    kind: ControllerKind,
-    obs: &mut dyn WalkObserver,
-) -> Result<WalkReport, (WalkReport, GaitError)> {
-    let mut done: Vec<PhaseReport> = Vec::with_capacity(phases.len());
-    let timing = match phase_timing(w) {
-        Ok(t) => t,
-        Err(e) => {
-            let report = WalkReport {
-                phases: done,
-                failed: None,
-            };
-            return Err((report, e.into()));
-        }
-    };
-    let phase_ns = timing.steps() * timing.period_ns();
-    for (i, planned) in phases.iter().enumerate() {
-        let mut p = *planned;
-        if let Some(last) = done.last() {
-            // the last mover is the new holder, where it really ended; the last holder moves
-            // from its foothold
-            p.holder = w.fuselage.skin_point_of(&last.end);
-            p.from = w.fuselage.point(&last.phase.holder);
-        }
-        let start_ns = phase_ns.saturating_mul(i as u64);
-        let r = run_phase(w, i, &p, kind, start_ns, obs);
-        obs.phase_end(i, start_ns, r.as_ref());
-        match r {
-            Ok(r) => match r.failure.clone() {
-                None => done.push(r),
-                Some(e) => {
-                    let report = WalkReport {
-                        phases: done,
-                        failed: Some(Box::new(r)),
-                    };
-                    return Err((report, e));
-                }
-            },
-            Err(e) => {
-                let report = WalkReport {
-                    phases: done,
-                    failed: None,
-                };
-                return Err((report, e));
-            }
-        }
-    }
-    Ok(WalkReport {
-        phases: done,
-        failed: None,
-    })
 }

@@ -5,7 +5,7 @@ use nalgebra::Vector3;
 use serde::Serialize;
 use skinbot_sim::{RunResult, NS_PER_S};
 
-use crate::Scenario;
+use skinbot_scenario::Scenario;
 
 /// A fault in the summary.
 #[derive(Serialize, Debug, Clone)]

@@ -5,13 +5,15 @@
 use std::time::Instant;
 
 use skinbot_core::Fuselage;
+use skinbot_scenario::Scenario;
 /// What an observer sees of a sample (the simulator's, re-exported with the trait).
 pub use skinbot_sim::gait::WalkSample;
-use skinbot_sim::gait::{run_walk, GaitError, PhaseReport, WalkObserver, Which};
+use skinbot_sim::gait::{GaitError, PhaseReport, WalkObserver, Which};
 use skinbot_sim::inspection::{Coverage, Grid, InspectionPlan};
-use skinbot_sim::ControllerKind;
+use skinbot_sim::{ControllerKind, Mission};
 
-use crate::{InspectionSummary, Mission, Scenario, WalkSummary};
+use crate::walk::run_walk;
+use crate::{InspectionSummary, WalkSummary};
 
 /// Sees a mission's walk: every control sample and every phase's end, with the coverage
 /// measured so far when the mission is an inspection.

@@ -1,8 +1,8 @@
 //! What an inspection run reports (MODEL.md section 12), measured from the simulated sensor:
 //! the keys `run --summary` adds to a mission's summary, and what the terminal prints.
 
+use crate::WalkReport;
 use serde::Serialize;
-use skinbot_sim::gait::WalkReport;
 use skinbot_sim::inspection::{stripe_rows, Coverage, InspectionPlan, StripeCoverage};
 
 /// Where the smallest adhesion margin was.

@@ -1,9 +1,12 @@
 //! The gait against the geometry it is planned on: a phase ends on its foothold, on the
 //! holder's plane, with the foot clear of the skin while it travels.
 
-use super::*;
-use crate::controller::ControllerKind;
-use skinbot_core::{Period, Time, Trajectory, Waypoints};
+use crate::phase::run_phase;
+use crate::walk::run_walk;
+use nalgebra::Vector3;
+use skinbot_core::{Period, SkinPoint, SuctionCups, Time, Trajectory, Waypoints};
+use skinbot_sim::gait::*;
+use skinbot_sim::ControllerKind;
 
 const BLF: ControllerKind = ControllerKind::BlfFuzzy;
 

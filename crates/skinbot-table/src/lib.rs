@@ -1,5 +1,9 @@
-//! The results table of a sweep: typed columns, written as Parquet (the `parquet` crate's own
-//! column writer, no arrow) and CSV, and read back from Parquet (`sweep-merge`).
+//! A table of typed columns: a sweep's rows (skinbot-sweep) and what its figures draw
+//! (skinbot-plot), written as Parquet (the `parquet` crate's own column writer, no arrow)
+//! and CSV, and read back from Parquet (`sweep-merge`). Errors are skinbot-files' (bad input,
+//! or I/O); it writes nothing to stdout or stderr.
+
+#![deny(missing_docs)]
 
 use std::sync::Arc;
 
@@ -12,7 +16,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 
-use crate::Error;
+use skinbot_files::Error;
 
 /// A Parquet writer's error: skinbot's own table failed to encode (a bug, not bad input).
 fn encode(e: parquet::errors::ParquetError) -> Error {

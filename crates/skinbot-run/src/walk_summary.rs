@@ -3,10 +3,12 @@
 
 use serde::Serialize;
 use skinbot_core::Fuselage;
-use skinbot_sim::gait::{GaitError, PhaseReport, WalkReport, Which};
+use skinbot_scenario::Scenario;
+use skinbot_sim::gait::{GaitError, PhaseReport, Which};
 use skinbot_sim::ControllerKind;
+use skinbot_sim::Mission;
 
-use crate::{Mission, Scenario};
+use crate::WalkReport;
 
 /// One row of the phase table.
 #[derive(Serialize, Debug, Clone)]
@@ -210,7 +212,7 @@ impl WalkSummary {
                 .map(PhaseRow::error_max_abs)
                 .fold(0.0, f64::max),
             skin_contact,
-            static_margin: m.static_margin(5.0),
+            static_margin: crate::margin::static_margin(&m.walk, 5.0),
             phases,
             fault: failure.map(|e| e.to_string()),
             inspection: None,

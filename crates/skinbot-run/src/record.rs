@@ -5,16 +5,14 @@
 
 use std::path::PathBuf;
 
-use skinbot_scenario::{Mission, MissionObserver, Scenario, Summary, WalkOutcome, WalkSummary};
+use skinbot_log::{Level, LogSpec, Logger, Result, Sink};
+use skinbot_scenario::Scenario;
 use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
 use skinbot_sim::inspection::{Coverage, Grid};
-use skinbot_sim::{ControllerKind, RunResult, Sample};
+use skinbot_sim::{ControllerKind, Mission, RunResult, Sample};
 
-use crate::error::Result;
-use crate::sink::Sink;
-use crate::spec::LogSpec;
-use crate::writer::Logger;
-use crate::Level;
+use crate::header::{about, plane};
+use crate::{MissionObserver, Summary, WalkOutcome, WalkSummary};
 
 /// Runs `s` with controller `kind`, logging to `log` (and to `live`) when given. `observe`
 /// sees every control sample and returns false to stop the run there (it is then
@@ -63,7 +61,7 @@ impl Recorder<'_> {
     }
 
     /// A PIL exchange on `/pil` (at the log's rate).
-    pub fn pil(&mut self, tick: u64, ns: u64, m: &crate::messages::Pil) {
+    pub fn pil(&mut self, tick: u64, ns: u64, m: &skinbot_log::messages::Pil) {
         if let Some(lg) = self.logger.as_deref_mut() {
             let r = lg.pil(tick, ns, m);
             lg.keep(r);
@@ -83,7 +81,7 @@ pub fn run_driven(
     drive: impl FnOnce(&mut Recorder<'_>) -> RunResult,
 ) -> Result<(RunResult, Summary, Option<PathBuf>)> {
     let logger = match log {
-        Some(spec) => Some(Logger::create(spec, s, controller, live)?),
+        Some(spec) => Some(Logger::create(spec, &about(s), plane(s), controller, live)?),
         None => None,
     };
     finish_driven(s, controller, logger, drive)
@@ -97,7 +95,7 @@ pub fn run_pil(
     drive: impl FnOnce(&mut Recorder<'_>) -> RunResult,
 ) -> Result<(RunResult, Summary, Option<PathBuf>)> {
     let logger = match log {
-        Some(spec) => Some(Logger::create_pil(spec, s, controller)?),
+        Some(spec) => Some(Logger::create_pil(spec, &about(s), plane(s), controller)?),
         None => None,
     };
     finish_driven(s, controller, logger, drive)
@@ -217,7 +215,7 @@ pub fn walk(
     on_sample: &mut dyn FnMut(&WalkSample<'_>) -> bool,
 ) -> Result<Walked> {
     let mut logger = match log {
-        Some(spec) => Some(Logger::create_walk(spec, s, m, kind.name(), live)?),
+        Some(spec) => Some(Logger::create_walk(spec, &about(s), m, kind.name(), live)?),
         None => None,
     };
     if let Some(lg) = logger.as_mut() {
@@ -242,7 +240,7 @@ pub fn walk(
         summary,
         failure,
         coverage,
-    } = skinbot_scenario::walk(s, m, kind, &mut obs);
+    } = crate::mission::walk(s, m, kind, &mut obs);
     let log = match logger {
         Some(mut lg) => {
             let end_ns = (summary.duration_s * 1e9).round() as u64;
