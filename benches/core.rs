@@ -115,7 +115,7 @@ fn control_period(c: &mut Criterion) {
                     let sim = s.to_simulation(kind);
                     let steps = sim.steps();
                     let t0 = std::time::Instant::now();
-                    black_box(sim.run(|_| {}));
+                    black_box(skinbot_run::drive::run(sim, |_| true));
                     total += t0.elapsed() / u32::try_from(steps).expect("steps fit u32");
                 }
                 total
@@ -130,7 +130,7 @@ fn whole_run(c: &mut Criterion) {
     let mut g = c.benchmark_group("paper_scenario_20s_1kHz");
     g.sample_size(20);
     g.bench_function("no_log", |b| {
-        b.iter(|| s.to_simulation(ControllerKind::BlfFuzzy).run(|_| {}))
+        b.iter(|| skinbot_run::drive::run(s.to_simulation(ControllerKind::BlfFuzzy), |_| true))
     });
     let dir = std::env::temp_dir().join(format!("skinbot-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
@@ -297,7 +297,7 @@ fn sweep_case(c: &mut Criterion) {
             let case = sweep.case(i);
             let s = sweep.scenario(&case).expect("a valid case");
             for kind in &sweep.controllers {
-                black_box(s.to_simulation(*kind).run(|_| {}));
+                black_box(skinbot_run::drive::run(s.to_simulation(*kind), |_| true));
             }
         })
     });

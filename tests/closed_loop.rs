@@ -5,6 +5,17 @@ use skinbot_scenario::Scenario;
 use skinbot_sim::ControllerKind;
 use skinbot_workspace::workspace_root;
 
+/// `sim` run with its own controller through skinbot-run's loop, every sample to `f`.
+fn run(
+    sim: skinbot_sim::Simulation,
+    mut f: impl FnMut(&skinbot_sim::Sample<'_>),
+) -> skinbot_sim::RunResult {
+    skinbot_run::drive::run(sim, |s| {
+        f(s);
+        true
+    })
+}
+
 fn load(name: &str) -> Scenario {
     Scenario::load(&workspace_root().join(name)).expect("valid scenario")
 }
@@ -17,7 +28,7 @@ fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
     let s = load("scenarios/paper.toml");
     let b = s.blf().bounds();
     let mut samples = 0u64;
-    let r = s.to_simulation(ControllerKind::BlfFuzzy).run(|smp| {
+    let r = run(s.to_simulation(ControllerKind::BlfFuzzy), |smp| {
         samples += 1;
         for i in 0..3 {
             assert!(
@@ -49,8 +60,8 @@ fn paper_blf_stays_inside_the_barrier_with_table_1_sized_errors() {
 #[test]
 fn smc_chatters_far_more_than_blf() {
     let s = load("scenarios/paper.toml");
-    let blf = s.to_simulation(ControllerKind::BlfFuzzy).run(|_| {});
-    let smc = s.to_simulation(ControllerKind::Smc).run(|_| {});
+    let blf = run(s.to_simulation(ControllerKind::BlfFuzzy), |_| {});
+    let smc = run(s.to_simulation(ControllerKind::Smc), |_| {});
     assert!(blf.completed && smc.completed);
     for i in 0..3 {
         let (a, c) = (
@@ -65,7 +76,7 @@ fn smc_chatters_far_more_than_blf() {
     // the SMC scenario file selects the same law
     let smc_file = load("scenarios/paper-smc.toml");
     assert_eq!(smc_file.kind(), ControllerKind::Smc);
-    let again = smc_file.to_simulation(smc_file.kind()).run(|_| {});
+    let again = run(smc_file.to_simulation(smc_file.kind()), |_| {});
     assert_eq!(
         again.metrics, smc.metrics,
         "paper-smc.toml is the paper scenario under SMC"
@@ -76,7 +87,7 @@ fn smc_chatters_far_more_than_blf() {
 fn changing_slope_is_followed_inside_the_barrier() {
     let s = load("scenarios/changing-slope.toml");
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let r = s.to_simulation(s.kind()).run(|smp| {
+    let r = run(s.to_simulation(s.kind()), |smp| {
         lo = lo.min(smp.slope);
         hi = hi.max(smp.slope);
     });
@@ -92,7 +103,7 @@ fn changing_slope_is_followed_inside_the_barrier() {
 fn inspection_path_ends_at_its_last_waypoint() {
     let s = load("scenarios/inspection-path.toml");
     let mut last = None;
-    let r = s.to_simulation(s.kind()).run(|smp| last = Some(smp.out.x));
+    let r = run(s.to_simulation(s.kind()), |smp| last = Some(smp.out.x));
     assert!(r.completed && r.metrics.barrier_violations == 0);
     let x = last.unwrap();
     assert!(
@@ -104,9 +115,9 @@ fn inspection_path_ends_at_its_last_waypoint() {
 #[test]
 fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     let s = load("tests/fixtures/faulting.toml");
-    let r = s
-        .to_simulation(s.kind())
-        .run(|smp| assert!(smp.q.z.abs() <= 60f64.to_radians()));
+    let r = run(s.to_simulation(s.kind()), |smp| {
+        assert!(smp.q.z.abs() <= 60f64.to_radians())
+    });
     assert!(!r.completed);
     assert_eq!(r.faults.len(), 1);
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");
@@ -141,9 +152,10 @@ fn the_c_baseline_computes_the_same_run() {
         .expect("the C loop runs");
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).expect("utf-8");
-    let r = load("scenarios/paper.toml")
-        .to_simulation(ControllerKind::BlfFuzzy)
-        .run(|_| {});
+    let r = run(
+        load("scenarios/paper.toml").to_simulation(ControllerKind::BlfFuzzy),
+        |_| {},
+    );
     assert!(r.completed);
     let m = &r.metrics;
     let close = |what: &str, c: f64, ours: f64| {
@@ -188,9 +200,9 @@ fn stepping_by_actuation_is_the_run() {
     use skinbot_sim::{Actuation, Metrics};
     let s = load("scenarios/paper.toml");
     let mut taus = Vec::new();
-    let want = s
-        .to_simulation(ControllerKind::BlfFuzzy)
-        .run(|smp| taus.push(smp.out.tau));
+    let want = run(s.to_simulation(ControllerKind::BlfFuzzy), |smp| {
+        taus.push(smp.out.tau)
+    });
     let stepped = |act: &dyn Fn(usize) -> Actuation| {
         let mut sim = s.to_simulation(ControllerKind::BlfFuzzy);
         let mut m = Metrics::new(sim.bounds());

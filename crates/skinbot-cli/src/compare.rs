@@ -10,6 +10,7 @@ use skinbot_sim::ControllerKind;
 use crate::CliError;
 use skinbot_files::Plan;
 use skinbot_plot::Series;
+use skinbot_run::compare::{self, Part, Seen};
 use skinbot_run::Summary;
 
 /// Arguments of `skinbot compare`.
@@ -63,24 +64,60 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let every = crate::run::decimation(&s, a.log_rate)?;
     // planned once, walked with each controller
     let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
-    let targets =
-        ControllerKind::ALL.map(|k| a.log_dir.join(format!("{}-{}.mcap", s.name(), k.name())));
-    // every output (both logs, every figure) checked against the input and each other first
+    let targets = ControllerKind::ALL.map(|k| a.log_dir.join(compare::log_name(&s, k)));
+    plan_outputs(&a, &s, mission.as_ref(), every, &targets)?;
+    let log = |kind: ControllerKind| {
+        let i = ControllerKind::ALL.iter().position(|k| *k == kind)?;
+        (!a.no_log).then(|| skinbot_log::LogSpec {
+            path: Some(targets[i].as_path()),
+            every,
+            encoding: a.encoding.into(),
+        })
+    };
+    let mut series = ControllerKind::ALL.map(|k| {
+        let mut one = Series::default();
+        one.scenario = s.name().to_string();
+        one.controller = k.name().to_string();
+        one
+    });
+    let parts = compare::compare(&s, mission.as_ref(), &log, &mut |kind, seen| {
+        if let (Some(_), Seen::Plane(smp)) = (&a.plot, seen) {
+            if let Some(i) = ControllerKind::ALL.iter().position(|k| *k == kind) {
+                series[i].push(smp);
+            }
+        }
+        !skinbot_files::signals::stop_requested()
+    })?;
+    match &mission {
+        Some(m) => crate::mission::compared(&s, m, parts, a.json, a.plot.as_deref()),
+        None => plane(&a, &s, parts, &series),
+    }
+}
+
+/// Every output (both logs, every figure) checked against the input and each other before
+/// anything runs, and the logs' directory made.
+fn plan_outputs(
+    a: &Args,
+    s: &Scenario,
+    mission: Option<&skinbot_sim::Mission>,
+    every: u64,
+    targets: &[PathBuf],
+) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.scenario]);
     if !a.no_log {
-        match &mission {
+        match mission {
             Some(m) => crate::run::check_samples(&a.scenario, m.log_samples(every), || {
                 format!("a walk of {} phases", m.phases.len())
             })?,
-            None => crate::run::check_log_size(&a.scenario, &s, every)?,
+            None => crate::run::check_log_size(&a.scenario, s, every)?,
         }
         plan.directory("--log-dir", &a.log_dir)?;
-        for t in &targets {
+        for t in targets {
             plan.output("--log-dir", t)?;
         }
     }
     if let Some(dir) = &a.plot {
-        let names: &[&str] = match &mission {
+        let names: &[&str] = match mission {
             Some(_) => &skinbot_plot::WALK_FIGURES,
             None => &skinbot_plot::COMPARE_FIGURES,
         };
@@ -90,158 +127,35 @@ pub fn main(a: Args) -> Result<(), CliError> {
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
     }
-    if let Some(m) = &mission {
-        let logs = (!a.no_log).then(|| {
-            targets.each_ref().map(|t| skinbot_log::LogSpec {
-                path: Some(t.as_path()),
-                every,
-                encoding: a.encoding.into(),
-            })
-        });
-        return crate::mission::compare(
-            &s,
-            m,
-            crate::mission::CompareSpec {
-                logs,
-                json: a.json,
-                plot: a.plot.as_deref(),
-            },
-        );
-    }
-    let mut runs: Vec<(Summary, Series)> = Vec::new();
+    Ok(())
+}
+
+/// The runs on the plane: Table 1 (or its JSON), the figures, and the exit code.
+fn plane(
+    a: &Args,
+    s: &Scenario,
+    parts: Vec<(ControllerKind, Part)>,
+    series: &[Series],
+) -> Result<(), CliError> {
+    let mut summaries = Vec::new();
     let mut logs = Vec::new();
-    for (kind, target) in ControllerKind::ALL.into_iter().zip(&targets) {
-        let mut series = Series::default();
-        series.scenario = s.name().to_string();
-        let log = (!a.no_log).then_some(skinbot_log::LogSpec {
-            path: Some(target),
-            every,
-            encoding: a.encoding.into(),
-        });
-        let (_, summary, written) = skinbot_run::record::run(&s, kind, log, None, |smp| {
-            if a.plot.is_some() {
-                series.push(smp)
-            }
-            !skinbot_files::signals::stop_requested()
-        })?;
-        logs.extend(written);
-        series.controller = kind.name().to_string();
-        runs.push((summary, series));
+    for (_, part) in parts {
+        if let Part::Plane { summary, log } = part {
+            summaries.push(*summary);
+            logs.extend(log);
+        }
     }
-    let (blf, smc) = (&runs[0].0, &runs[1].0);
+    let [blf, smc] = summaries.as_slice() else {
+        return Err(CliError::Other(anyhow::anyhow!(
+            "compare ran {} controllers",
+            summaries.len()
+        )));
+    };
     if a.json {
-        let table: Vec<_> = PAPER_TABLE_1
-            .iter()
-            .enumerate()
-            .map(|(i, (axis, p_smc, p_blf))| {
-                json!({
-                    "axis": axis,
-                    "smc": {"min": smc.error_min[i], "max": smc.error_max[i]},
-                    "blf_fuzzy": {"min": blf.error_min[i], "max": blf.error_max[i]},
-                    "paper_smc": p_smc,
-                    "paper_blf": p_blf,
-                })
-            })
-            .collect();
-        let out = json!({
-            "scenario": s.name(),
-            "table_1": table,
-            "torque_total_variation": {"blf_fuzzy": blf.torque_total_variation, "smc": smc.torque_total_variation},
-            "adhesion": {
-                "blf_fuzzy": {"margin_min": blf.adhesion_margin_min, "limit": blf.adhesion_limit, "time_s": blf.adhesion_time_s, "normal_force_total_variation": blf.normal_force_total_variation},
-                "smc": {"margin_min": smc.adhesion_margin_min, "limit": smc.adhesion_limit, "time_s": smc.adhesion_time_s, "normal_force_total_variation": smc.normal_force_total_variation},
-            },
-            "runs": [blf, smc],
-            "note": SMC_NOTE,
-        });
-        crate::say!(
-            "{}",
-            serde_json::to_string_pretty(&out).context("cannot encode")?
-        );
+        print_json(s, blf, smc)?;
     } else {
-        crate::say!(
-            "Table 1: position tracking errors, scenario {} ({} s)",
-            s.name(),
-            s.simulation().duration_s()
-        );
-        let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
-        let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);
-        crate::say!(
-            "  {:<6} {:<24} {:<16} {:<24} paper",
-            "error",
-            "sliding mode, this run",
-            "paper",
-            "BLF-fuzzy, this run"
-        );
-        for (i, (axis, p_smc, p_blf)) in PAPER_TABLE_1.iter().enumerate() {
-            crate::say!(
-                "  {:<6} {:<24} {:<16} {:<24} {}",
-                axis,
-                range(smc.error_min[i], smc.error_max[i]),
-                paper(p_smc),
-                range(blf.error_min[i], blf.error_max[i]),
-                paper(p_blf)
-            );
-        }
-        crate::say!("  (error ranges in m)");
-        crate::say!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
-        for r in [blf, smc] {
-            crate::say!(
-                "    {:<10} {:>14.1} {:>14.1} {:>14.1}",
-                r.controller,
-                r.torque_total_variation[0],
-                r.torque_total_variation[1],
-                r.torque_total_variation[2]
-            );
-        }
-        for r in [blf, smc] {
-            crate::say!(
-                "  {:<10} barrier usage max {:.3}, samples past ±b: {}, {}",
-                r.controller,
-                r.barrier_usage_max,
-                r.barrier_violations,
-                if r.completed {
-                    "completed".to_string()
-                } else {
-                    format!(
-                        "ended early: {}",
-                        r.faults
-                            .first()
-                            .map(|f| f.message.clone())
-                            .unwrap_or_default()
-                    )
-                }
-            );
-        }
-        crate::say!(
-            "  adhesion of the holder (docs/MODEL.md §9; the paper's question: does chattering shake the cups loose?):"
-        );
-        crate::say!(
-            "    {:<10} {:>10} {:>8} {:>10} {:>12} {:>12} {:>16}",
-            "",
-            "min margin",
-            "limit",
-            "at t (s)",
-            "N min (N)",
-            "N max (N)",
-            "Σ|ΔN| (N)"
-        );
-        for r in [blf, smc] {
-            crate::say!(
-                "    {:<10} {:>10.3} {:>8} {:>10.3} {:>12.1} {:>12.1} {:>16.1}",
-                r.controller,
-                r.adhesion_margin_min,
-                r.adhesion_limit,
-                r.adhesion_time_s,
-                r.normal_force_min,
-                r.normal_force_max,
-                r.normal_force_total_variation
-            );
-        }
-        if blf.adhesion_margin_min <= 0.0 || smc.adhesion_margin_min <= 0.0 {
-            crate::say!("    (a margin ≤ 0: the cups let go; with the paper's trajectory, 1-2 m from the joint axis, no 0.2 m robot is held: see the README)");
-        }
-        crate::say!("    (the monitor uses the paper's model as the plant does: eq. 1's inertia and eq. 4's centre of mass are not one rigid body, docs/MODEL.md §9)");
+        print_table(s, blf, smc);
+        print_adhesion(blf, smc);
         crate::say!("  note: {SMC_NOTE}");
         for l in &logs {
             crate::say!(
@@ -250,28 +164,159 @@ pub fn main(a: Args) -> Result<(), CliError> {
             );
         }
     }
-    let empty: Vec<&str> = runs
+    if let Some(dir) = &a.plot {
+        figures(dir, series, a.json)?;
+    }
+    faulted(&[blf, smc])
+}
+
+/// `compare --json` of runs on the plane.
+fn print_json(s: &Scenario, blf: &Summary, smc: &Summary) -> Result<(), CliError> {
+    let table: Vec<_> = PAPER_TABLE_1
         .iter()
-        .filter(|(_, series)| series.samples == 0)
-        .map(|(r, _)| r.controller)
+        .enumerate()
+        .map(|(i, (axis, p_smc, p_blf))| {
+            json!({
+                "axis": axis,
+                "smc": {"min": smc.error_min[i], "max": smc.error_max[i]},
+                "blf_fuzzy": {"min": blf.error_min[i], "max": blf.error_max[i]},
+                "paper_smc": p_smc,
+                "paper_blf": p_blf,
+            })
+        })
         .collect();
-    if let (Some(_), false) = (&a.plot, empty.is_empty()) {
-        if !a.json {
+    let adhesion = |r: &Summary| json!({"margin_min": r.adhesion_margin_min, "limit": r.adhesion_limit, "time_s": r.adhesion_time_s, "normal_force_total_variation": r.normal_force_total_variation});
+    let out = json!({
+        "scenario": s.name(),
+        "table_1": table,
+        "torque_total_variation": {"blf_fuzzy": blf.torque_total_variation, "smc": smc.torque_total_variation},
+        "adhesion": {"blf_fuzzy": adhesion(blf), "smc": adhesion(smc)},
+        "runs": [blf, smc],
+        "note": SMC_NOTE,
+    });
+    crate::say!(
+        "{}",
+        serde_json::to_string_pretty(&out).context("cannot encode")?
+    );
+    Ok(())
+}
+
+/// Table 1 beside the paper's, the torques' total variation and the barrier.
+fn print_table(s: &Scenario, blf: &Summary, smc: &Summary) {
+    crate::say!(
+        "Table 1: position tracking errors, scenario {} ({} s)",
+        s.name(),
+        s.simulation().duration_s()
+    );
+    let range = |a: f64, b: f64| format!("({a:.5}, {b:.5})");
+    let paper = |r: &[f64; 2]| format!("({}, {})", r[0], r[1]);
+    crate::say!(
+        "  {:<6} {:<24} {:<16} {:<24} paper",
+        "error",
+        "sliding mode, this run",
+        "paper",
+        "BLF-fuzzy, this run"
+    );
+    for (i, (axis, p_smc, p_blf)) in PAPER_TABLE_1.iter().enumerate() {
+        crate::say!(
+            "  {:<6} {:<24} {:<16} {:<24} {}",
+            axis,
+            range(smc.error_min[i], smc.error_max[i]),
+            paper(p_smc),
+            range(blf.error_min[i], blf.error_max[i]),
+            paper(p_blf)
+        );
+    }
+    crate::say!("  (error ranges in m)");
+    crate::say!("  torque total variation Σ|Δτ| (N·m), τr τs τp:");
+    for r in [blf, smc] {
+        crate::say!(
+            "    {:<10} {:>14.1} {:>14.1} {:>14.1}",
+            r.controller,
+            r.torque_total_variation[0],
+            r.torque_total_variation[1],
+            r.torque_total_variation[2]
+        );
+    }
+    for r in [blf, smc] {
+        let end = match r.faults.first() {
+            None if r.completed => "completed".to_string(),
+            f => format!(
+                "ended early: {}",
+                f.map(|f| f.message.clone()).unwrap_or_default()
+            ),
+        };
+        crate::say!(
+            "  {:<10} barrier usage max {:.3}, samples past ±b: {}, {}",
+            r.controller,
+            r.barrier_usage_max,
+            r.barrier_violations,
+            end
+        );
+    }
+}
+
+/// The holder's adhesion under each controller.
+fn print_adhesion(blf: &Summary, smc: &Summary) {
+    crate::say!(
+        "  adhesion of the holder (docs/MODEL.md §9; the paper's question: does chattering shake the cups loose?):"
+    );
+    crate::say!(
+        "    {:<10} {:>10} {:>8} {:>10} {:>12} {:>12} {:>16}",
+        "",
+        "min margin",
+        "limit",
+        "at t (s)",
+        "N min (N)",
+        "N max (N)",
+        "Σ|ΔN| (N)"
+    );
+    for r in [blf, smc] {
+        crate::say!(
+            "    {:<10} {:>10.3} {:>8} {:>10.3} {:>12.1} {:>12.1} {:>16.1}",
+            r.controller,
+            r.adhesion_margin_min,
+            r.adhesion_limit,
+            r.adhesion_time_s,
+            r.normal_force_min,
+            r.normal_force_max,
+            r.normal_force_total_variation
+        );
+    }
+    if blf.adhesion_margin_min <= 0.0 || smc.adhesion_margin_min <= 0.0 {
+        crate::say!("    (a margin ≤ 0: the cups let go; with the paper's trajectory, 1-2 m from the joint axis, no 0.2 m robot is held: see the README)");
+    }
+    crate::say!("    (the monitor uses the paper's model as the plant does: eq. 1's inertia and eq. 4's centre of mass are not one rigid body, docs/MODEL.md §9)");
+}
+
+/// Figs. 5 and 6 of both runs on shared axes, unless a run has no sample to draw.
+fn figures(dir: &std::path::Path, series: &[Series], json: bool) -> Result<(), CliError> {
+    let empty: Vec<&str> = series
+        .iter()
+        .filter(|s| s.samples == 0)
+        .map(|s| s.controller.as_str())
+        .collect();
+    if !empty.is_empty() {
+        if !json {
             crate::say!(
                 "  no figures: {} ended at t = 0 with no samples",
                 empty.join(" and ")
             );
         }
-    } else if let Some(dir) = &a.plot {
-        let files = skinbot_plot::compare_figures(dir, &runs[0].1, &runs[1].1)?;
-        if !a.json {
-            for f in files {
-                crate::say!("  figure: {}", f.display());
-            }
+        return Ok(());
+    }
+    let files = skinbot_plot::compare_figures(dir, &series[0], &series[1])?;
+    if !json {
+        for f in files {
+            crate::say!("  figure: {}", f.display());
         }
     }
-    // the table is printed either way; the exit code says whether both runs completed
-    let faulted: Vec<String> = [blf, smc]
+    Ok(())
+}
+
+/// The table is printed either way; the exit code says whether both runs completed.
+fn faulted(runs: &[&Summary]) -> Result<(), CliError> {
+    let faulted: Vec<String> = runs
         .iter()
         .filter(|r| !r.completed)
         .map(|r| {

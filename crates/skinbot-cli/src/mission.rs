@@ -7,7 +7,8 @@ use std::path::Path;
 use anyhow::Context;
 use skinbot_log::{LogSpec, Sink};
 use skinbot_plot::{WalkRow, WalkRows};
-use skinbot_run::record::walk;
+use skinbot_run::compare::Part;
+use skinbot_run::record::{walk, Walked};
 use skinbot_run::{InspectionSummary, WalkSummary};
 use skinbot_scenario::Scenario;
 use skinbot_sim::gait::GaitError;
@@ -215,24 +216,23 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
     outcome(walked.failure, "")
 }
 
-/// What `skinbot compare` asks of a mission.
-pub struct CompareSpec<'a> {
-    /// The two logs (BLF-fuzzy, SMC), when logging.
-    pub logs: Option<[LogSpec<'a>; 2]>,
-    /// Print JSON.
-    pub json: bool,
-    /// The figures' directory.
-    pub plot: Option<&'a Path>,
-}
-
-/// Walks the mission of `s` with each controller and prints them side by side.
-pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), CliError> {
-    let mut runs = Vec::new();
-    for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
-        let log = spec.logs.and_then(|l| l.get(i).copied());
-        runs.push(walk(s, m, kind, log, None, &mut keep_going)?);
-    }
-    if spec.json {
+/// The walks of `compare`: the mission of `s` walked with each controller, side by side (or
+/// as JSON), their figures into `plot`, and the exit code.
+pub fn compared(
+    s: &Scenario,
+    m: &Mission,
+    parts: Vec<(ControllerKind, Part)>,
+    json: bool,
+    plot: Option<&Path>,
+) -> Result<(), CliError> {
+    let runs: Vec<Walked> = parts
+        .into_iter()
+        .filter_map(|(_, p)| match p {
+            Part::Walk(w) => Some(*w),
+            Part::Plane { .. } => None,
+        })
+        .collect();
+    if json {
         let out = serde_json::json!({
             "scenario": s.name(),
             "mission": true,
@@ -286,13 +286,13 @@ pub fn compare(s: &Scenario, m: &Mission, spec: CompareSpec<'_>) -> Result<(), C
             }
         }
     }
-    if let Some(dir) = spec.plot {
+    if let Some(dir) = plot {
         let rows: Vec<skinbot_plot::WalkRows> = runs
             .iter()
             .map(|r| rows_of(&r.summary, m.walk.fuselage.radius()))
             .collect();
         let files = skinbot_plot::walk_figures(dir, &rows, s.name())?;
-        if !spec.json {
+        if !json {
             for f in files {
                 crate::say!("  figure: {}", f.display());
             }

@@ -16,14 +16,16 @@
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! # let tmp = tempfile::tempdir()?;
 //! # let log_path = tmp.path().join("paper.mcap");
-//! # use skinbot_sim::{ControllerKind, Reference, SimConfig, Simulation};
+//! # use skinbot_sim::{Actuation, ControllerKind, Metrics, Reference, SimConfig, Simulation};
 //! # let about = skinbot_log::About { name: "paper", description: "", source: "", own_controller: "blf-fuzzy" };
 //! # let reference = Reference::Sinusoid(skinbot_core::Sinusoid::paper());
 //! # let timing = SimConfig::paper();
 //! # let plane = skinbot_log::Plane { timing: &timing, reference: &reference, bounds: nalgebra::Vector3::repeat(0.005) };
 //! # let spec = skinbot_log::LogSpec { path: Some(&log_path), every: 1, encoding: Default::default() };
 //! # let mut log = skinbot_log::Logger::create(spec, &about, plane, "blf-fuzzy", None)?;
-//! # let _ = Simulation::paper(ControllerKind::BlfFuzzy).run(|s| log.sample(s));
+//! # let mut sim = Simulation::paper(ControllerKind::BlfFuzzy);
+//! # let mut metrics = Metrics::new(sim.bounds());
+//! # while sim.step_with(Actuation::Controller, &mut metrics, &mut |s| log.sample(s))? {}
 //! # log.finish()?;
 //! # let figures = tmp.path().join("figures");
 //! let s = skinbot_plot::Series::from_mcap(&log_path)?;

@@ -7,8 +7,9 @@ use nalgebra::Vector3;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use skinbot_run::drive::Stepper;
 use skinbot_scenario::Scenario;
-use skinbot_sim::{Actuation, Current, Metrics, Simulation};
+use skinbot_sim::{Actuation, Current};
 
 use crate::{guarded, overrides_of, NativeScenario, ScenarioError};
 
@@ -54,8 +55,8 @@ pub(crate) struct NativeEnv {
     mode: Mode,
     force_limit: Vector3<f64>,
     torque_limit: Vector3<f64>,
-    sim: Option<Simulation>,
-    metrics: Option<Metrics>,
+    /// The episode's simulation, stepped through skinbot-run's loop.
+    stepper: Option<Stepper>,
     /// The torque and the cups' margin and normal force of the last period.
     tau: Vector3<f64>,
     margin: f64,
@@ -82,8 +83,9 @@ fn obs_of(c: &Current, b: &Vector3<f64>, margin: f64) -> Vec<f32> {
 
 impl NativeEnv {
     fn obs(&self) -> Vec<f32> {
-        self.sim
+        self.stepper
             .as_ref()
+            .map(Stepper::sim)
             .map_or_else(Vec::new, |s| obs_of(&s.current(), &s.bounds(), self.margin))
     }
 }
@@ -121,8 +123,7 @@ impl NativeEnv {
             mode,
             force_limit: Vector3::from(force_limit),
             torque_limit: Vector3::from(torque_limit),
-            sim: None,
-            metrics: None,
+            stepper: None,
             tau: Vector3::zeros(),
             margin: f64::NAN,
             normal: f64::NAN,
@@ -149,8 +150,7 @@ impl NativeEnv {
             )));
         }
         let sim = s.to_simulation(s.kind());
-        self.metrics = Some(Metrics::new(sim.bounds()));
-        self.sim = Some(sim);
+        self.stepper = Some(Stepper::new(sim));
         (self.tau, self.margin, self.normal) = (Vector3::zeros(), f64::NAN, f64::NAN);
         Ok(PyArray1::from_vec(py, self.obs()))
     }
@@ -177,14 +177,14 @@ impl NativeEnv {
             Mode::Residual => Actuation::Residual(a.component_mul(&self.force_limit)),
             Mode::Torque => Actuation::Torque(a.component_mul(&self.torque_limit)),
         };
-        let (Some(sim), Some(metrics)) = (self.sim.as_mut(), self.metrics.as_mut()) else {
+        let Some(stepper) = self.stepper.as_mut() else {
             return Err(pyo3::exceptions::PyRuntimeError::new_err(
                 "step before reset: call reset() first",
             ));
         };
         let mut last = (self.tau, self.margin, self.normal);
         let stepped = guarded(|| {
-            Ok(sim.step_with(act, metrics, &mut |smp| {
+            Ok(stepper.step(act, &mut |smp| {
                 last = (smp.out.tau, smp.adhesion.margin, smp.adhesion.normal_force);
             }))
         })?;
@@ -194,8 +194,9 @@ impl NativeEnv {
             Ok(_) => (false, None),
             Err(f) => (true, Some(f.to_string())),
         };
+        let sim = stepper.sim();
         let c = sim.current();
-        let truncated = !terminated && c.tick >= sim.steps();
+        let truncated = !terminated && sim.at_end();
         let e = (c.x - c.reference.pos).component_div(&sim.bounds());
         let mut reward = -e.norm_squared() - 0.01 * dtau.norm_squared();
         if self.margin.is_finite() {
@@ -215,7 +216,7 @@ impl NativeEnv {
     /// The state after the last step, in the layout of `ENV_STATE` (float64).
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let mut v = Vec::with_capacity(34);
-        if let Some(sim) = &self.sim {
+        if let Some(sim) = self.stepper.as_ref().map(Stepper::sim) {
             let c = sim.current();
             v.push(c.t);
             let e1 = c.x - c.reference.pos;

@@ -18,6 +18,7 @@ use skinbot_log::{Encoding, LogSpec};
 use skinbot_scenario::{value_of, Override, Scenario};
 use skinbot_sim::Sample;
 
+mod compare;
 mod env;
 mod logread;
 mod sweep;
@@ -133,7 +134,7 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 /// A scenario, validated: a `skinbot run` TOML file with its overrides.
 #[pyclass(module = "skinbot._skinbot", name = "NativeScenario", frozen)]
 pub(crate) struct NativeScenario {
-    inner: Scenario,
+    pub(crate) inner: Scenario,
 }
 
 /// The columns of a run's samples, one row a logged control period.
@@ -329,6 +330,56 @@ impl NativeScenario {
     }
 }
 
+/// The Python callable `ctl` as the run's controller: `ctl(t, q, qd, (x_d, xdot_d, xddot_d))`
+/// each control period gives the joint torque; its exception (or Ctrl-C) ends the run, and is
+/// raised once the log is finished.
+struct PySource<'py, 'c> {
+    py: Python<'py>,
+    ctl: &'c Bound<'py, PyAny>,
+    raised: Option<PyErr>,
+}
+
+impl PySource<'_, '_> {
+    /// The torque for the period of `c`.
+    fn torque(&self, c: &skinbot_sim::Current) -> PyResult<[f64; 3]> {
+        if c.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
+            self.py.check_signals()?;
+        }
+        let arr = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(self.py, v.as_slice());
+        let r = &c.reference;
+        let reference = (arr(&r.pos), arr(&r.vel), arr(&r.acc));
+        let tau = self.ctl.call1((c.t, arr(&c.q), arr(&c.qd), reference))?;
+        // a list, a tuple or a numpy array of three numbers
+        tau.extract::<Vec<f64>>()
+            .ok()
+            .and_then(|v| <[f64; 3]>::try_from(v).ok())
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "controller returned {}: must be three numbers, the joint torque (N·m)",
+                    tau.repr()
+                        .map_or_else(|_| "?".to_string(), |r| r.to_string())
+                ))
+            })
+    }
+}
+
+impl skinbot_run::drive::Source for PySource<'_, '_> {
+    fn next(
+        &mut self,
+        sim: &skinbot_sim::Simulation,
+        _: &mut skinbot_run::record::Recorder<'_>,
+    ) -> skinbot_run::drive::Next {
+        use skinbot_run::drive::Next;
+        match self.torque(&sim.current()) {
+            Ok(tau) => Next::Drive(skinbot_sim::Actuation::Torque(nalgebra::Vector3::from(tau))),
+            Err(e) => {
+                self.raised = Some(e);
+                Next::Interrupt
+            }
+        }
+    }
+}
+
 /// A run whose torque comes from the Python callable `ctl` every control period, logged to
 /// `log` when given (its controller named "python").
 fn py_controlled<'py>(
@@ -345,73 +396,29 @@ fn py_controlled<'py>(
         ));
     }
     let mut cols = Columns::default();
-    // the callable's exception (or Ctrl-C), raised once the log is finished
-    let mut raised: Option<PyErr> = None;
-    let drive = |rec: &mut skinbot_run::record::Recorder<'_>| {
-        let mut sim = s.to_simulation(kind);
-        let mut metrics = skinbot_sim::Metrics::new(sim.bounds());
-        let mut faults = Vec::new();
-        let arr = |v: &nalgebra::Vector3<f64>| PyArray1::from_slice(py, v.as_slice());
-        loop {
-            let c = sim.current();
-            if c.tick >= sim.steps() {
-                break;
-            }
-            let tau = (|| {
-                if c.tick % SIGNAL_CHECK_EVERY == SIGNAL_CHECK_EVERY - 1 {
-                    py.check_signals()?;
-                }
-                let r = &c.reference;
-                let reference = (arr(&r.pos), arr(&r.vel), arr(&r.acc));
-                let tau = ctl.call1((c.t, arr(&c.q), arr(&c.qd), reference))?;
-                // a list, a tuple or a numpy array of three numbers
-                tau.extract::<Vec<f64>>()
-                    .ok()
-                    .and_then(|v| <[f64; 3]>::try_from(v).ok())
-                    .ok_or_else(|| {
-                        PyValueError::new_err(format!(
-                            "controller returned {}: must be three numbers, the joint torque (N·m)",
-                            tau.repr()
-                                .map_or_else(|_| "?".to_string(), |r| r.to_string())
-                        ))
-                    })
-            })();
-            let tau = match tau {
-                Ok(t) => t,
-                Err(e) => {
-                    raised = Some(e);
-                    break;
-                }
-            };
-            let act = skinbot_sim::Actuation::Torque(nalgebra::Vector3::from(tau));
-            let step = sim.step_with(act, &mut metrics, &mut |smp| {
-                if smp.tick % every == 0 {
-                    cols.push(smp);
-                }
-                rec.sample(smp);
-            });
-            if let Err(fault) = step {
-                let time_ns = c.tick * (sim.period_ns());
-                faults.push(skinbot_sim::TimedFault { time_ns, fault });
-                break;
-            }
-        }
-        let c = sim.current();
-        skinbot_sim::RunResult {
-            controller: kind,
-            steps: c.tick,
-            completed: faults.is_empty() && raised.is_none(),
-            interrupted: raised.is_some(),
-            faults,
-            metrics,
-            final_state: skinbot_sim::plant::join(&c.q, &c.qd),
-        }
+    let mut source = PySource {
+        py,
+        ctl,
+        raised: None,
+    };
+    let how = skinbot_run::record::Run {
+        scenario: s,
+        kind,
+        name: "python",
+        log,
+        live: None,
+        pil: false,
     };
     let outcome = guarded(|| {
-        skinbot_run::record::run_driven(s, "python", log, None, drive)
-            .map_err(|e| PyOSError::new_err(format!("{e:#}")))
+        skinbot_run::record::run_source(how, &mut source, &mut |smp| {
+            if smp.tick % every == 0 {
+                cols.push(smp);
+            }
+            true
+        })
+        .map_err(|e| PyOSError::new_err(format!("{e:#}")))
     });
-    if let Some(e) = raised {
+    if let Some(e) = source.raised {
         return Err(e);
     }
     let (_, summary, written) = outcome?;
@@ -467,6 +474,7 @@ fn _skinbot(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LogError", m.py().get_type::<LogError>())?;
     m.add_function(wrap_pyfunction!(logread::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(inspect, m)?)?;
+    m.add_function(wrap_pyfunction!(compare::compare, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add("VECTOR_COLUMNS", VECTORS.to_vec())?;
     m.add_class::<env::NativeEnv>()?;

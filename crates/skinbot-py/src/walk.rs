@@ -17,7 +17,7 @@ use crate::{guarded, Columns, InternalError, SIGNAL_CHECK_EVERY};
 /// A walk's columns: the run's, at mission time, with the phase, the moving foot, its
 /// clearance and the step's segment (lift, travel, lower or settle).
 #[derive(Default)]
-struct WalkColumns {
+pub(crate) struct WalkColumns {
     run: Columns,
     phase: Vec<f64>,
     foot: Vec<f64>,
@@ -26,7 +26,7 @@ struct WalkColumns {
 }
 
 impl WalkColumns {
-    fn push(&mut self, ws: &WalkSample<'_>) {
+    pub(crate) fn push(&mut self, ws: &WalkSample<'_>) {
         self.run.push(ws.sample);
         if let Some(t) = self.run.t.last_mut() {
             *t = (ws.start_ns + ws.sample.time_ns) as f64 * 1e-9;
@@ -37,7 +37,7 @@ impl WalkColumns {
         self.segment.push(ws.segment.name());
     }
 
-    fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    pub(crate) fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let n = self.phase.len();
         let d = self.run.into_dict(py)?;
         d.set_item("phase", PyArray1::from_vec(py, self.phase))?;

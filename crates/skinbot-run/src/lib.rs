@@ -5,6 +5,8 @@
 
 #![deny(missing_docs)]
 
+pub mod compare;
+pub mod drive;
 pub mod header;
 mod inspection_summary;
 pub mod margin;
@@ -12,6 +14,7 @@ pub mod mission;
 pub mod phase;
 pub mod plan;
 pub mod record;
+mod recorder;
 mod summary;
 pub mod walk;
 mod walk_summary;

@@ -80,7 +80,7 @@ pub fn run_phase(
     let mut lifted = false;
     let mut contact: Option<(f64, f64)> = None;
     let mut stopped = false;
-    let result = sim.run_while(|s| {
+    let result = crate::drive::run(sim, |s| {
         let segment = w.segment(s.t);
         let foot = frame.to_world(&s.out.x);
         let clearance = w.fuselage.clearance(&foot);

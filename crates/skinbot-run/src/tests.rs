@@ -5,6 +5,8 @@ use std::path::Path;
 use skinbot_scenario::Scenario;
 use skinbot_sim::{ControllerKind, Simulation};
 
+use crate::drive::run;
+
 fn paper() -> Scenario {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     Scenario::load(&root.join("scenarios/paper.toml")).expect("the paper scenario")
@@ -16,8 +18,8 @@ fn paper() -> Scenario {
 fn the_simulators_paper_run_is_the_paper_scenarios() {
     let s = paper();
     for kind in ControllerKind::ALL {
-        let from_file = s.to_simulation(kind).run(|_| {});
-        let built = Simulation::paper(kind).run(|_| {});
+        let from_file = run(s.to_simulation(kind), |_| true);
+        let built = run(Simulation::paper(kind), |_| true);
         assert!(from_file.completed, "{kind:?}");
         assert_eq!(from_file, built, "{kind:?}");
     }

@@ -27,7 +27,7 @@ pub struct RunResult {
     pub steps: u64,
     /// Whether the run reached its end without a fault (and was not stopped).
     pub completed: bool,
-    /// Whether the observer stopped the run before its end ([`Simulation::run_while`]).
+    /// Whether the run was stopped before its end (a signal, the caller).
     pub interrupted: bool,
     /// Faults with their times (a faulted run stops at its first).
     pub faults: Vec<TimedFault>,
@@ -54,6 +54,8 @@ pub enum Actuation {
 pub struct Current {
     /// The period's tick.
     pub tick: u64,
+    /// Its time, ns (the tick × the period).
+    pub time_ns: u64,
     /// Its time, s.
     pub t: f64,
     /// q.
@@ -178,6 +180,26 @@ impl Simulation {
         self
     }
 
+    /// The current period's tick: the periods run so far.
+    pub fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// Whether every period has run.
+    pub fn at_end(&self) -> bool {
+        self.tick >= self.timing.steps()
+    }
+
+    /// The controller the run's own periods use.
+    pub fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+
+    /// The joint state [q, q̇] now.
+    pub fn state(&self) -> JointState {
+        self.y
+    }
+
     /// The control period, ns.
     pub fn period_ns(&self) -> u64 {
         self.timing.period_ns()
@@ -200,6 +222,7 @@ impl Simulation {
         let (x, j) = self.plant.model().forward_and_jacobian(&q);
         Current {
             tick: self.tick,
+            time_ns: now.nanos(),
             t: now.secs_f64(),
             q,
             qd,
@@ -211,8 +234,9 @@ impl Simulation {
 
     /// One control period driven by `act` (see [`Actuation`]), the sample recorded in
     /// `metrics` (made by [`Metrics::new`] with [`Simulation::bounds`]) and passed to `observe`:
-    /// `Ok(false)` when the run has already reached its end, and a fault as [`Simulation::run`]
-    /// ends in one. A non-finite torque or force is a fault.
+    /// `Ok(false)` when the run has already reached its end, and the period's fault (a guard,
+    /// the barrier, the cups when they must hold) when there is one. A non-finite torque or
+    /// force is a fault. skinbot-run's loop is what calls it, period after period.
     pub fn step_with(
         &mut self,
         act: Actuation,
@@ -226,58 +250,18 @@ impl Simulation {
         Ok(true)
     }
 
-    /// Runs to the end (or the first fault), calling `observe` with every control sample.
-    pub fn run(self, mut observe: impl FnMut(&Sample<'_>)) -> RunResult {
-        self.run_while(|s| {
-            observe(s);
-            true
-        })
-    }
-
-    /// Runs to the end, the first fault, or the first sample after which `observe` returns
-    /// false (the run is then `interrupted`, and not `completed`).
-    pub fn run_while(self, mut observe: impl FnMut(&Sample<'_>) -> bool) -> RunResult {
-        self.run_observed(&mut observe)
-    }
-
-    /// The loop of [`Self::run_while`], compiled once here rather than in every caller's
-    /// crate: the step's calls into this crate inline, and the observer costs one indirect
-    /// call a period.
-    fn run_observed(mut self, observe: &mut dyn FnMut(&Sample<'_>) -> bool) -> RunResult {
-        let mut metrics = Metrics::new(self.bounds);
-        let mut faults = Vec::new();
-        let mut interrupted = false;
-        while self.tick < self.timing.steps() {
-            let mut go = true;
-            let step = self.step_once(
-                &mut metrics,
-                &mut |s| go = observe(s),
-                Actuation::Controller,
-            );
-            if step.is_ok() && !go {
-                interrupted = true;
-                break;
-            }
-            match step {
-                Ok(()) => {}
-                Err(fault) => {
-                    faults.push(TimedFault {
-                        time_ns: self.tick * self.timing.period_ns(),
-                        fault,
-                    });
-                    break;
-                }
-            }
+    /// [`Simulation::step_with`] its own controller: its own entry, so that the compiler
+    /// makes the step with no other actuation to test (measured: 50 instructions a period).
+    pub fn step_own(
+        &mut self,
+        metrics: &mut Metrics,
+        observe: &mut dyn FnMut(&Sample<'_>),
+    ) -> Result<bool, Fault> {
+        if self.tick >= self.timing.steps() {
+            return Ok(false);
         }
-        RunResult {
-            controller: self.kind,
-            steps: self.tick,
-            completed: faults.is_empty() && !interrupted,
-            interrupted,
-            faults,
-            metrics,
-            final_state: self.y,
-        }
+        self.step_once(metrics, observe, Actuation::Controller)?;
+        Ok(true)
     }
 
     fn step_once(

@@ -170,7 +170,7 @@ fn run_case(sweep: &Sweep, index: u64, stop: &(dyn Fn() -> bool + Sync)) -> Opti
                 Ok(Ran::Walk(Box::new(w.summary)))
             }
             Ok((s, None)) => {
-                let r = s.to_simulation(kind).run_while(|_| !stop());
+                let r = skinbot_run::drive::run(s.to_simulation(kind), |_| !stop());
                 if r.interrupted {
                     return None;
                 }

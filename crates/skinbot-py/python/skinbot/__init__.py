@@ -20,6 +20,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from ._skinbot import InternalError, LogError, NativeScenario, ScenarioError
+from ._skinbot import compare as _compare
 from ._skinbot import inspect as _inspect
 from ._skinbot import read_log as _read_log
 from ._skinbot import sweep as _sweep
@@ -69,11 +70,8 @@ def compare(scenario: "Scenario", log_dir: str | os.PathLike[str] | None = None,
     "smc": ...}``, each result as :meth:`Scenario.run`'s (Table 1 is their ``error_min`` and
     ``error_max``). With ``log_dir``, each run's log is written there as ``compare`` names it,
     ``<scenario>-<controller>.mcap``."""
-    out = {}
-    for kind in ("blf-fuzzy", "smc"):
-        log = None if log_dir is None else os.path.join(os.fspath(log_dir), f"{scenario.name}-{kind}.mcap")
-        out[kind] = scenario._run(log, log_rate, None, kind)
-    return out
+    runs = _compare(scenario._native, None if log_dir is None else os.fspath(log_dir), log_rate)
+    return {kind: _result(*run) for kind, run in runs.items()}
 
 
 def read_log(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -168,14 +166,18 @@ class Scenario:
 
     def _run(self, log, log_rate, controller, kind) -> RunResult:
         path = None if log is None else os.fspath(log)
-        summary, samples, written = self._native.run(path, log_rate, controller, kind)
-        samples = dict(samples)
-        if "segment" in samples:  # a walk's
-            samples["segment"] = np.array(samples["segment"], dtype=str)
-        return RunResult(json.loads(summary), samples, None if written is None else os.fspath(written))
+        return _result(*self._native.run(path, log_rate, controller, kind))
 
     def __repr__(self) -> str:
         return f"skinbot.Scenario({self.name!r}, controller={self.controller!r})"
+
+
+def _result(summary: str, samples: Any, written: Any) -> RunResult:
+    """A run's result from the native module's (summary JSON, columns, log written)."""
+    samples = dict(samples)
+    if "segment" in samples:  # a walk's
+        samples["segment"] = np.array(samples["segment"], dtype=str)
+    return RunResult(json.loads(summary), samples, None if written is None else os.fspath(written))
 
 
 def _register() -> None:
