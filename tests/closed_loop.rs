@@ -121,7 +121,7 @@ fn a_run_past_the_pitch_guard_ends_in_a_fault() {
     assert!(!r.completed);
     assert_eq!(r.faults.len(), 1);
     assert_eq!(r.faults[0].fault.kind(), "pitch_out_of_range");
-    assert!(r.steps > 100 && r.steps < 4000, "{}", r.steps);
+    assert!(r.periods > 100 && r.periods < 4000, "{}", r.periods);
 }
 
 /// `benches/c/paper_loop.c`, the benchmark's C loop, is an independent program of the same

@@ -124,7 +124,7 @@ keep_out = [[0.45, 0.55, 178.0, 182.0]]
         "stripes",
         "phases",
         "distance_m",
-        "duration_s",
+        "elapsed_s",
         "wall_s",
         "adhesion_margin_min",
         "adhesion_margin_min_at",

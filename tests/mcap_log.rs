@@ -288,7 +288,7 @@ fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("s.json")).unwrap()).unwrap();
     assert_eq!(s["completed"], false);
     assert_eq!(s["faults"][0]["kind"], "pitch_out_of_range");
-    let steps = s["steps"].as_u64().unwrap();
+    let steps = s["periods"].as_u64().unwrap();
     assert!(steps > 0 && steps < 4000);
     assert!((s["faults"][0]["time_s"].as_f64().unwrap() - steps as f64 / 1000.0).abs() < 1e-9);
     assert_eq!(r.counts["/controller"], steps.div_ceil(10));
@@ -296,7 +296,7 @@ fn a_faulted_run_still_finishes_a_valid_log_and_summary() {
         "scenario",
         "controller",
         "duration_s",
-        "steps",
+        "periods",
         "completed",
         "error_min",
         "error_max",

@@ -115,14 +115,14 @@ fn the_fuselage_walk_completes_and_holds() {
         climbed |= f("holder_phi_deg") > 89.0;
         clearance = clearance.min(f("clearance_min"));
         margin = margin.min(f("adhesion_margin_min"));
-        time += f("duration_s");
+        time += f("elapsed_s");
     }
     assert!(climbed, "the walk reaches the vertical side");
     // the totals are the phases' extremes and sums
     assert_eq!(s["clearance_min"].as_f64().unwrap(), clearance);
     assert_eq!(s["adhesion_margin_min"].as_f64().unwrap(), margin);
     assert!(s["adhesion_phase"].as_u64().is_some());
-    assert!((s["duration_s"].as_f64().unwrap() - time).abs() < 1e-9);
+    assert!((s["elapsed_s"].as_f64().unwrap() - time).abs() < 1e-9);
     assert!(s["skin_contact"].as_array().unwrap().is_empty());
     // the terminal shows the same walk, row by row
     let line = format!("walked {distance:.3} m in {} phases", phases.len());
@@ -228,7 +228,7 @@ fn a_mission_log_is_in_world_coordinates() {
             );
         }
         let index = p["index"].as_u64().unwrap();
-        let end = (index + 1) as f64 * p["duration_s"].as_f64().unwrap();
+        let end = (index + 1) as f64 * p["elapsed_s"].as_f64().unwrap();
         assert!(
             (*t as f64 * 1e-9 - end).abs() < 2e-3,
             "phase {index} ends at {t} ns"
@@ -379,7 +379,7 @@ fn compare_walks_a_mission_with_both_controllers() {
         last["adhesion_margin_min"].as_f64(),
         smc["adhesion_margin_min"].as_f64()
     );
-    assert!(last["duration_s"].as_f64().unwrap() < 5.0);
+    assert!(last["elapsed_s"].as_f64().unwrap() < 5.0);
     for name in ["fig_walk_footholds", "fig_walk_phases", "fig_walk_3d"] {
         assert!(dir.join(format!("figs/{name}.png")).is_file());
     }
@@ -410,7 +410,7 @@ fn compare_walks_a_mission_with_both_controllers() {
             assert!(r["adhesion_margin_min"].as_f64().unwrap() > 0.0, "{r}");
         }
         for p in r["phases"].as_array().unwrap() {
-            for k in ["clearance_min", "adhesion_margin_min", "duration_s"] {
+            for k in ["clearance_min", "adhesion_margin_min", "elapsed_s"] {
                 assert!(p[k].as_f64().is_some_and(f64::is_finite), "{k}: {p}");
             }
         }
@@ -418,7 +418,7 @@ fn compare_walks_a_mission_with_both_controllers() {
     let smc = &v["runs"][1];
     assert_eq!(smc["steps"], 0);
     assert!(
-        smc["phases"][0]["duration_s"].as_f64().unwrap() < 1.0,
+        smc["phases"][0]["elapsed_s"].as_f64().unwrap() < 1.0,
         "before its travel"
     );
     for name in ["fig_walk_footholds", "fig_walk_phases"] {

@@ -86,7 +86,7 @@ fn the_paper_run_in_pil_is_the_host_f32_controller_bit_for_bit() {
         (Some(0), Some(0))
     );
     assert_eq!(s["completed"], true);
-    assert_eq!(s["steps"], 20_000);
+    assert_eq!(s["periods"], 20_000);
     // the MCU's step costs what the firmware's closed loop measures, about 2 000 instructions
     let cost = p["cost_mean"].as_f64().unwrap();
     assert!((1_500.0..3_000.0).contains(&cost), "{cost}");

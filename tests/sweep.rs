@@ -228,7 +228,7 @@ fn a_case_is_the_run_of_its_overrides() {
         s["adhesion_margin_min"].as_f64().unwrap(),
         "margin",
     );
-    assert_eq!(row[col("steps")], s["steps"].to_string());
+    assert_eq!(row[col("periods")], s["periods"].to_string());
 }
 
 #[test]

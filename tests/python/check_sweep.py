@@ -35,7 +35,7 @@ def main() -> int:
 
     t = pq.read_table(path)
     s = t.schema
-    for name in ("case", "seed", "steps"):
+    for name in ("case", "seed", "periods"):
         check(s.field(name).type == pa.int64(), f"{name} is int64, not {s.field(name).type}")
     for name in ("controller", "fault", "adhesion_limit"):
         check(s.field(name).type == pa.string(), f"{name} is a string, not {s.field(name).type}")

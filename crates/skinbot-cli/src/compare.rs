@@ -67,7 +67,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     let targets = ControllerKind::ALL.map(|k| a.log_dir.join(compare::log_name(&s, k)));
     plan_outputs(&a, &s, mission.as_ref(), every, &targets)?;
     let log = |kind: ControllerKind| {
-        let i = ControllerKind::ALL.iter().position(|k| *k == kind)?;
+        let i = kind.index();
         (!a.no_log).then(|| skinbot_log::LogSpec {
             path: Some(targets[i].as_path()),
             every,
@@ -82,9 +82,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     });
     let parts = compare::compare(&s, mission.as_ref(), &log, &mut |kind, seen| {
         if let (Some(_), Seen::Plane(smp)) = (&a.plot, seen) {
-            if let Some(i) = ControllerKind::ALL.iter().position(|k| *k == kind) {
-                series[i].push(smp);
-            }
+            series[kind.index()].push(smp);
         }
         !skinbot_files::signals::stop_requested()
     })?;

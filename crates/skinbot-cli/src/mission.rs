@@ -80,7 +80,7 @@ fn print_table(w: &WalkSummary) {
             .phases
             .iter()
             .take(c.phase)
-            .fold(0.0, |t, q| t + q.duration_s);
+            .fold(0.0, |t, q| t + q.elapsed_s);
         let into = format!(" ({:.3} s into the phase)", c.time_s - start);
         let depth = if c.depth_m < 5e-6 {
             "the walk stopped at the touch".to_string()
@@ -196,7 +196,7 @@ pub fn run(s: &Scenario, m: &Mission, spec: RunSpec<'_>) -> Result<(), CliError>
         "  walked {:.3} m in {} phases, {:.1} s{}",
         sum.distance_m,
         sum.steps,
-        sum.duration_s,
+        sum.elapsed_s,
         match &walked.failure {
             None => String::new(),
             Some(e) => format!("; stopped: {e}"),
@@ -268,7 +268,7 @@ pub fn compared(
                 w.controller,
                 format!("{}/{}", w.steps, w.phases_planned),
                 w.distance_m,
-                w.duration_s,
+                w.elapsed_s,
                 w.error_max_abs_m * 1e3,
                 w.clearance_min * 1e3,
                 w.adhesion_margin_min,

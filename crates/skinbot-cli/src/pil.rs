@@ -337,7 +337,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     if run.result.interrupted {
         return Err(CliError::Interrupted(format!(
             "stopped by a signal after {} s of simulation",
-            run.summary.steps as f64 * s.simulation().period_ns() as f64 * 1e-9
+            run.summary.periods as f64 * s.simulation().period_ns() as f64 * 1e-9
         )));
     }
     if !run.summary.completed {

@@ -311,7 +311,7 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
     if result.interrupted {
         Err(CliError::Interrupted(format!(
             "stopped by a signal after {} s of simulation{}",
-            summary.steps as f64 * s.simulation().period_ns() as f64 * 1e-9,
+            summary.periods as f64 * s.simulation().period_ns() as f64 * 1e-9,
             if a.no_log {
                 ""
             } else {

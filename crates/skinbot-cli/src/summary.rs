@@ -10,11 +10,11 @@ pub fn print(s: &Summary) {
         (false, false) => "ENDED IN A FAULT",
     };
     crate::say!(
-        "scenario {} · controller {} · {} s · {} steps · {}",
+        "scenario {} · controller {} · {} s · {} periods · {}",
         s.scenario,
         s.controller,
         s.duration_s,
-        s.steps,
+        s.periods,
         status
     );
     crate::say!("  axis   e1 min (m)   e1 max (m)   e1 RMS (m)   |e1|/b max   max |τ| (N·m)   τ total variation (N·m)");

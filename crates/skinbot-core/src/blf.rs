@@ -225,14 +225,14 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
         #[rustfmt::skip]
         let x_fls = [x.x, x.y, x.z, xd.x, xd.y, xd.z, a.x, a.y, a.z, ad.x, ad.y, ad.z];
         let xi = self.fuzzy.basis(&x_fls);
-        let phi = state.theta * xi;
+        let estimate = state.theta * xi;
         // Eq. (35): Fx = −K2 e2 − [e1i/(b_i² − e1i²)] − Φ − l e2.
         let mut barrier = Vector3::zeros();
         for ((slot, e), bi) in barrier.iter_mut().zip(tr.e1.iter()).zip(g.b.iter()) {
             *slot = -*e / (*bi * *bi - *e * *e);
         }
         let damping = -(g.k2.add_scalar(g.l)).component_mul(&tr.e2);
-        let fx = damping + barrier - phi;
+        let fx = damping + barrier - estimate;
         let tau = tr.jacobian.tr_mul(&fx);
         // Eq. (37), advanced exactly over one period (see the module docs).
         let mut theta = state.theta * self.decay + tr.e2 * xi.transpose() * self.gain;
@@ -264,7 +264,7 @@ impl<T: Real, const R: usize> BlfConfig<T, R> {
             alpha: tr.alpha,
             alpha_dot: tr.alpha_dot,
             barrier,
-            phi,
+            estimate,
             damping,
             switching: Vector3::zeros(),
         })?;

@@ -46,7 +46,9 @@ pub struct ControlOutput<T> {
     /// Barrier term −e1i/(b_i² − e1i²) as applied in Fx, N (eq. 35); zero for sliding mode.
     pub barrier: Vector3<T>,
     /// Fuzzy estimate Φ of the unknown dynamics, N (eq. 33), applied as −Φ; zero for SMC.
-    pub phi: Vector3<T>,
+    /// (`estimate`, not `phi`: φ is the skin's angle round the fuselage; the log's field keeps
+    /// its name, `Controller.phi`.)
+    pub estimate: Vector3<T>,
     /// Linear feedback: −(K2 + l) e2 for BLF, −K_s s for sliding mode, N.
     pub damping: Vector3<T>,
     /// Switching term −Γ sat(s/δ), N; zero for BLF.

@@ -91,29 +91,96 @@ pub enum Fault {
     },
 }
 
+/// The kinds of [`Fault`], in one table: each kind's stable name (logs, JSON), the guard it
+/// concerns, and its code on the processor-in-the-loop link (`firmware/PROTOCOL.md`), which
+/// the firmware, the protocol and its host all read from here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FaultKind {
+    /// [`Fault::NonFinite`].
+    NonFinite,
+    /// [`Fault::PitchOutOfRange`].
+    PitchOutOfRange,
+    /// [`Fault::RadiusTooSmall`].
+    RadiusTooSmall,
+    /// [`Fault::SlideOutOfRange`].
+    SlideOutOfRange,
+    /// [`Fault::BarrierReached`].
+    BarrierReached,
+    /// [`Fault::AdhesionLost`].
+    AdhesionLost,
+}
+
+/// (kind, name, guard, code on the link).
+const KINDS: [(FaultKind, &str, &str, u8); 6] = [
+    (FaultKind::NonFinite, "non_finite", "input", 1),
+    (FaultKind::PitchOutOfRange, "pitch_out_of_range", "pitch", 2),
+    (FaultKind::RadiusTooSmall, "radius_too_small", "radius", 3),
+    (FaultKind::SlideOutOfRange, "slide_out_of_range", "slide", 4),
+    (FaultKind::BarrierReached, "barrier_reached", "barrier", 5),
+    (FaultKind::AdhesionLost, "adhesion_lost", "adhesion", 6),
+];
+
+impl FaultKind {
+    /// Every kind, in the order of their codes.
+    pub const ALL: [FaultKind; 6] = [
+        FaultKind::NonFinite,
+        FaultKind::PitchOutOfRange,
+        FaultKind::RadiusTooSmall,
+        FaultKind::SlideOutOfRange,
+        FaultKind::BarrierReached,
+        FaultKind::AdhesionLost,
+    ];
+
+    /// The kind's row of the table.
+    fn row(self) -> (FaultKind, &'static str, &'static str, u8) {
+        let i = self as usize;
+        // (the table's rows are in the enum's order: tested)
+        KINDS.get(i).copied().unwrap_or(KINDS[0])
+    }
+
+    /// Its stable name (`barrier_reached`, ...).
+    pub fn name(self) -> &'static str {
+        self.row().1
+    }
+
+    /// The guard it concerns (`input`, `pitch`, `radius`, `slide`, `barrier`, `adhesion`).
+    pub fn guard(self) -> &'static str {
+        self.row().2
+    }
+
+    /// Its code on the PIL link (1 to 6; 0 is no fault).
+    pub fn code(self) -> u8 {
+        self.row().3
+    }
+
+    /// The kind of link code `code`.
+    pub fn of_code(code: u8) -> Option<FaultKind> {
+        KINDS.iter().find(|r| r.3 == code).map(|r| r.0)
+    }
+}
+
 impl Fault {
-    /// A short stable identifier of the kind (for logs and JSON).
-    pub fn kind(&self) -> &'static str {
+    /// The fault's kind.
+    pub fn fault_kind(&self) -> FaultKind {
         match self {
-            Fault::NonFinite { .. } => "non_finite",
-            Fault::PitchOutOfRange { .. } => "pitch_out_of_range",
-            Fault::RadiusTooSmall { .. } => "radius_too_small",
-            Fault::SlideOutOfRange { .. } => "slide_out_of_range",
-            Fault::BarrierReached { .. } => "barrier_reached",
-            Fault::AdhesionLost { .. } => "adhesion_lost",
+            Fault::NonFinite { .. } => FaultKind::NonFinite,
+            Fault::PitchOutOfRange { .. } => FaultKind::PitchOutOfRange,
+            Fault::RadiusTooSmall { .. } => FaultKind::RadiusTooSmall,
+            Fault::SlideOutOfRange { .. } => FaultKind::SlideOutOfRange,
+            Fault::BarrierReached { .. } => FaultKind::BarrierReached,
+            Fault::AdhesionLost { .. } => FaultKind::AdhesionLost,
         }
     }
 
-    /// The name of the guard a fault concerns (`pitch`, `radius`, `slide`, `barrier`, `input`).
+    /// A short stable identifier of the kind (for logs and JSON).
+    pub fn kind(&self) -> &'static str {
+        self.fault_kind().name()
+    }
+
+    /// The name of the guard a fault concerns (`pitch`, `radius`, `slide`, `barrier`, `input`,
+    /// `adhesion`).
     pub fn guard(&self) -> &'static str {
-        match self {
-            Fault::NonFinite { .. } => "input",
-            Fault::PitchOutOfRange { .. } => "pitch",
-            Fault::RadiusTooSmall { .. } => "radius",
-            Fault::SlideOutOfRange { .. } => "slide",
-            Fault::BarrierReached { .. } => "barrier",
-            Fault::AdhesionLost { .. } => "adhesion",
-        }
+        self.fault_kind().guard()
     }
 }
 
@@ -147,3 +214,32 @@ impl fmt::Display for Fault {
 }
 
 impl core::error::Error for Fault {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table has a row a kind, in the kind's own order, with codes 1 to 6 and names and
+    /// guards each once: what the firmware sends is what its host reads back.
+    #[test]
+    fn the_fault_table_is_one_row_a_kind() {
+        for (i, k) in FaultKind::ALL.iter().enumerate() {
+            assert_eq!(KINDS[i].0, *k, "row {i}");
+            assert_eq!(k.code(), i as u8 + 1);
+            assert_eq!(FaultKind::of_code(k.code()), Some(*k));
+            for other in &FaultKind::ALL[i + 1..] {
+                assert_ne!(k.name(), other.name());
+                assert_ne!(k.guard(), other.guard());
+            }
+        }
+        assert_eq!(FaultKind::of_code(0), None);
+        assert_eq!(FaultKind::of_code(7), None);
+        let f = Fault::BarrierReached {
+            axis: Axis::Y,
+            error: 0.006,
+            bound: 0.005,
+        };
+        assert_eq!((f.kind(), f.guard()), ("barrier_reached", "barrier"));
+        assert_eq!(f.fault_kind().code(), 5);
+    }
+}

@@ -44,7 +44,7 @@ pub use adhesion::{adhesion, adhesion_at, Adhesion, AdhesionLimit, SuctionCups};
 pub use blf::{BlfConfig, BlfGains, BlfState};
 pub use controller::{ControlInput, ControlOutput, Controller, ControllerState};
 pub use dynamics::CartesianDynamics;
-pub use fault::{Axis, Fault};
+pub use fault::{Axis, Fault, FaultKind};
 pub use fuselage::{Fuselage, PlaneFrame, SkinPoint};
 pub use fuzzy::FuzzyBasis;
 pub use kinematics::JointTrig;

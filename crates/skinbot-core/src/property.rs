@@ -46,7 +46,7 @@ fn finite<T: Real>(v: &Vector3<T>) -> bool {
 }
 
 fn output_finite<T: Real>(o: &ControlOutput<T>) -> bool {
-    finite(&o.tau) && finite(&o.fx) && finite(&o.phi) && finite(&o.barrier)
+    finite(&o.tau) && finite(&o.fx) && finite(&o.estimate) && finite(&o.barrier)
 }
 
 /// Steps `ctl` `steps` times on `input`, checking the step contract each time.

@@ -198,7 +198,7 @@ impl<T: Real> SmcConfig<T> {
             alpha: tr.alpha,
             alpha_dot: tr.alpha_dot,
             barrier: Vector3::zeros(),
-            phi: Vector3::zeros(),
+            estimate: Vector3::zeros(),
             damping,
             switching,
         })?;

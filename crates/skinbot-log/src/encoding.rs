@@ -269,7 +269,7 @@ mod tests {
             controller: "smc".into(),
             fx: v,
             barrier: v,
-            phi: v,
+            estimate: v,
             damping: v,
             switching: v,
             f_true: v,

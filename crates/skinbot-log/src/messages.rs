@@ -135,9 +135,10 @@ pub struct Controller {
     /// barrier term, N
     #[prost(message, required, tag = "4")]
     pub barrier: Xyz,
-    /// Φ, N
+    /// Φ, the fuzzy estimate, N (the schema's field `phi`)
     #[prost(message, required, tag = "5")]
-    pub phi: Xyz,
+    #[serde(rename = "phi")]
+    pub estimate: Xyz,
     /// damping term, N
     #[prost(message, required, tag = "6")]
     pub damping: Xyz,

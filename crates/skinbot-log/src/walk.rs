@@ -164,7 +164,7 @@ impl Logger {
                 m.end_s = end.s;
                 m.end_phi_deg = deg(end.phi);
                 m.step_length = p.step_length;
-                m.duration_s = p.duration_s;
+                m.duration_s = p.elapsed_s;
                 m.e1_min = p.error_min.into();
                 m.e1_max = p.error_max.into();
                 m.clearance_min = p.clearance_min;

@@ -131,7 +131,7 @@ impl Wire for Controller {
         string(buf, 2, &self.controller);
         xyz(buf, 3, &self.fx);
         xyz(buf, 4, &self.barrier);
-        xyz(buf, 5, &self.phi);
+        xyz(buf, 5, &self.estimate);
         xyz(buf, 6, &self.damping);
         xyz(buf, 7, &self.switching);
         xyz(buf, 8, &self.f_true);
@@ -302,7 +302,7 @@ mod tests {
                 controller: name,
                 fx: g.xyz(),
                 barrier: g.xyz(),
-                phi: g.xyz(),
+                estimate: g.xyz(),
                 damping: g.xyz(),
                 switching: g.xyz(),
                 f_true: g.xyz(),

@@ -365,7 +365,7 @@ impl Logger {
         k.timestamp = ts;
         k.fx = o.fx.into();
         k.barrier = o.barrier.into();
-        k.phi = o.phi.into();
+        k.estimate = o.estimate.into();
         k.damping = o.damping.into();
         k.switching = o.switching.into();
         k.f_true = s.f_true.into();

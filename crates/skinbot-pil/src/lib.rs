@@ -28,31 +28,15 @@ pub use frame::{
 };
 pub use station::{Meter, NoMeter, Station, MAX_HOLD};
 
-/// The fault code of a controller's fault in a [`Command`] (`status` = [`Status::Fault`]).
+/// The fault code of a controller's fault in a [`Command`] (`status` = [`Status::Fault`]):
+/// the core's table ([`skinbot_core::FaultKind::code`]).
 pub fn fault_code(f: &skinbot_core::Fault) -> u8 {
-    use skinbot_core::Fault;
-    match f {
-        Fault::NonFinite { .. } => 1,
-        Fault::PitchOutOfRange { .. } => 2,
-        Fault::RadiusTooSmall { .. } => 3,
-        Fault::SlideOutOfRange { .. } => 4,
-        Fault::BarrierReached { .. } => 5,
-        Fault::AdhesionLost { .. } => 6,
-        _ => 0,
-    }
+    f.fault_kind().code()
 }
 
 /// The guard a fault code of [`fault_code`] names (`"barrier"`, ...), `"?"` for another.
 pub fn fault_guard(code: u8) -> &'static str {
-    match code {
-        1 => "input",
-        2 => "pitch",
-        3 => "radius",
-        4 => "slide",
-        5 => "barrier",
-        6 => "adhesion",
-        _ => "?",
-    }
+    skinbot_core::FaultKind::of_code(code).map_or("?", skinbot_core::FaultKind::guard)
 }
 
 #[cfg(test)]

@@ -177,7 +177,7 @@ impl Series {
                 a3(s.reference.pos),
                 a3(s.out.e1),
                 a3(s.out.tau),
-                a3(s.out.phi),
+                a3(s.out.estimate),
                 a3(s.f_true),
                 [s.adhesion.normal_force, s.adhesion.margin, 0.0],
             ],
@@ -240,7 +240,7 @@ impl Series {
             checked(ca, "x_d", XYZ, c.x_d.f64s())?,
             checked(ca, "e1", XYZ, c.e1.f64s())?,
             checked(js, "tau", ["r", "s", "p"], j.tau.f64s())?,
-            checked(co, "phi", XYZ, k.phi.f64s())?,
+            checked(co, "phi", XYZ, k.estimate.f64s())?,
             checked(co, "f_true", XYZ, k.f_true.f64s())?,
             [0.0; 3],
         ];

@@ -40,7 +40,7 @@ pub(crate) fn compare<'py>(
         .map_err(|e| ScenarioError::new_err(e.to_string()))?;
     let paths = ControllerKind::ALL.map(|k| log_dir.as_ref().map(|d| d.join(log_name(s, k))));
     let log = |kind: ControllerKind| {
-        let i = ControllerKind::ALL.iter().position(|k| *k == kind)?;
+        let i = kind.index();
         paths[i].as_deref().map(|p| LogSpec {
             path: Some(p),
             every,
@@ -57,11 +57,7 @@ pub(crate) fn compare<'py>(
     let parts = py.detach(|| {
         guarded(|| {
             let mut observe = |kind: ControllerKind, smp: Seen<'_, '_>| {
-                let i = ControllerKind::ALL
-                    .iter()
-                    .position(|k| *k == kind)
-                    .unwrap_or(0);
-                match (&mut cols[i], smp) {
+                match (&mut cols[kind.index()], smp) {
                     (Cols::Plane(c), Seen::Plane(smp)) if smp.tick % every == 0 => c.push(smp),
                     (Cols::Walk(c), Seen::Walk(w))
                         if ((w.start_ns + w.sample.time_ns) / period_ns).is_multiple_of(every) =>

@@ -103,10 +103,11 @@ pub(crate) fn overrides_of(overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Ve
                 "overrides: the key {key:?} must be a dotted TOML path such as robot.m1 (no '=')"
             )));
         }
-        // the key by the rules of `--set KEY=VALUE` (its messages name --set)
-        let parsed = Override::parse(&format!("{key}=0")).map_err(ScenarioError::new_err)?;
+        // the key by the rules of `--set KEY=VALUE`
+        let path =
+            Override::key(&key).map_err(|m| ScenarioError::new_err(format!("overrides: {m}")))?;
         out.push(Override {
-            key: parsed.key,
+            key: path.to_string(),
             value: toml_value(&key, &v)?,
         });
     }
@@ -147,7 +148,7 @@ pub(crate) struct Columns {
 }
 
 /// The names of [`Columns::vectors`], in order.
-const VECTORS: [&str; 9] = ["q", "qd", "x", "x_d", "e1", "tau", "phi", "f", "x_d_dot"];
+const VECTORS: [&str; 9] = ["q", "qd", "x", "x_d", "e1", "tau", "phi", "f", "xdot_d"];
 
 impl Columns {
     pub(crate) fn push(&mut self, s: &Sample<'_>) {
@@ -160,7 +161,7 @@ impl Columns {
             &s.reference.pos,
             &o.e1,
             &o.tau,
-            &o.phi,
+            &o.estimate,
             &s.f_true,
             &s.reference.vel,
         ];
@@ -268,12 +269,9 @@ impl NativeScenario {
         let s = &self.inner;
         let kind = match kind {
             None => s.kind(),
-            Some(k) => skinbot_sim::ControllerKind::ALL
-                .into_iter()
-                .find(|c| c.name() == k)
-                .ok_or_else(|| {
-                    ScenarioError::new_err(format!("kind {k:?}: must be \"blf-fuzzy\" or \"smc\""))
-                })?,
+            Some(k) => skinbot_sim::ControllerKind::from_name(k).ok_or_else(|| {
+                ScenarioError::new_err(format!("kind {k:?}: must be \"blf-fuzzy\" or \"smc\""))
+            })?,
         };
         let every = skinbot_run::decimation(s, log_rate).map_err(ScenarioError::new_err)?;
         let spec = log.as_deref().map(|path| LogSpec {

@@ -64,7 +64,7 @@ pub(crate) fn read_log<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'p
                     c.e2.f64s(),
                     k.fx.f64s(),
                     k.barrier.f64s(),
-                    k.phi.f64s(),
+                    k.estimate.f64s(),
                     k.damping.f64s(),
                     k.switching.f64s(),
                     k.f_true.f64s(),

@@ -22,7 +22,7 @@ def test_a_walk_is_the_command_lines(tmp_path):
     got = r.samples
     n = len(got["t"])
     # mission time: every 10 ms of the walk's duration, phase by phase
-    assert n == round(r.summary["duration_s"] * 100)
+    assert n == round(r.summary["elapsed_s"] * 100)
     assert np.all(np.diff(got["t"]) > 0)
     assert got["foot"].shape == (n, 3) and got["phase"].max() == r.summary["steps"] - 1
     # the summary's clearance is the least over the travel segments (at every period, so at

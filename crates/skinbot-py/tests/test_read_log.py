@@ -10,7 +10,7 @@ import skinbot
 from test_scenario import BIN, PAPER
 
 PAIRS = {  # read_log's column: the run's sample column
-    "q": "q", "qd": "qd", "tau": "tau", "x": "x", "x_d": "x_d", "xdot_d": "x_d_dot",
+    "q": "q", "qd": "qd", "tau": "tau", "x": "x", "x_d": "x_d", "xdot_d": "xdot_d",
     "e1": "e1", "phi": "phi", "f": "f",
 }
 

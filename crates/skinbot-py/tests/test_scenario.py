@@ -35,7 +35,7 @@ def cli_summary(tmp_path, scenario, *sets):
 def test_a_run_summary_is_the_command_lines(tmp_path):
     r = skinbot.Scenario.load(PAPER).run()
     assert r.summary == cli_summary(tmp_path, PAPER)
-    assert r.summary["completed"] and r.summary["steps"] == 20_000
+    assert r.summary["completed"] and r.summary["periods"] == 20_000
 
 
 def test_overrides_are_set_overrides(tmp_path):
@@ -87,7 +87,7 @@ def test_from_toml_is_load():
 def test_samples_are_the_runs():
     r = skinbot.Scenario.load(PAPER).run()
     s = r.samples
-    n = r.summary["steps"]
+    n = r.summary["periods"]
     assert s["t"].shape == (n,) and s["q"].shape == (n, 3) and s["normal_force"].shape == (n,)
     assert all(a.dtype == np.float64 for a in s.values())
     np.testing.assert_allclose(s["t"], np.arange(n) * 1e-3, rtol=0, atol=1e-12)
@@ -162,11 +162,13 @@ def test_a_python_controller_replaying_the_runs_torques_is_the_run():
         assert t == ref.samples["t"][k]
         assert np.array_equal(q, ref.samples["q"][k]) and np.array_equal(qd, ref.samples["qd"][k])
         assert np.array_equal(reference[0], ref.samples["x_d"][k])
-        assert np.array_equal(reference[1], ref.samples["x_d_dot"][k])
+        assert np.array_equal(reference[1], ref.samples["xdot_d"][k])
         return ref.samples["tau"][k]
 
     got = s.run(controller=replay)
     assert len(seen) == 20_000
+    # the column's old name is the same array
+    assert ref.samples["x_d_dot"] is ref.samples["xdot_d"]
     want = dict(ref.summary, controller="python")
     assert got.summary == want
     assert np.array_equal(got.samples["e1"], ref.samples["e1"])

@@ -134,7 +134,7 @@ impl Stepper {
         let completed = self.sim.at_end() && self.faults.is_empty() && !self.interrupted;
         RunResult {
             controller: self.sim.kind(),
-            steps: self.sim.tick(),
+            periods: self.sim.tick(),
             completed: completed && !self.ended,
             interrupted: self.interrupted,
             faults: self.faults,

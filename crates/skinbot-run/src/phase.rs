@@ -147,7 +147,7 @@ pub fn run_phase(
         step_length: (target_world - p.from).norm(),
         // the samples it ran, each a control period (a phase that ran to its end: its
         // durations and settling time)
-        duration_s: samples as f64 * timing.period_ns() as f64 * 1e-9,
+        elapsed_s: samples as f64 * timing.period_ns() as f64 * 1e-9,
         error_min: if any { m.error_min } else { Vector3::zeros() },
         error_max: if any { m.error_max } else { Vector3::zeros() },
         // over the travel; for a phase that stopped before it, over its lift since the

@@ -107,7 +107,7 @@ fn finish_driven(
     summary.controller = controller;
     let written = match logger {
         Some(mut lg) => {
-            let end_ns = result.steps * s.simulation().period_ns();
+            let end_ns = result.periods * s.simulation().period_ns();
             for f in &result.faults {
                 let text = format!("fault ({} guard): {}", f.fault.guard(), f.fault);
                 lg.log(f.time_ns, Level::Error, &text)?;

@@ -28,8 +28,8 @@ pub struct Summary {
     pub controller: &'static str,
     /// Scheduled duration, s.
     pub duration_s: f64,
-    /// Control steps executed.
-    pub steps: u64,
+    /// Control periods run (`steps` before: a walk's steps are its phases).
+    pub periods: u64,
     /// Whether the run reached its end without a fault.
     pub completed: bool,
     /// Whether a signal stopped the run before its end (`run --live`).
@@ -87,7 +87,7 @@ impl Summary {
             scenario: s.name().to_string(),
             controller: r.controller.name(),
             duration_s: s.simulation().duration_s(),
-            steps: r.steps,
+            periods: r.periods,
             completed: r.completed,
             interrupted: r.interrupted,
             error_min: a(emin),
@@ -136,7 +136,8 @@ impl Summary {
                 (false, true) => "stopped by a signal",
                 (false, false) => "fault",
             },
-            self.steps,
+            // ("steps" in the text: the log's /log message, which keeps its words)
+            self.periods,
             self.error_min[0],
             self.error_max[0],
             self.error_min[1],

@@ -33,8 +33,8 @@ pub struct PhaseRow {
     pub foothold_phi_deg: f64,
     /// Distance from the start to the foothold, m.
     pub step_length_m: f64,
-    /// Duration, s.
-    pub duration_s: f64,
+    /// Simulation time it ran, s (its samples × the control period).
+    pub elapsed_s: f64,
     /// e1 range over the phase (x, y, z in the holder's plane frame), m.
     pub e1_min_m: [f64; 3],
     /// e1 range over the phase, m.
@@ -76,7 +76,7 @@ impl PhaseRow {
             foothold_s_m: p.phase.to.s,
             foothold_phi_deg: p.phase.to.phi.to_degrees(),
             step_length_m: p.step_length,
-            duration_s: p.duration_s,
+            elapsed_s: p.elapsed_s,
             e1_min_m: a(p.error_min),
             e1_max_m: a(p.error_max),
             clearance_min: p.clearance_min,
@@ -130,8 +130,9 @@ pub struct WalkSummary {
     pub steps: usize,
     /// How far the robot walked: the inner frame's steps added up, m.
     pub distance_m: f64,
-    /// Time the completed phases took, s.
-    pub duration_s: f64,
+    /// Simulation time the phases that ran took, s (`duration_s` before: a plane run's
+    /// `duration_s` is its scheduled duration).
+    pub elapsed_s: f64,
     /// Smallest clearance over every travel segment, m.
     pub clearance_min: f64,
     /// Smallest adhesion margin of any holder.
@@ -199,7 +200,7 @@ impl WalkSummary {
             phases_planned: m.phases.len(),
             steps: report.phases.len(),
             distance_m: report.distance(),
-            duration_s: phases.iter().fold(0.0, |t, p| t + p.duration_s),
+            elapsed_s: phases.iter().fold(0.0, |t, p| t + p.elapsed_s),
             clearance_min: phases
                 .iter()
                 .map(|p| p.clearance_min)

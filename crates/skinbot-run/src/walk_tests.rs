@@ -73,7 +73,7 @@ fn a_circumferential_step_reaches_below_the_plane() {
     assert!(target.z < -0.02, "the skin falls away: {target}");
     let r = run_phase(&w, 3, &p, BLF, 0, &mut ()).expect("the step");
     assert_eq!(r.failure, None);
-    assert_eq!(r.duration_s, 5.0);
+    assert_eq!(r.elapsed_s, 5.0);
     assert!(r.end_error <= w.tolerance);
     assert!(r.clearance_min > 0.0, "{}", r.clearance_min);
     assert!(
@@ -209,9 +209,9 @@ fn a_travel_line_through_the_skin_is_a_skin_contact() {
     w.stop_on_skin_contact = true;
     let stopped = run_phase(&w, 4, &p, BLF, 0, &mut ()).expect("it ran");
     assert!(
-        (stopped.duration_s - t).abs() < 2e-3,
+        (stopped.elapsed_s - t).abs() < 2e-3,
         "it stopped at the touch: {}",
-        stopped.duration_s
+        stopped.elapsed_s
     );
     match stopped.failure {
         Some(GaitError::SkinContact {

@@ -27,23 +27,30 @@ impl Override {
         let (key, value) = text
             .split_once('=')
             .ok_or_else(|| format!("--set {text:?}: must be KEY=VALUE, e.g. robot.m1=7.5"))?;
-        let key = key.trim();
-        let segments: Vec<&str> = key.split('.').collect();
-        if key.is_empty() || segments.iter().any(|s| s.trim().is_empty()) {
-            return Err(format!(
-                "--set {text:?}: the key {key:?} must be a dotted TOML path such as robot.m1"
-            ));
-        }
-        if segments.len() > MAX_DEPTH {
-            return Err(format!(
-                "--set {text:?}: the key has {} segments, at most {MAX_DEPTH}",
-                segments.len()
-            ));
-        }
+        let key = Override::key(key).map_err(|m| format!("--set {text:?}: {m}"))?;
         Ok(Override {
             key: key.to_string(),
             value: value_of(value.trim()),
         })
+    }
+
+    /// `key` as a key path (trimmed): a dotted TOML path of at most 8 segments, none empty,
+    /// the rule of `--set`, a sweep's keys and Python's overrides alike.
+    pub fn key(key: &str) -> Result<&str, String> {
+        let key = key.trim();
+        let segments: Vec<&str> = key.split('.').collect();
+        if key.is_empty() || segments.iter().any(|s| s.trim().is_empty()) {
+            return Err(format!(
+                "the key {key:?} must be a dotted TOML path such as robot.m1"
+            ));
+        }
+        if segments.len() > MAX_DEPTH {
+            return Err(format!(
+                "the key has {} segments, at most {MAX_DEPTH}",
+                segments.len()
+            ));
+        }
+        Ok(key)
     }
 
     /// `key=value`, with the value as TOML writes it.

@@ -163,15 +163,12 @@ impl Sweep {
             Some(list) => {
                 let mut out = Vec::new();
                 for (i, name) in list.iter().enumerate() {
-                    let k = ControllerKind::ALL
-                        .into_iter()
-                        .find(|k| k.name() == name)
-                        .ok_or_else(|| {
-                            bad(
-                                &format!("controllers[{i}]"),
-                                format!("{name:?}: must be blf-fuzzy or smc"),
-                            )
-                        })?;
+                    let k = ControllerKind::from_name(name).ok_or_else(|| {
+                        bad(
+                            &format!("controllers[{i}]"),
+                            format!("{name:?}: must be blf-fuzzy or smc"),
+                        )
+                    })?;
                     if out.contains(&k) {
                         return Err(bad(
                             &format!("controllers[{i}]"),

@@ -24,6 +24,19 @@ impl ControllerKind {
 
     /// Both kinds, BLF first.
     pub const ALL: [ControllerKind; 2] = [ControllerKind::BlfFuzzy, ControllerKind::Smc];
+
+    /// The kind named `name` ([`ControllerKind::name`]).
+    pub fn from_name(name: &str) -> Option<ControllerKind> {
+        ControllerKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Its place in [`ControllerKind::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            ControllerKind::BlfFuzzy => 0,
+            ControllerKind::Smc => 1,
+        }
+    }
 }
 
 /// A configured controller with its state. One value per run, stepped in the hot loop: no

@@ -233,8 +233,8 @@ pub struct PhaseReport {
     pub alpha: f64,
     /// Distance from the start to the target, m.
     pub step_length: f64,
-    /// Duration, s: its samples × the control period.
-    pub duration_s: f64,
+    /// Simulation time it ran, s: its samples × the control period.
+    pub elapsed_s: f64,
     /// e1 range over the phase, m.
     pub error_min: Vector3<f64>,
     /// e1 range over the phase, m.

@@ -79,7 +79,7 @@ impl Metrics {
             self.torque_total_variation += (tau - prev).abs();
         }
         self.last_tau = Some(tau);
-        let d = s.f_true - s.out.phi;
+        let d = s.f_true - s.out.estimate;
         self.approx_sq += d.component_mul(&d);
         let a = &s.adhesion;
         if self.adhesion_min.is_none_or(|(m, _, _)| a.margin < m) {

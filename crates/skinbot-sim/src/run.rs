@@ -23,8 +23,8 @@ use crate::timing::SimConfig;
 pub struct RunResult {
     /// The controller used.
     pub controller: ControllerKind,
-    /// Control steps executed.
-    pub steps: u64,
+    /// Control periods run.
+    pub periods: u64,
     /// Whether the run reached its end without a fault (and was not stopped).
     pub completed: bool,
     /// Whether the run was stopped before its end (a signal, the caller).
@@ -373,7 +373,7 @@ fn loggable(s: &Sample<'_>) -> Result<(), Fault> {
         &o.alpha,
         &o.alpha_dot,
         &o.barrier,
-        &o.phi,
+        &o.estimate,
         &o.damping,
         &o.switching,
         &s.adhesion.force,

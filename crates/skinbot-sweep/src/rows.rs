@@ -63,7 +63,7 @@ const WALK_METRICS: &[WalkMetric] = &[
     ("clearance_min", |s| s.clearance_min),
     ("error_max_abs", |s| s.error_max_abs_m),
     ("distance_m", |s| s.distance_m),
-    ("duration_s", |s| s.duration_s),
+    ("elapsed_s", |s| s.elapsed_s),
 ];
 
 /// The metric columns, after the case's.
@@ -122,6 +122,7 @@ pub fn reserved() -> Vec<&'static str> {
     r.extend([
         "adhesion_limit",
         "steps",
+        "periods",
         "phases_planned",
         "completed",
         "within_barrier",
@@ -260,94 +261,96 @@ fn no_metrics(outcome: &Result<Ran, String>) -> String {
     }
 }
 
-/// The rows as a table: `case`, `seed`, `controller`, the parameters, the metrics,
-/// `adhesion_limit`, `steps`, `completed`, `within_barrier`, `attached`, `fault`; a mission
-/// sweep's: the walk's metrics, `adhesion_limit`, `steps` (the phases walked),
-/// `phases_planned`, `completed`, `attached`, `fault`.
+/// The rows as a table: `case`, `seed`, `controller`, the parameters, then a run's columns
+/// ([`run_columns`]) or a mission sweep's ([`walk_columns`]).
 pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
     let mut t = case_columns(sweep, rows);
-    let (mut limit, mut steps, mut completed) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut attached, mut fault) = (Vec::new(), Vec::new());
     if walks(sweep, rows) {
-        let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); WALK_METRICS.len()];
-        let mut planned = Vec::new();
-        for r in rows {
-            match &r.outcome {
-                Ok(Ran::Walk(s)) => {
-                    for (m, (_, f)) in metrics.iter_mut().zip(WALK_METRICS) {
-                        m.push(f(s));
-                    }
-                    limit.push(s.adhesion_limit.to_string());
-                    steps.push(s.steps as i64);
-                    planned.push(s.phases_planned as i64);
-                    completed.push(s.completed);
-                    attached.push(s.adhesion_margin_min > 0.0);
-                    fault.push(s.fault.clone().unwrap_or_default());
-                }
-                other => {
-                    metrics.iter_mut().for_each(|m| m.push(f64::NAN));
-                    limit.push(String::new());
-                    steps.push(0);
-                    planned.push(0);
-                    completed.push(false);
-                    attached.push(false);
-                    fault.push(no_metrics(other));
-                }
-            }
-        }
-        for ((name, _), m) in WALK_METRICS.iter().zip(metrics) {
-            t.push(name, Column::F64(m));
-        }
-        t.push("adhesion_limit", Column::Str(limit));
-        t.push("steps", Column::I64(steps));
-        t.push("phases_planned", Column::I64(planned));
-        t.push("completed", Column::Bool(completed));
-        t.push("attached", Column::Bool(attached));
-        t.push("fault", Column::Str(fault));
-        return t;
+        walk_columns(&mut t, rows);
+    } else {
+        run_columns(&mut t, rows);
     }
-    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); F64_METRICS.len()];
-    let mut within = Vec::new();
+    t
+}
+
+/// A mission sweep's columns: the walk's metrics, `adhesion_limit`, `steps` (the phases
+/// walked), `phases_planned`, `completed`, `attached`, `fault`.
+fn walk_columns(t: &mut Table, rows: &[Row]) {
+    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); WALK_METRICS.len()];
+    let (mut limit, mut steps, mut planned) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut completed, mut attached, mut fault) = (Vec::new(), Vec::new(), Vec::new());
     for r in rows {
-        match &r.outcome {
-            Ok(Ran::Run(s)) => {
-                for (m, (_, f)) in metrics.iter_mut().zip(F64_METRICS) {
-                    m.push(f(s));
-                }
-                limit.push(s.adhesion_limit.to_string());
-                steps.push(s.steps as i64);
-                completed.push(s.completed);
-                within.push(s.barrier_violations == 0);
-                attached.push(s.adhesion_margin_min > 0.0);
-                fault.push(
-                    s.faults
-                        .first()
-                        .map_or(String::new(), |f| f.message.clone()),
-                );
-            }
-            other => {
-                for m in metrics.iter_mut() {
-                    m.push(f64::NAN);
-                }
-                limit.push(String::new());
-                steps.push(0);
-                completed.push(false);
-                within.push(false);
-                attached.push(false);
-                fault.push(no_metrics(other));
-            }
+        let Ok(Ran::Walk(s)) = &r.outcome else {
+            metrics.iter_mut().for_each(|m| m.push(f64::NAN));
+            limit.push(String::new());
+            steps.push(0);
+            planned.push(0);
+            completed.push(false);
+            attached.push(false);
+            fault.push(no_metrics(&r.outcome));
+            continue;
+        };
+        for (m, (_, f)) in metrics.iter_mut().zip(WALK_METRICS) {
+            m.push(f(s));
         }
+        limit.push(s.adhesion_limit.to_string());
+        steps.push(s.steps as i64);
+        planned.push(s.phases_planned as i64);
+        completed.push(s.completed);
+        attached.push(s.adhesion_margin_min > 0.0);
+        fault.push(s.fault.clone().unwrap_or_default());
+    }
+    for ((name, _), m) in WALK_METRICS.iter().zip(metrics) {
+        t.push(name, Column::F64(m));
+    }
+    t.push("adhesion_limit", Column::Str(limit));
+    t.push("steps", Column::I64(steps));
+    t.push("phases_planned", Column::I64(planned));
+    t.push("completed", Column::Bool(completed));
+    t.push("attached", Column::Bool(attached));
+    t.push("fault", Column::Str(fault));
+}
+
+/// A run sweep's columns: the metrics, `adhesion_limit`, `periods` (the control periods
+/// run), `completed`, `within_barrier`, `attached`, `fault`.
+fn run_columns(t: &mut Table, rows: &[Row]) {
+    let mut metrics: Vec<Vec<f64>> = vec![Vec::with_capacity(rows.len()); F64_METRICS.len()];
+    let (mut limit, mut periods, mut completed) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut within, mut attached, mut fault) = (Vec::new(), Vec::new(), Vec::new());
+    for r in rows {
+        let Ok(Ran::Run(s)) = &r.outcome else {
+            metrics.iter_mut().for_each(|m| m.push(f64::NAN));
+            limit.push(String::new());
+            periods.push(0);
+            completed.push(false);
+            within.push(false);
+            attached.push(false);
+            fault.push(no_metrics(&r.outcome));
+            continue;
+        };
+        for (m, (_, f)) in metrics.iter_mut().zip(F64_METRICS) {
+            m.push(f(s));
+        }
+        limit.push(s.adhesion_limit.to_string());
+        periods.push(s.periods as i64);
+        completed.push(s.completed);
+        within.push(s.barrier_violations == 0);
+        attached.push(s.adhesion_margin_min > 0.0);
+        fault.push(
+            s.faults
+                .first()
+                .map_or(String::new(), |f| f.message.clone()),
+        );
     }
     for ((name, _), m) in F64_METRICS.iter().zip(metrics) {
         t.push(name, Column::F64(m));
     }
     t.push("adhesion_limit", Column::Str(limit));
-    t.push("steps", Column::I64(steps));
+    t.push("periods", Column::I64(periods));
     t.push("completed", Column::Bool(completed));
     t.push("within_barrier", Column::Bool(within));
     t.push("attached", Column::Bool(attached));
     t.push("fault", Column::Str(fault));
-    t
 }
 
 /// The value at fraction `q` of the sorted `v` (nearest rank); NaN for none.

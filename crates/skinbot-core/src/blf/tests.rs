@@ -111,8 +111,8 @@ fn adaptation_direction<T: Real>() {
     let first = ctl.step(&mut st, &inp).unwrap();
     assert!(first.e2.x > T::zero());
     let second = ctl.step(&mut st, &inp).unwrap();
-    assert!(second.phi.x > first.phi.x);
-    assert_eq!(first.phi, Vector3::zeros(), "θ(0) = 0 gives Φ = 0");
+    assert!(second.estimate.x > first.estimate.x);
+    assert_eq!(first.estimate, Vector3::zeros(), "θ(0) = 0 gives Φ = 0");
 }
 
 /// Eq. (35) at a state worked by hand. q = [0, 1, 0] (paper robot: r = 1) puts A at
@@ -167,7 +167,7 @@ fn law_at_a_hand_worked_state<T: Real>(tol: f64) {
             [-41.666_666_667, 95.238_095_238, -41.666_666_667],
         ),
         ("damping", out.damping, [-1.56, 2.6, 0.0]),
-        ("Φ", out.phi, [2.0, -3.0, 0.5]),
+        ("Φ", out.estimate, [2.0, -3.0, 0.5]),
         (
             "Fx",
             out.fx,
@@ -369,7 +369,7 @@ fn an_estimate_started_at_phi0<T: Real>(tol: f64) {
         let out = ctl.step(&mut ctl.init_state_with(&phi0), &inp).unwrap();
         let cold = ctl.step(&mut ctl.init_state(), &inp).unwrap();
         for i in 0..3 {
-            assert_close(out.phi[i], phi0[i], tol, "Φ(0) = φ0");
+            assert_close(out.estimate[i], phi0[i], tol, "Φ(0) = φ0");
             assert_close(out.fx[i] - cold.fx[i], -phi0[i], tol, "Fx shifts by −φ0");
         }
     }

@@ -98,11 +98,12 @@ def read_log(path: str | os.PathLike[str]) -> dict[str, Any]:
 class RunResult:
     """A run: ``summary`` is the dict ``skinbot run --summary`` writes (the same keys and
     values); ``samples`` maps each column to a new numpy float64 array, one row a logged
-    control period: ``t`` (n,), ``q``, ``qd``, ``x``, ``x_d``, ``x_d_dot``, ``e1``, ``tau``,
+    control period: ``t`` (n,), ``q``, ``qd``, ``x``, ``x_d``, ``xdot_d``, ``e1``, ``tau``,
     ``phi``, ``f`` (n, 3) and ``adhesion_margin``, ``normal_force`` (n,); a walk's (a mission's)
     add ``phase`` (n,), ``foot`` (n, 3), the moving foot in the world frame, ``clearance`` (n,)
     and ``segment`` (str: lift, travel, lower or settle), with ``t`` in mission time and the
-    plane's columns in the holder's plane frame. ``log`` is the MCAP file written, if any."""
+    plane's columns in the holder's plane frame. ``log`` is the MCAP file written, if any.
+    ``x_d_dot`` is the old name of ``xdot_d`` (the same array), kept for code that used it."""
 
     summary: dict[str, Any]
     samples: dict[str, np.ndarray]
@@ -175,6 +176,8 @@ class Scenario:
 def _result(summary: str, samples: Any, written: Any) -> RunResult:
     """A run's result from the native module's (summary JSON, columns, log written)."""
     samples = dict(samples)
+    if "xdot_d" in samples:  # the old spelling, the same array
+        samples["x_d_dot"] = samples["xdot_d"]
     if "segment" in samples:  # a walk's
         samples["segment"] = np.array(samples["segment"], dtype=str)
     return RunResult(json.loads(summary), samples, None if written is None else os.fspath(written))

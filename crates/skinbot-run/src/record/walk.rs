@@ -89,7 +89,7 @@ pub fn walk(
     } = crate::mission::walk(s, m, kind, &mut obs);
     let log = match logger {
         Some(mut lg) => {
-            let end_ns = (summary.duration_s * 1e9).round() as u64;
+            let end_ns = (summary.elapsed_s * 1e9).round() as u64;
             lg.walk_end()?;
             if let (Some(plan), Some(cov)) = (&m.inspection, &coverage) {
                 lg.walk_coverage_end(end_ns, &plan.grid, cov)?;

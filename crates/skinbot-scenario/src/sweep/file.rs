@@ -118,7 +118,7 @@ pub(super) fn parameter(
         }
     };
     for (i, k) in keys.iter().enumerate() {
-        Override::parse(&format!("{k}=0")).map_err(|m| (at(&format!(".keys[{i}]")), m))?;
+        Override::key(k).map_err(|m| (at(&format!(".keys[{i}]")), m))?;
     }
     let given = [
         p.values.is_some(),
