@@ -7,6 +7,7 @@ use serde_json::json;
 use skinbot_scenario::Scenario;
 use skinbot_sim::ControllerKind;
 
+use crate::logging::LogArgs;
 use crate::CliError;
 use skinbot_files::Plan;
 use skinbot_plot::Series;
@@ -21,7 +22,7 @@ pub struct Args {
     scenario: PathBuf,
     /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5);
     /// repeatable, applied in order.
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::run::parse_override)]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::parse_override)]
     set: Vec<skinbot_scenario::Override>,
     /// Print the comparison as JSON.
     #[arg(long)]
@@ -37,15 +38,9 @@ pub struct Args {
         conflicts_with = "no_log"
     )]
     log_dir: PathBuf,
-    /// Log rate in Hz; must divide the control rate [default: the control rate].
-    #[arg(long, value_name = "HZ", conflicts_with = "no_log")]
-    log_rate: Option<u32>,
-    /// The logs' message encoding: protobuf (compact, the default) or json (readable by eye).
-    #[arg(long, value_enum, default_value_t, conflicts_with = "no_log")]
-    encoding: crate::run::Encoding,
-    /// Write no logs.
-    #[arg(long)]
-    no_log: bool,
+    /// The logs' rate and encoding, or none.
+    #[command(flatten)]
+    log: LogArgs,
 }
 
 /// The paper's Table 1 (error ranges, m): sliding mode, then backstepping with output
@@ -61,19 +56,12 @@ const SMC_NOTE: &str = "The sliding-mode law is MODEL.md section 6's (s = ė1 + 
 /// Runs `skinbot compare`.
 pub fn main(a: Args) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
-    let every = crate::run::decimation(&s, a.log_rate)?;
+    let every = a.log.every(&s)?;
     // planned once, walked with each controller
     let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
     let targets = ControllerKind::ALL.map(|k| a.log_dir.join(compare::log_name(&s, k)));
     plan_outputs(&a, &s, mission.as_ref(), every, &targets)?;
-    let log = |kind: ControllerKind| {
-        let i = kind.index();
-        (!a.no_log).then(|| skinbot_log::LogSpec {
-            path: Some(targets[i].as_path()),
-            every,
-            encoding: a.encoding.into(),
-        })
-    };
+    let log = |kind: ControllerKind| a.log.spec(&targets[kind.index()], every);
     let mut series = ControllerKind::ALL.map(|k| {
         let mut one = Series::default();
         one.scenario = s.name().to_string();
@@ -102,13 +90,8 @@ fn plan_outputs(
     targets: &[PathBuf],
 ) -> Result<(), CliError> {
     let mut plan = Plan::reading(&[&a.scenario]);
-    if !a.no_log {
-        match mission {
-            Some(m) => crate::run::check_samples(&a.scenario, m.log_samples(every), || {
-                format!("a walk of {} phases", m.phases.len())
-            })?,
-            None => crate::run::check_log_size(&a.scenario, s, every)?,
-        }
+    if !a.log.no_log {
+        a.log.check_size(&a.scenario, s, mission, every)?;
         plan.directory("--log-dir", &a.log_dir)?;
         for t in targets {
             plan.output("--log-dir", t)?;
@@ -121,7 +104,7 @@ fn plan_outputs(
         };
         skinbot_plot::plan_figures(&mut plan, "--plot", dir, names)?;
     }
-    if !a.no_log {
+    if !a.log.no_log {
         std::fs::create_dir_all(&a.log_dir)
             .with_context(|| format!("cannot create {}", a.log_dir.display()))?;
     }

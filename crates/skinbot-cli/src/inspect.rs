@@ -86,28 +86,16 @@ pub fn main(a: Args) -> Result<(), CliError> {
     })?;
     if a.json {
         crate::say!("{}", out.to_json());
-        return Ok(());
+    } else {
+        print_model(&out);
+        print_adhesion(&out);
     }
-    let Inspection {
-        model,
-        cups,
-        q,
-        qd,
-        qdd,
-        x,
-        xdot,
-        jacobian: j,
-        jacobian_dot: jd,
-        det_jacobian: det,
-        mass: m,
-        coriolis: c,
-        coriolis_qd: cq,
-        gravity: g,
-        cartesian: cd,
-        gravity_exact: g_exact,
-        adhesion: adh,
-    } = out;
-    let params = *model.params();
+    Ok(())
+}
+
+/// The robot, the guards, the state and the model's terms at it.
+fn print_model(out: &Inspection) {
+    let (model, q, cd) = (&out.model, &out.q, &out.cartesian);
     let p = model.params();
     crate::say!("skinbot inspect: the model of MODEL.md sections 2-4 at one state (SI units)");
     crate::say!(
@@ -127,25 +115,30 @@ pub fn main(a: Args) -> Result<(), CliError> {
         model.guards().r_min()
     );
     crate::say!();
-    vec_line("q (rad)", &q);
-    vec_line("q̇ (rad/s)", &qd);
-    vec_line("x (m), eq. 8", &x);
-    vec_line("ẋ = J q̇ (m/s)", &xdot);
-    mat_block("J, eq. 10 (E5)", &j);
-    crate::say!("det J = {det:.9e}   (-k r² cos θp)");
+    vec_line("q (rad)", q);
+    vec_line("q̇ (rad/s)", &out.qd);
+    vec_line("x (m), eq. 8", &out.x);
+    vec_line("ẋ = J q̇ (m/s)", &out.xdot);
+    mat_block("J, eq. 10 (E5)", &out.jacobian);
+    crate::say!("det J = {:.9e}   (-k r² cos θp)", out.det_jacobian);
     mat_block("J⁻¹", &cd.jacobian_inv);
-    mat_block("J̇", &jd);
-    mat_block("M (kg·m², kg), eq. 7 (E1, E4)", &m);
-    mat_block("C (Christoffel, E2)", &c);
-    vec_line("C q̇", &cq);
-    vec_line("G, eq. 7 (E3, E4)", &g);
+    mat_block("J̇", &out.jacobian_dot);
+    mat_block("M (kg·m², kg), eq. 7 (E1, E4)", &out.mass);
+    mat_block("C (Christoffel, E2)", &out.coriolis);
+    vec_line("C q̇", &out.coriolis_qd);
+    vec_line("G, eq. 7 (E3, E4)", &out.gravity);
     mat_block("Mx = J⁻ᵀ M J⁻¹ (kg), eq. 18", &cd.mass);
     mat_block("Cx = J⁻ᵀ (C − M J⁻¹ J̇) J⁻¹ (kg/s), E7", &cd.coriolis);
     vec_line("Gx = J⁻ᵀ G (N)", &cd.gravity);
-    vec_line("G_exact (MODEL.md §8)", &g_exact);
+    vec_line("G_exact (MODEL.md §8)", &out.gravity_exact);
+}
+
+/// The gravity model and the holder's adhesion at q̈.
+fn print_adhesion(out: &Inspection) {
+    let (qdd, adh) = (&out.qdd, &out.adhesion);
     crate::say!(
         "gravity model: {} · adhesion at q̈ = [{}, {}, {}] rad/s² (MODEL.md §9):",
-        params.gravity().name(),
+        out.model.params().gravity().name(),
         qdd.x,
         qdd.y,
         qdd.z
@@ -155,7 +148,7 @@ pub fn main(a: Args) -> Result<(), CliError> {
     crate::say!(
         "  N = {:.3} N (preload {:.3} N) · detach {:.4} · slip {:.4} · tip {:.4} · twist {:.4} · margin {:.4} ({})",
         adh.normal_force,
-        cups.preload(),
+        out.cups.preload(),
         adh.detach,
         adh.slip,
         adh.tip,
@@ -163,7 +156,6 @@ pub fn main(a: Args) -> Result<(), CliError> {
         adh.margin,
         adh.limit
     );
-    Ok(())
 }
 
 fn vec_line(name: &str, v: &Vector3<f64>) {

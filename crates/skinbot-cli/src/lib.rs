@@ -5,15 +5,22 @@
 
 #![deny(missing_docs)]
 
+pub mod check;
 pub mod compare;
 pub mod console;
 pub mod inspect;
+pub mod logging;
 pub mod mission;
 pub mod pil;
 pub mod plot;
 pub mod run;
 pub mod summary;
 pub mod sweep;
+
+/// `--set KEY=VALUE` for clap.
+pub fn parse_override(text: &str) -> Result<skinbot_scenario::Override, String> {
+    skinbot_scenario::Override::parse(text)
+}
 
 /// An error with its exit code. Messages are one line.
 #[derive(Debug, thiserror::Error)]

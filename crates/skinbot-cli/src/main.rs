@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use skinbot_cli::{compare, console, inspect, pil, plot, run, sweep};
+use skinbot_cli::{check, compare, console, inspect, pil, plot, run, sweep};
 
 /// Motion control of the aircraft skin inspection robot (Jiang & Wang), from the command line.
 ///
@@ -34,7 +34,7 @@ enum Command {
     /// Evaluate the model (kinematics, Jacobian, dynamics) at one joint state.
     Inspect(inspect::Args),
     /// Validate a scenario file without running it.
-    Check(run::CheckArgs),
+    Check(check::CheckArgs),
     /// Run a scenario: summary on the terminal, MCAP log, optional JSON summary.
     Run(run::RunArgs),
     /// Run a scenario with both controllers and print the paper's Table 1 beside the result.
@@ -76,7 +76,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(a) => inspect::main(a),
-        Command::Check(a) => run::check(a),
+        Command::Check(a) => check::main(a),
         Command::Run(a) => run::main(a),
         Command::Compare(a) => compare::main(a),
         Command::Plot(a) => plot::main(a),

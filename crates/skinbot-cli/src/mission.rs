@@ -243,48 +243,7 @@ pub fn compared(
             serde_json::to_string_pretty(&out).context("cannot encode")?
         );
     } else {
-        crate::say!(
-            "mission {}: {} phases planned on a fuselage of R = {} m, walked with each controller",
-            s.name(),
-            m.phases.len(),
-            m.walk.fuselage.radius()
-        );
-        crate::say!(
-            "  {:<10} {:>7} {:>12} {:>9} {:>14} {:>19} {:>16} {:<7} {:>7}  outcome",
-            "controller",
-            "steps",
-            "distance (m)",
-            "time (s)",
-            "|e1| max (mm)",
-            "clearance min (mm)",
-            "adhesion margin",
-            "limit",
-            "contacts"
-        );
-        for r in &runs {
-            let w = &r.summary;
-            crate::say!(
-                "  {:<10} {:>7} {:>12.3} {:>9.1} {:>14.2} {:>19.1} {:>16.3} {:<7} {:>7}  {}",
-                w.controller,
-                format!("{}/{}", w.steps, w.phases_planned),
-                w.distance_m,
-                w.elapsed_s,
-                w.error_max_abs_m * 1e3,
-                w.clearance_min * 1e3,
-                w.adhesion_margin_min,
-                w.adhesion_limit,
-                w.skin_contact.len(),
-                w.fault.as_deref().unwrap_or("completed")
-            );
-        }
-        for r in &runs {
-            if let Some(l) = &r.log {
-                crate::say!(
-                    "  log: {} (open it in Foxglove with foxglove/skinbot-mission-layout.json)",
-                    l.display()
-                );
-            }
-        }
+        print_walks(s, m, &runs);
     }
     if let Some(dir) = plot {
         let rows: Vec<skinbot_plot::WalkRows> = runs
@@ -298,6 +257,57 @@ pub fn compared(
             }
         }
     }
+    walks_outcome(runs)
+}
+
+/// The walks side by side, a line each, and their logs.
+fn print_walks(s: &Scenario, m: &Mission, runs: &[Walked]) {
+    crate::say!(
+        "mission {}: {} phases planned on a fuselage of R = {} m, walked with each controller",
+        s.name(),
+        m.phases.len(),
+        m.walk.fuselage.radius()
+    );
+    crate::say!(
+        "  {:<10} {:>7} {:>12} {:>9} {:>14} {:>19} {:>16} {:<7} {:>7}  outcome",
+        "controller",
+        "steps",
+        "distance (m)",
+        "time (s)",
+        "|e1| max (mm)",
+        "clearance min (mm)",
+        "adhesion margin",
+        "limit",
+        "contacts"
+    );
+    for r in runs {
+        let w = &r.summary;
+        crate::say!(
+            "  {:<10} {:>7} {:>12.3} {:>9.1} {:>14.2} {:>19.1} {:>16.3} {:<7} {:>7}  {}",
+            w.controller,
+            format!("{}/{}", w.steps, w.phases_planned),
+            w.distance_m,
+            w.elapsed_s,
+            w.error_max_abs_m * 1e3,
+            w.clearance_min * 1e3,
+            w.adhesion_margin_min,
+            w.adhesion_limit,
+            w.skin_contact.len(),
+            w.fault.as_deref().unwrap_or("completed")
+        );
+    }
+    for r in runs {
+        if let Some(l) = &r.log {
+            crate::say!(
+                "  log: {} (open it in Foxglove with foxglove/skinbot-mission-layout.json)",
+                l.display()
+            );
+        }
+    }
+}
+
+/// The exit code of a comparison's walks: the worst of theirs, every failure said.
+fn walks_outcome(runs: Vec<Walked>) -> Result<(), CliError> {
     let mut failed = Vec::new();
     for r in runs {
         let who = format!("{}: ", r.summary.controller);

@@ -2,19 +2,18 @@
 //! controller runs on the firmware (the PIL image under QEMU, or a board on a serial port),
 //! one frame pair per control period (skinbot-pil-host).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::Context;
 use skinbot_files::Plan;
-use skinbot_log::LogSpec;
 use skinbot_pil_host::inject::Faults;
 use skinbot_pil_host::qemu::{self, Machine, Qemu};
-use skinbot_pil_host::{link::Link, PilReport, PilSpec};
+use skinbot_pil_host::{link::Link, PilReport, PilRun, PilSpec};
 use skinbot_scenario::{Override, Scenario};
 
-use crate::run::{check_log_size, decimation, parse_override, Encoding};
-use crate::CliError;
+use crate::logging::LogArgs;
+use crate::{parse_override, CliError};
 
 fn machine(name: &str) -> Result<Machine, String> {
     Machine::from_name(name).ok_or_else(|| {
@@ -95,15 +94,9 @@ pub struct Args {
         conflicts_with = "no_log"
     )]
     pub output: Option<PathBuf>,
-    /// Log rate in Hz (as `run --log-rate`).
-    #[arg(long, value_name = "HZ", conflicts_with = "no_log")]
-    pub log_rate: Option<u32>,
-    /// The log's message encoding.
-    #[arg(long, value_enum, default_value_t, conflicts_with = "no_log")]
-    pub encoding: Encoding,
-    /// Write no log.
-    #[arg(long)]
-    pub no_log: bool,
+    /// The log's rate and encoding, or none (as `run`'s).
+    #[command(flatten)]
+    pub log: LogArgs,
 }
 
 fn probability(flag: &str, p: f64) -> Result<f64, CliError> {
@@ -186,9 +179,9 @@ fn print(r: &PilReport) {
     );
 }
 
-/// Runs `skinbot pil`.
-pub fn main(a: Args) -> Result<(), CliError> {
-    let s = Scenario::load_with(&a.scenario, &a.set)?;
+/// Refuses what pil cannot run: a mission, more periods than the protocol counts, a
+/// timeout out of range.
+fn check_args(a: &Args, s: &Scenario) -> Result<(), CliError> {
     if s.mission().is_some() {
         return Err(CliError::Input(format!(
             "{}: a mission (a walk): pil runs scenarios on the plane",
@@ -208,15 +201,66 @@ pub fn main(a: Args) -> Result<(), CliError> {
             a.timeout
         )));
     }
+    Ok(())
+}
+
+/// The link to the firmware: a serial port, or QEMU started with the image (named, or
+/// found), and the image taken.
+fn connect(a: &Args) -> Result<(Option<Qemu>, Link, Option<PathBuf>), CliError> {
+    if let Some(path) = &a.serial {
+        return Ok((
+            None,
+            Link::serial(path, a.baud).map_err(CliError::Input)?,
+            None,
+        ));
+    }
+    let image = match &a.image {
+        Some(path) => path.clone(),
+        None => a
+            .machine
+            .find_image(&qemu::default_places())
+            .map_err(|e| CliError::Other(anyhow::anyhow!(e)))?,
+    };
+    let (q, l) = Qemu::start(&image, a.machine).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
+    Ok((Some(q), l, Some(image)))
+}
+
+/// The run's first lines: what runs where.
+fn say_start(a: &Args, s: &Scenario, qemu: Option<&Qemu>, image: Option<&Path>) {
+    crate::say!(
+        "pil {} · controller {} on {} · {} periods",
+        s.name(),
+        s.kind().name(),
+        match (&a.serial, qemu) {
+            (Some(p), _) => format!("{} at {} baud", p.display(), a.baud),
+            (None, Some(q)) => format!("QEMU {} (pid {})", a.machine.name(), q.pid()),
+            _ => String::new(),
+        },
+        s.simulation().steps()
+    );
+    if let Some(image) = image {
+        crate::say!("  image: {}", image.display());
+    }
+    if qemu.is_some_and(|q| !q.dies_with_skinbot()) {
+        crate::say!(
+            "  note: no setpriv on the PATH: after a SIGKILL, QEMU ends by its watchdog (3.4 s)"
+        );
+    }
+}
+
+/// Runs `skinbot pil`.
+pub fn main(a: Args) -> Result<(), CliError> {
+    let s = Scenario::load_with(&a.scenario, &a.set)?;
+    check_args(&a, &s)?;
     let faults = faults(&a, &s)?;
-    let every = decimation(&s, a.log_rate)?;
+    let every = a.log.every(&s)?;
     let target = a
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}-pil.mcap", s.name())));
     let mut plan = Plan::reading(&[&a.scenario]);
-    if !a.no_log {
-        check_log_size(&a.scenario, &s, every)?;
+    if !a.log.no_log {
+        a.log.check_size(&a.scenario, &s, None, every)?;
         plan.output("-o", &target)?;
     }
     if let Some(path) = &a.summary {
@@ -224,53 +268,14 @@ pub fn main(a: Args) -> Result<(), CliError> {
     }
     // SIGINT and SIGTERM end the run at its next period: QEMU is stopped, the log finished
     skinbot_files::signals::stop_gracefully();
-    let mut image_used = None;
-    let (mut qemu, mut link): (Option<Qemu>, Link) = match &a.serial {
-        Some(path) => (None, Link::serial(path, a.baud).map_err(CliError::Input)?),
-        None => {
-            let image = match &a.image {
-                Some(path) => path.clone(),
-                None => a
-                    .machine
-                    .find_image(&qemu::default_places())
-                    .map_err(|e| CliError::Other(anyhow::anyhow!(e)))?,
-            };
-            let (q, l) =
-                Qemu::start(&image, a.machine).map_err(|e| CliError::Other(anyhow::anyhow!(e)))?;
-            image_used = Some(image);
-            (Some(q), l)
-        }
-    };
-    crate::say!(
-        "pil {} · controller {} on {} · {} periods",
-        s.name(),
-        s.kind().name(),
-        match (&a.serial, &qemu) {
-            (Some(p), _) => format!("{} at {} baud", p.display(), a.baud),
-            (None, Some(q)) => format!("QEMU {} (pid {})", a.machine.name(), q.pid()),
-            _ => String::new(),
-        },
-        s.simulation().steps()
-    );
-    if let Some(image) = &image_used {
-        crate::say!("  image: {}", image.display());
-    }
-    let log = (!a.no_log).then_some(LogSpec {
-        path: Some(target.as_path()),
-        every,
-        encoding: a.encoding.into(),
-    });
+    let (mut qemu, mut link, image) = connect(&a)?;
+    say_start(&a, &s, qemu.as_ref(), image.as_deref());
     let spec = PilSpec {
         faults,
         timeout: Duration::from_secs_f64(a.timeout),
-        log,
+        log: a.log.spec(&target, every),
         keep_going: &|| !skinbot_files::signals::stop_requested(),
     };
-    if qemu.as_ref().is_some_and(|q| !q.dies_with_skinbot()) {
-        crate::say!(
-            "  note: no setpriv on the PATH: after a SIGKILL, QEMU ends by its watchdog (3.4 s)"
-        );
-    }
     let out = skinbot_pil_host::run(&s, &mut link, spec);
     // what the image said before it went (a panic, its watchdog), for a link that died
     let said = match (&out, qemu.as_mut()) {
@@ -283,7 +288,22 @@ pub fn main(a: Args) -> Result<(), CliError> {
         _ => None,
     };
     drop(qemu);
-    let run = out.map_err(|e| match e {
+    let run = out.map_err(|e| refusal(&a, e, said))?;
+    crate::summary::print(&run.summary);
+    print(&run.report);
+    if let Some(p) = &run.log {
+        crate::say!("  log: {} (its /pil channel: every exchange)", p.display());
+    }
+    if let Some(path) = &a.summary {
+        write_summary(&a, path, &run)?;
+    }
+    outcome(&s, &run)
+}
+
+/// A PIL run's error as the command line says it (`said`: what QEMU printed, for a link that
+/// died).
+fn refusal(a: &Args, e: skinbot_pil_host::Error, said: Option<String>) -> CliError {
+    match e {
         skinbot_pil_host::Error::Refused(m) => CliError::Input(format!(
             "{}: the firmware refused the configuration: {m}",
             a.scenario.display()
@@ -293,27 +313,30 @@ pub fn main(a: Args) -> Result<(), CliError> {
             a.scenario.display()
         )),
         other => CliError::Other(anyhow::anyhow!("{other}{}", said.unwrap_or_default())),
-    })?;
-    crate::summary::print(&run.summary);
-    print(&run.report);
-    if let Some(p) = &run.log {
-        crate::say!("  log: {} (its /pil channel: every exchange)", p.display());
     }
-    if let Some(path) = &a.summary {
-        let mut v = serde_json::to_value(&run.summary).context("cannot encode the summary")?;
-        if let Some(m) = v.as_object_mut() {
-            let mut pil = serde_json::to_value(&run.report).context("cannot encode the summary")?;
-            // which board: the QEMU machine, or null for a board on --serial
-            if let Some(p) = pil.as_object_mut() {
-                let machine = a.serial.is_none().then(|| a.machine.name());
-                p.insert("machine".into(), serde_json::json!(machine));
-            }
-            m.insert("pil".into(), pil);
+}
+
+/// `--summary`: the run's summary with a `pil` object, the link's report and the board.
+fn write_summary(a: &Args, path: &Path, run: &PilRun) -> Result<(), CliError> {
+    let mut v = serde_json::to_value(&run.summary).context("cannot encode the summary")?;
+    if let Some(m) = v.as_object_mut() {
+        let mut pil = serde_json::to_value(&run.report).context("cannot encode the summary")?;
+        // which board: the QEMU machine, or null for a board on --serial
+        if let Some(p) = pil.as_object_mut() {
+            let machine = a.serial.is_none().then(|| a.machine.name());
+            p.insert("machine".into(), serde_json::json!(machine));
         }
-        let text = serde_json::to_string_pretty(&v).context("cannot encode the summary")?;
-        skinbot_files::write_file(path, text.as_bytes())?;
-        crate::say!("  summary: {}", path.display());
+        m.insert("pil".into(), pil);
     }
+    let text = serde_json::to_string_pretty(&v).context("cannot encode the summary")?;
+    skinbot_files::write_file(path, text.as_bytes())?;
+    crate::say!("  summary: {}", path.display());
+    Ok(())
+}
+
+/// The exit code: the firmware's stop or mismatched answers (3), a signal (130, 143), a
+/// fault (3), or done.
+fn outcome(s: &Scenario, run: &PilRun) -> Result<(), CliError> {
     if let Some(stop) = &run.report.stop {
         return Err(CliError::Faulted(if stop.code == "no_answer" {
             format!(

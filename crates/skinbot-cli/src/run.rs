@@ -1,53 +1,17 @@
-//! `skinbot check` and `skinbot run`.
+//! `skinbot run`: a scenario run on the plane, or its mission walked, with its log, its
+//! summary in the terminal and as JSON, and a live view.
 
-use skinbot_sim::inspection::InspectionPlan;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use skinbot_files::Plan;
-use skinbot_log::{
-    LogSpec, Sink, INSPECTION_BYTES_PER_SAMPLE, MAX_LOG_SAMPLES, PLANE_BYTES_PER_SAMPLE,
-    WALK_BYTES_PER_SAMPLE,
-};
+use skinbot_log::{LogSpec, Sink};
+use skinbot_run::Summary;
 use skinbot_scenario::{Override, Scenario};
+use skinbot_sim::{Mission, RunResult};
 
+use crate::logging::LogArgs;
 use crate::CliError;
-
-/// The log's message encoding, as the command line names it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Encoding {
-    /// Protobuf, with the schemas as protobuf FileDescriptorSets (compact; the default).
-    #[default]
-    Protobuf,
-    /// JSON, with JSON schemas (readable by eye; the paper's log is 1.2 times larger and
-    /// 3 times slower to write).
-    Json,
-}
-
-impl From<Encoding> for skinbot_log::Encoding {
-    fn from(e: Encoding) -> Self {
-        match e {
-            Encoding::Protobuf => skinbot_log::Encoding::Protobuf,
-            Encoding::Json => skinbot_log::Encoding::Json,
-        }
-    }
-}
-
-/// Arguments of `skinbot check`.
-#[derive(clap::Args, Debug)]
-pub struct CheckArgs {
-    /// The scenario file (TOML; see docs/scenario.md).
-    scenario: PathBuf,
-    /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5,
-    /// controller.blf.k1=[8,8,8], controller.kind=smc); repeatable, applied in order.
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
-    set: Vec<Override>,
-}
-
-/// `--set KEY=VALUE` for clap.
-pub fn parse_override(text: &str) -> Result<Override, String> {
-    Override::parse(text)
-}
 
 /// Arguments of `skinbot run`.
 #[derive(clap::Args, Debug)]
@@ -56,7 +20,7 @@ pub struct RunArgs {
     pub scenario: PathBuf,
     /// Override a value of the scenario: KEY=VALUE with KEY a TOML path (robot.m1=7.5,
     /// controller.blf.k1=[8,8,8], controller.kind=smc); repeatable, applied in order.
-    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = parse_override)]
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::parse_override)]
     pub set: Vec<Override>,
     /// Write the summary as JSON to FILE (also when the run ends in a fault).
     #[arg(long, value_name = "FILE")]
@@ -69,16 +33,9 @@ pub struct RunArgs {
         conflicts_with = "no_log"
     )]
     pub output: Option<PathBuf>,
-    /// Log rate in Hz; must divide the control rate [default: the control rate]. A lower rate
-    /// decimates the log without changing the simulation.
-    #[arg(long, value_name = "HZ", conflicts_with = "no_log")]
-    pub log_rate: Option<u32>,
-    /// The log's message encoding: protobuf (compact, the default) or json (readable by eye).
-    #[arg(long, value_enum, default_value_t, conflicts_with = "no_log")]
-    pub encoding: Encoding,
-    /// Write no log.
-    #[arg(long)]
-    pub no_log: bool,
+    /// The log's rate and encoding, or none.
+    #[command(flatten)]
+    pub log: LogArgs,
     /// Also stream the run to the Foxglove app (Open connection → Foxglove WebSocket) while
     /// simulating, paced to wall-clock time; it waits for the app to connect first.
     #[arg(long)]
@@ -99,139 +56,10 @@ pub struct RunArgs {
     pub live_wait: f64,
 }
 
-/// Runs `skinbot check`.
-pub fn check(a: CheckArgs) -> Result<(), CliError> {
-    let s = Scenario::load_with(&a.scenario, &a.set)?;
-    // planned here: reading a scenario plans nothing
-    let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
-    if let Some(m) = &mission {
-        let every = decimation(&s, None)?;
-        let samples = m.log_samples(every);
-        let rate = u64::from(m.walk.rate_hz) / every;
-        crate::say!(
-            "{}: ok (mission {:?}: {} path points, {} phases planned, every foothold within reach; \
-             {} control steps at {} Hz; the default log at {rate} Hz holds {samples} samples, about {:.1} MB)",
-            a.scenario.display(),
-            s.name(),
-            m.path.len(),
-            m.phases.len(),
-            m.log_samples(1),
-            m.walk.rate_hz,
-            (samples
-                * if m.inspection.is_some() {
-                    INSPECTION_BYTES_PER_SAMPLE
-                } else {
-                    WALK_BYTES_PER_SAMPLE
-                }) as f64
-                / 1e6
-        );
-        print_margin_map(m);
-        if let Some(plan) = &m.inspection {
-            print_inspection_plan(plan, m.phases.len(), m.phase_ns());
-        }
-        return Ok(());
-    }
-    let sim = &s.simulation();
-    crate::say!(
-        "{}: ok (scenario {:?}, controller {}, {} s at {} Hz: {} control steps, {} RK4 steps; \
-         a full-rate log holds {} samples, about {:.1} MB)",
-        a.scenario.display(),
-        s.name(),
-        s.kind().name(),
-        sim.duration_s(),
-        sim.control_rate_hz(),
-        sim.steps(),
-        sim.steps() * u64::from(sim.substeps()),
-        sim.steps(),
-        (sim.steps() * PLANE_BYTES_PER_SAMPLE) as f64 / 1e6
-    );
-    Ok(())
-}
-
-/// An inspection's plan: its stripes and phases, the target's areas by kind, and the
-/// coverage the route would give with the foot exactly on it.
-fn print_inspection_plan(plan: &InspectionPlan, phases: usize, phase_ns: u64) {
-    let r = &plan.route;
-    let p = plan.planned();
-    let hours = phases as f64 * phase_ns as f64 * 1e-9 / 3600.0;
-    crate::say!(
-        "inspection plan: {} stripes planned ({:.4} m apart), {} intervals walked, a path of {:.1} m in {phases} phases (about {hours:.2} h of robot time)",
-        r.stripes_planned,
-        r.spacing,
-        r.stripes.len(),
-        r.length
-    );
-    let reachable = p.target_area_m2 - p.unreachable_area_m2 - p.owed_area_m2;
-    crate::say!(
-        "  target {:.3} m² (keep-outs {:.3} m² excluded): reachable {reachable:.3} m², unreachable {:.3} m², owed to a person {:.3} m² (too near a keep-out for any foothold to see)",
-        p.target_area_m2,
-        p.keep_out_area_m2,
-        p.unreachable_area_m2,
-        p.owed_area_m2
-    );
-    crate::say!(
-        "  planned coverage {:.2} % of the target, {:.2} % of the reachable skin, overlap {:.1} %",
-        100.0 * p.coverage,
-        100.0 * p.reachable_coverage,
-        100.0 * p.overlap
-    );
-}
-
-/// The mission's static margin map (MODEL.md section 12) every 15°, and its minimum.
-fn print_margin_map(m: &skinbot_sim::Mission) {
-    let rows = skinbot_run::margin::static_margin(&m.walk, 15.0);
-    if rows.is_empty() {
-        return;
-    }
-    crate::say!(
-        "static margin m_s(φ) at rest, the worst stance of either frame holding (±φ alike):"
-    );
-    crate::say!("  {:>6}  {:>9}  limit", "φ (°)", "m_s");
-    for r in &rows {
-        crate::say!("  {:>6.0}  {:>9.6}  {}", r.phi_deg, r.margin, r.limit);
-    }
-    if let Some(min) = skinbot_run::margin::static_margin_min(&m.walk) {
-        crate::say!(
-            "  minimum {:.6} ({}) at φ = {:.1}°",
-            min.margin,
-            min.limit,
-            min.phi_deg
-        );
-    }
-}
-
-/// Refuses a log of `n` samples, more than [`MAX_LOG_SAMPLES`] (`what` says of what).
-pub fn check_samples(file: &Path, n: u64, what: impl Fn() -> String) -> Result<(), CliError> {
-    if n > MAX_LOG_SAMPLES {
-        return Err(CliError::Input(format!(
-            "{}: the log would hold {n} samples ({}): at most {MAX_LOG_SAMPLES}; \
-             use --log-rate to decimate it or --no-log",
-            file.display(),
-            what()
-        )));
-    }
-    Ok(())
-}
-
-/// Refuses a log that would hold more than [`MAX_LOG_SAMPLES`] samples.
-pub fn check_log_size(file: &Path, s: &Scenario, every: u64) -> Result<(), CliError> {
-    let n = s.simulation().steps().div_ceil(every.max(1));
-    let rate = u64::from(s.simulation().control_rate_hz()) / every.max(1);
-    check_samples(file, n, || {
-        format!("{} s at {rate} Hz", s.simulation().duration_s())
-    })
-}
-
-/// The log decimation for `--log-rate` (the default: every sample, an inspection's at
-/// [`skinbot_run::INSPECTION_LOG_HZ`]), or a one-line input error.
-pub fn decimation(s: &Scenario, log_rate: Option<u32>) -> Result<u64, CliError> {
-    skinbot_run::decimation(s, log_rate).map_err(CliError::Input)
-}
-
 /// Runs `skinbot run`.
 pub fn main(a: RunArgs) -> Result<(), CliError> {
     let s = Scenario::load_with(&a.scenario, &a.set)?;
-    let every = decimation(&s, a.log_rate)?;
+    let every = a.log.every(&s)?;
     let mission = s.mission().map(skinbot_run::plan::mission).transpose()?;
     let target = a
         .output
@@ -239,61 +67,54 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         .unwrap_or_else(|| PathBuf::from(format!("{}.mcap", s.name())));
     // every output checked against the input and the others before anything runs
     let mut plan = Plan::reading(&[&a.scenario]);
-    if !a.no_log {
-        match &mission {
-            Some(m) => check_samples(&a.scenario, m.log_samples(every), || {
-                format!("a walk of {} phases", m.phases.len())
-            })?,
-            None => check_log_size(&a.scenario, &s, every)?,
-        }
+    if !a.log.no_log {
+        a.log.check_size(&a.scenario, &s, mission.as_ref(), every)?;
         plan.output("-o", &target)?;
     }
     if let Some(path) = &a.summary {
         plan.output("--summary", path)?;
     }
     let live = if a.live {
-        if !(1e-3..=1e6).contains(&a.realtime_factor) {
-            return Err(CliError::Input(format!(
-                "--realtime-factor {:?}: must be from 0.001 to 1000000",
-                a.realtime_factor
-            )));
-        }
-        if !(0.0..=86_400.0).contains(&a.live_wait) {
-            return Err(CliError::Input(format!(
-                "--live-wait {:?}: must be from 0 to 86400 s",
-                a.live_wait
-            )));
-        }
-        // a log that cannot be created is said before the wait for the app, not after
-        if let Some(dir) = target
-            .parent()
-            .filter(|d| !a.no_log && !d.as_os_str().is_empty())
-        {
-            if !dir.is_dir() {
-                return Err(CliError::Other(anyhow::anyhow!(
-                    "cannot create {}: No such file or directory",
-                    target.display()
-                )));
-            }
-        }
-        Some(start_live(&a)?)
+        Some(live_view(&a, &target)?)
     } else {
         None
     };
-    let log = (!a.no_log || live.is_some()).then_some(LogSpec {
-        path: (!a.no_log).then_some(target.as_path()),
+    let log = (!a.log.no_log || live.is_some()).then_some(LogSpec {
+        path: (!a.log.no_log).then_some(target.as_path()),
         every,
-        encoding: a.encoding.into(),
+        encoding: a.log.encoding.into(),
     });
-    if let Some(m) = &mission {
-        let spec = crate::mission::RunSpec {
-            summary: a.summary.as_deref(),
-            log,
-            live,
-        };
-        return crate::mission::run(&s, m, spec);
+    match &mission {
+        Some(m) => walk(&a, &s, m, log, live),
+        None => plane(&a, &s, log, live),
     }
-    let (result, summary, written) = skinbot_run::record::run(&s, s.kind(), log, live, |_| {
+}
+
+/// The mission `m` walked (its phase table, its log, its summary).
+fn walk(
+    a: &RunArgs,
+    s: &Scenario,
+    m: &Mission,
+    log: Option<LogSpec<'_>>,
+    live: Option<Box<dyn Sink>>,
+) -> Result<(), CliError> {
+    let spec = crate::mission::RunSpec {
+        summary: a.summary.as_deref(),
+        log,
+        live,
+    };
+    crate::mission::run(s, m, spec)
+}
+
+/// The run on the plane: its summary in the terminal, its log, its JSON summary, and the
+/// exit code.
+fn plane(
+    a: &RunArgs,
+    s: &Scenario,
+    log: Option<LogSpec<'_>>,
+    live: Option<Box<dyn Sink>>,
+) -> Result<(), CliError> {
+    let (result, summary, written) = skinbot_run::record::run(s, s.kind(), log, live, |_| {
         !skinbot_files::signals::stop_requested()
     })?;
     crate::summary::print(&summary);
@@ -304,30 +125,70 @@ pub fn main(a: RunArgs) -> Result<(), CliError> {
         );
     }
     if let Some(path) = &a.summary {
-        let text = serde_json::to_string_pretty(&summary).context("cannot encode the summary")?;
-        skinbot_files::write_file(path, text.as_bytes())?;
-        crate::say!("  summary: {}", path.display());
+        write_summary(path, &summary)?;
     }
-    if result.interrupted {
-        Err(CliError::Interrupted(format!(
+    outcome(a, s, &result, &summary)
+}
+
+/// `--summary`'s JSON file.
+fn write_summary(path: &Path, summary: &Summary) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(summary).context("cannot encode the summary")?;
+    skinbot_files::write_file(path, text.as_bytes())?;
+    crate::say!("  summary: {}", path.display());
+    Ok(())
+}
+
+/// The exit code of a run on the plane: interrupted (130, 143), faulted (3) or done.
+fn outcome(a: &RunArgs, s: &Scenario, r: &RunResult, summary: &Summary) -> Result<(), CliError> {
+    if r.interrupted {
+        return Err(CliError::Interrupted(format!(
             "stopped by a signal after {} s of simulation{}",
             summary.periods as f64 * s.simulation().period_ns() as f64 * 1e-9,
-            if a.no_log {
+            if a.log.no_log {
                 ""
             } else {
                 "; the log is complete up to there"
             }
-        )))
-    } else if summary.completed {
-        Ok(())
-    } else {
-        let f = summary
-            .faults
-            .first()
-            .map(|f| format!("{} at t = {:.3} s", f.message, f.time_s))
-            .unwrap_or_default();
-        Err(CliError::Faulted(format!("the run ended in a fault: {f}")))
+        )));
     }
+    if summary.completed {
+        return Ok(());
+    }
+    let f = summary
+        .faults
+        .first()
+        .map(|f| format!("{} at t = {:.3} s", f.message, f.time_s))
+        .unwrap_or_default();
+    Err(CliError::Faulted(format!("the run ended in a fault: {f}")))
+}
+
+/// The live view, its options checked first (and the log's folder, which is said before the
+/// wait for the app, not after).
+fn live_view(a: &RunArgs, target: &Path) -> Result<Box<dyn Sink>, CliError> {
+    if !(1e-3..=1e6).contains(&a.realtime_factor) {
+        return Err(CliError::Input(format!(
+            "--realtime-factor {:?}: must be from 0.001 to 1000000",
+            a.realtime_factor
+        )));
+    }
+    if !(0.0..=86_400.0).contains(&a.live_wait) {
+        return Err(CliError::Input(format!(
+            "--live-wait {:?}: must be from 0 to 86400 s",
+            a.live_wait
+        )));
+    }
+    if let Some(dir) = target
+        .parent()
+        .filter(|d| !a.log.no_log && !d.as_os_str().is_empty())
+    {
+        if !dir.is_dir() {
+            return Err(CliError::Other(anyhow::anyhow!(
+                "cannot create {}: No such file or directory",
+                target.display()
+            )));
+        }
+    }
+    start_live(a)
 }
 
 /// Starts the live view, prints where it listens, and waits for the app (Ctrl-C stops the

@@ -12,7 +12,7 @@ use anyhow::Context;
 use serde_json::Value as Json;
 use skinbot_files::Plan;
 use skinbot_scenario::sweep::Sweep;
-use skinbot_sweep::{Shard, MAX_JOBS};
+use skinbot_sweep::{Finished, Shard, MAX_JOBS};
 
 use crate::CliError;
 
@@ -253,12 +253,16 @@ fn print_walks(t: &skinbot_sweep::Table, totals: &serde_json::Value) {
     }
 }
 
-/// Runs `skinbot sweep`.
-pub fn main(a: Args) -> Result<(), CliError> {
-    let sweep = Sweep::load(&a.sweep).map_err(|e| CliError::Input(e.to_string()))?;
-    // one shard of one is the whole sweep
-    let shard = resolve_shard(&a, &|k| std::env::var(k).ok())?.filter(|s| s.count > 1);
-    skinbot_sweep::check_names(&sweep)?;
+/// Where a sweep's outputs go: the table, the CSV and the JSON of its totals.
+struct Outputs {
+    dir: PathBuf,
+    parquet: PathBuf,
+    csv: PathBuf,
+    json: PathBuf,
+}
+
+/// Every output of the sweep checked against its inputs and each other before anything runs.
+fn plan_outputs(a: &Args, sweep: &Sweep, shard: Option<Shard>) -> Result<Outputs, CliError> {
     let dir = a.output.clone().unwrap_or_else(|| {
         let stem = a
             .sweep
@@ -266,17 +270,16 @@ pub fn main(a: Args) -> Result<(), CliError> {
             .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
         PathBuf::from(format!("sweep-{stem}"))
     });
-    let (parquet, csv, json_path) = skinbot_sweep::output_names(&dir, shard);
+    let (parquet, csv, json) = skinbot_sweep::output_names(&dir, shard);
     let mut plan = Plan::reading(&[&a.sweep, &sweep.scenario_path]);
     plan.directory("-o", &dir)?;
     plan.output("-o", &parquet)?;
     if a.csv {
         plan.output("--csv", &csv)?;
     }
-    plan.output("-o", &json_path)?;
-    let walks = skinbot_sweep::walk_sweep(&sweep);
+    plan.output("-o", &json)?;
     if let Some(p) = &a.plot {
-        if walks {
+        if skinbot_sweep::walk_sweep(sweep) {
             return Err(CliError::Input(format!(
                 "--plot {}: the figures are a run sweep's (tracking error, torque); {} sweeps a mission, whose table (coverage, margins) is in results.parquet and --csv",
                 p.display(),
@@ -285,19 +288,38 @@ pub fn main(a: Args) -> Result<(), CliError> {
         }
         skinbot_plot::plan_figures(&mut plan, "--plot", p, &skinbot_plot::SWEEP_FIGURES)?;
     }
-    let n = sweep.cases();
-    let jobs = a
-        .jobs
-        .map(NonZeroUsize::get)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, NonZeroUsize::get));
+    Ok(Outputs {
+        dir,
+        parquet,
+        csv,
+        json,
+    })
+}
+
+/// The threads to run on: `--jobs`, or one a core.
+fn jobs(a: &Args) -> Result<usize, CliError> {
+    let cores = std::thread::available_parallelism().map_or(1, NonZeroUsize::get);
+    let jobs = a.jobs.map_or(cores, NonZeroUsize::get);
     if jobs > MAX_JOBS {
         return Err(CliError::Input(format!(
-            "--jobs {jobs}: at most {MAX_JOBS} (this machine has {} cores)",
-            std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+            "--jobs {jobs}: at most {MAX_JOBS} (this machine has {cores} cores)"
         )));
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    Ok(jobs)
+}
+
+/// Runs `skinbot sweep`.
+pub fn main(a: Args) -> Result<(), CliError> {
+    let sweep = Sweep::load(&a.sweep).map_err(|e| CliError::Input(e.to_string()))?;
+    // one shard of one is the whole sweep
+    let shard = resolve_shard(&a, &|k| std::env::var(k).ok())?.filter(|s| s.count > 1);
+    skinbot_sweep::check_names(&sweep)?;
+    let out = plan_outputs(&a, &sweep, shard)?;
+    let jobs = jobs(&a)?;
+    let dir = &out.dir;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     skinbot_files::signals::stop_gracefully();
+    let n = sweep.cases();
     let (first, step) = shard.map_or((0, 1), |s| (s.index, s.count));
     let progress = Progress::new((first..n).step_by(step as usize).count() as u64);
     let done = skinbot_sweep::run(
@@ -308,37 +330,62 @@ pub fn main(a: Args) -> Result<(), CliError> {
         &skinbot_files::signals::stop_requested,
     )?;
     progress.finish();
-    let (t, seconds, finished) = (&done.table, done.seconds, done.finished);
-    let cases = done.cases;
+    let csv = a.csv.then_some(out.csv.as_path());
     skinbot_sweep::write_outputs(
-        t,
+        &done.table,
         &done.meta,
-        (&parquet, a.csv.then_some(csv.as_path()), &json_path),
+        (&out.parquet, csv, &out.json),
         &done.doc,
     )?;
+    report(&a, &sweep, shard, jobs, &done, &out)?;
+    if done.finished < done.cases {
+        return Err(CliError::Interrupted(format!(
+            "stopped by a signal after {} of {} cases; the finished ones are written",
+            done.finished, done.cases
+        )));
+    }
+    Ok(())
+}
+
+/// What a finished sweep says: its cases, its totals, its files and its figures.
+fn report(
+    a: &Args,
+    sweep: &Sweep,
+    shard: Option<Shard>,
+    jobs: usize,
+    done: &Finished,
+    out: &Outputs,
+) -> Result<(), CliError> {
+    let t = &done.table;
     crate::say!(
-        "sweep {}: {} of {} cases{} × {} controller(s) in {seconds:.1} s on {jobs} thread(s) (scenario {}, seed {})",
+        "sweep {}: {} of {} cases{} × {} controller(s) in {:.1} s on {jobs} thread(s) (scenario {}, seed {})",
         sweep.file,
-        finished,
-        cases,
-        shard.map_or(String::new(), |s| format!(" (shard {}/{} of {n})", s.index, s.count)),
+        done.finished,
+        done.cases,
+        shard.map_or(String::new(), |s| format!(
+            " (shard {}/{} of {})",
+            s.index,
+            s.count,
+            sweep.cases()
+        )),
         sweep.controllers.len(),
+        done.seconds,
         sweep.scenario_path.display(),
         sweep.seed
     );
-    if walks {
+    if skinbot_sweep::walk_sweep(sweep) {
         print_walks(t, &done.doc["totals"]);
     } else {
         print_totals(&done.doc["totals"]);
     }
     crate::say!(
         "  results: {} ({} rows), {}",
-        parquet.display(),
+        out.parquet.display(),
         t.rows(),
-        json_path.display()
+        out.json.display()
     );
     if a.csv {
-        crate::say!("  csv: {}", csv.display());
+        crate::say!("  csv: {}", out.csv.display());
     }
     if let Some(p) = &a.plot {
         if t.rows() == 0 {
@@ -348,11 +395,6 @@ pub fn main(a: Args) -> Result<(), CliError> {
                 crate::say!("  figure: {}", f.display());
             }
         }
-    }
-    if finished < cases {
-        return Err(CliError::Interrupted(format!(
-            "stopped by a signal after {finished} of {cases} cases; the finished ones are written"
-        )));
     }
     Ok(())
 }
