@@ -186,7 +186,24 @@ fn ctrl_c_ends_a_live_run_with_a_valid_log() {
         .unwrap()
         .unwrap()
         .starts_with("live: no client yet"));
-    std::thread::sleep(Duration::from_millis(1500));
+    // the signal on an event: the log's first chunk of samples written (its temporary file
+    // grown past its header), so that the run is well under way, whatever the machine's pace
+    let t0 = Instant::now();
+    let mut first_size = None;
+    loop {
+        let partial = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(Result::ok)
+            .find(|e| e.file_name().to_string_lossy().ends_with(".partial"));
+        let size = partial.and_then(|e| e.metadata().ok()).map(|m| m.len());
+        match (first_size, size) {
+            (None, Some(n)) => first_size = Some(n),
+            (Some(n0), Some(n)) if n > n0 => break,
+            _ => {}
+        }
+        assert!(t0.elapsed() < Duration::from_secs(30), "the log never grew");
+        std::thread::sleep(Duration::from_millis(10));
+    }
     let kill = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -213,9 +230,9 @@ fn ctrl_c_ends_a_live_run_with_a_valid_log() {
         .values()
         .max()
         .copied();
-    // paced at 1×: about 1.5 s of the 20 s were simulated
+    // samples up to the stop, which came before the run's end (20 000 samples at 1×)
     assert!(
-        samples.is_some_and(|n| n > 500 && n < 10_000),
+        samples.is_some_and(|n| n > 0 && n < 20_000),
         "{samples:?}"
     );
     let last_log = mcap::MessageStream::new(&bytes)

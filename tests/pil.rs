@@ -590,8 +590,8 @@ fn running_pil(dir: &Path) -> (std::process::Child, u32) {
         .and_then(|p| p.parse().ok())
         .unwrap_or_else(|| panic!("no QEMU pid in {first:?}"));
     assert!(!gone(pid));
-    // a few exchanges in
-    std::thread::sleep(Duration::from_millis(500));
+    // the signal comes on the first line, as the run starts: its handlers are set before it
+    // is printed, and the run stops at its next period (configured or not)
     (child, pid)
 }
 
