@@ -1,7 +1,7 @@
 //! The shipped barrel inspection (`scenarios/barrel-inspection.toml`, 1,496 phases, 7,480 s
 //! of robot time) walked whole with its default log (20 Hz) to a temporary file, as `skinbot
 //! run` does. Its throughput is in robot seconds per wall second: the real-time factor
-//! (issue 23 asks for at least 500). The log's size is printed once.
+//! (the aim: at least 500). The log's size is printed once.
 //!
 //!   cargo bench -p skinbot-bench --bench inspection
 

@@ -1,7 +1,7 @@
 //! Processor in the loop under QEMU: the paper's first 2 s (2 000 exchanges) with the
 //! controller on each board's PIL image, QEMU's start and the configuration included. Its
-//! throughput is exchanges per wall second; issue 26 asks for the 20 s run in at most 60 s,
-//! so at least 333 a second. Needs qemu-system-arm (scripts/test.sh installs it); builds the
+//! throughput is exchanges per wall second; the aim is the 20 s run in at most 60 s, so at
+//! least 333 a second. Needs qemu-system-arm (scripts/test.sh installs it); builds the
 //! images if needed.
 //!
 //!   cargo bench -p skinbot-bench --bench pil

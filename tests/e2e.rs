@@ -20,6 +20,7 @@ mod mission;
 mod pil;
 mod pil_start;
 mod plot;
+mod repo_code;
 mod repo_rules;
 mod scenarios;
 mod sweep;

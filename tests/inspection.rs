@@ -179,7 +179,7 @@ keep_out = [[0.45, 0.55, 178.0, 182.0]]
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The shipped barrel (issue 23's acceptance): the whole ring, stripes at |φ| ≥ 170°
+/// The shipped barrel, as promised: the whole ring, stripes at |φ| ≥ 170°
 /// included, no adhesion lost, reachable coverage ≥ 99 %, overlap ≤ 15 %, and the areas
 /// consistent.
 #[test]

@@ -231,10 +231,7 @@ fn ctrl_c_ends_a_live_run_with_a_valid_log() {
         .max()
         .copied();
     // samples up to the stop, which came before the run's end (20 000 samples at 1×)
-    assert!(
-        samples.is_some_and(|n| n > 0 && n < 20_000),
-        "{samples:?}"
-    );
+    assert!(samples.is_some_and(|n| n > 0 && n < 20_000), "{samples:?}");
     let last_log = mcap::MessageStream::new(&bytes)
         .unwrap()
         .map(Result::unwrap)

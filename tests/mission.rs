@@ -1,4 +1,4 @@
-//! The shipped fuselage walk end to end (issue 13's "done when"): it completes, with at least
+//! The shipped fuselage walk end to end: it completes, with at least
 //! 8 phases alternating inner and outer, at least 1.5 m walked, every phase's plane inclined
 //! by its foothold's |φ|, the foot clear of the skin while travelling and the cups holding;
 //! the terminal table says the same as the JSON summary, and so does the log, read back by

@@ -23,7 +23,8 @@ fn v3<T: Real>(a: [f64; 3]) -> Vector3<T> {
     Vector3::new(c(a[0]), c(a[1]), c(a[2]))
 }
 
-/// The identities of issue 2 at one random state, for one scalar type.
+/// The model's identities (J J⁻¹ = I, IK(FK(q)) = q, M and Mx symmetric positive definite,
+/// Ṁ − 2C skew) at one random state, for one scalar type.
 fn identities<T: Real>(q: [f64; 3], qd: [f64; 3], qdd: [f64; 3], tol: f64) {
     let (q, qd, qdd) = (v3::<T>(q), v3::<T>(qd), v3::<T>(qdd));
     for m in models::<T>() {
