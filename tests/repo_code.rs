@@ -491,3 +491,60 @@ fn every_crate_with_unit_tests_runs_them() {
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// The relative link targets of the markdown `text` (`[x](docs/a.md)`, `![x](a.png)`), without
+/// their `#anchor`; web addresses and in-page anchors aside.
+fn relative_links(text: &str) -> Vec<&str> {
+    text.split("](")
+        .skip(1)
+        .filter_map(|part| part.split(')').next())
+        .map(|t| t.split('#').next().unwrap_or(""))
+        .filter(|t| !t.is_empty() && !t.contains("://") && !t.starts_with("mailto:"))
+        .collect()
+}
+
+/// The README is for users and stays so: under 400 lines, the two commands of a new user first
+/// (the paper's run and the tests), and every file it or a document under docs/ links there.
+#[test]
+fn the_readme_is_short_starts_with_the_two_commands_and_its_links_resolve() {
+    assert_eq!(
+        relative_links("[a](docs/a.md#x) ![b](b.png) [c](https://x.org/y) [d](#here)"),
+        ["docs/a.md", "b.png"]
+    );
+    let root = workspace_root();
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let lines = readme.lines().count();
+    assert!(lines < 400, "the README has {lines} lines");
+    let first_block: Vec<&str> = readme
+        .split("```")
+        .nth(1)
+        .expect("a code block")
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    assert_eq!(
+        first_block,
+        [
+            "cargo run --release -- compare scenarios/paper.toml --plot figures",
+            "./scripts/test.sh"
+        ]
+    );
+    assert!(
+        readme.find("```").unwrap() < readme.lines().take(10).map(|l| l.len() + 1).sum(),
+        "the two commands are in the README's first lines"
+    );
+    let mut missing = Vec::new();
+    let mut docs: Vec<PathBuf> = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
+    walk_text(&root.join("docs"), &mut docs);
+    for doc in docs.iter().filter(|d| d.extension().is_some_and(|e| e == "md")) {
+        let text = std::fs::read_to_string(doc).unwrap();
+        let dir = doc.parent().unwrap();
+        for target in relative_links(&text) {
+            if !dir.join(target).exists() {
+                missing.push(format!("{}: {target}", doc.display()));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "links to nothing: {}", missing.join(", "));
+}
