@@ -2,7 +2,8 @@
 //! the controller runs on the firmware, one frame pair per control period in lockstep over a
 //! [`link::Link`] (QEMU's UART through [`qemu::Qemu`], or a board's serial port). The host
 //! applies the torque of the period's answer, or the last one it received when there is none
-//! (and says so on `/log`); faults are injected in both directions by [`inject`].
+//! (and says so on `/log`); faults are injected in both directions by [`inject`]. The loop
+//! is skinbot-run's (`drive`), with the firmware as its source of torques (`firmware.rs`).
 //!
 //! Every segment sent is also handed to a [`skinbot_pil::Station`] built for the host, the
 //! same f32 controller on the same frames: each of the firmware's answers is compared with

@@ -1,7 +1,8 @@
 //! `skinbot._skinbot`, the native module of the `skinbot` Python package (`python/skinbot`
 //! wraps it): scenarios read by skinbot-scenario with the command line's rules and messages,
-//! and runs by skinbot-log's `record::run`, the code path of `skinbot run`, with the GIL
-//! released. A refused scenario, override or option raises `skinbot.ScenarioError` (a
+//! and runs by skinbot-run (`record::run`, `record::walk`, `compare`: the code paths of
+//! `skinbot run` and `compare`; a Python controller is a `drive::Source`, the Gymnasium
+//! environment a `drive::Stepper`), with the GIL released. A refused scenario, override or option raises `skinbot.ScenarioError` (a
 //! `ValueError`) with the command line's one-line message; Ctrl-C stops a run at its next
 //! check (every 1 024 control periods) with `KeyboardInterrupt`; a panic raises
 //! `skinbot.InternalError`, never a Rust panic.
