@@ -148,11 +148,21 @@ fn pil_as_ci(machine: Machine, dir: &Path, env: &[(&str, &Path)]) -> std::proces
         .expect("setsid, timeout and taskset (util-linux, coreutils) run")
 }
 
-/// 50 starts in a row of `machine`'s image, each configured and run to its end.
-fn fifty_starts(machine: Machine) {
+/// How many starts in a row each machine's test makes: `SKINBOT_PIL_STARTS`, or 10 in the
+/// suite (`scripts/bench-pil-start.sh` makes 50 of each).
+fn starts() -> usize {
+    std::env::var("SKINBOT_PIL_STARTS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(10)
+}
+
+/// [`starts`] starts in a row of `machine`'s image, each configured and run to its end.
+fn starts_in_a_row(machine: Machine) {
     pil_images();
     let dir = scratch(&format!("pil_starts_{}", machine.name()));
-    for i in 0..50 {
+    let n = starts();
+    for i in 0..n {
         let o = pil_as_ci(machine, &dir, &[]);
         let (out, err) = (
             String::from_utf8_lossy(&o.stdout),
@@ -160,7 +170,7 @@ fn fifty_starts(machine: Machine) {
         );
         assert!(
             o.status.success(),
-            "{machine:?}, start {i} of 50: {}{out}{err}",
+            "{machine:?}, start {i} of {n}: {}{out}{err}",
             o.status
         );
         assert!(out.contains("· completed"), "{out}");
@@ -173,13 +183,13 @@ fn fifty_starts(machine: Machine) {
 }
 
 #[test]
-fn fifty_starts_of_the_musca_b1_image_as_ci_runs_them_all_configure_and_complete() {
-    fifty_starts(Machine::MuscaB1);
+fn starts_in_a_row_of_the_musca_b1_image_as_ci_runs_them_all_configure_and_complete() {
+    starts_in_a_row(Machine::MuscaB1);
 }
 
 #[test]
-fn fifty_starts_of_the_netduinoplus2_image_as_ci_runs_them_all_configure_and_complete() {
-    fifty_starts(Machine::Netduinoplus2);
+fn starts_in_a_row_of_the_netduinoplus2_image_as_ci_runs_them_all_configure_and_complete() {
+    starts_in_a_row(Machine::Netduinoplus2);
 }
 
 /// The image `skinbot pil` used, from its `image:` line.

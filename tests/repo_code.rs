@@ -537,7 +537,10 @@ fn the_readme_is_short_starts_with_the_two_commands_and_its_links_resolve() {
     let mut missing = Vec::new();
     let mut docs: Vec<PathBuf> = vec![root.join("README.md"), root.join("ARCHITECTURE.md")];
     walk_text(&root.join("docs"), &mut docs);
-    for doc in docs.iter().filter(|d| d.extension().is_some_and(|e| e == "md")) {
+    for doc in docs
+        .iter()
+        .filter(|d| d.extension().is_some_and(|e| e == "md"))
+    {
         let text = std::fs::read_to_string(doc).unwrap();
         let dir = doc.parent().unwrap();
         for target in relative_links(&text) {
@@ -546,5 +549,9 @@ fn the_readme_is_short_starts_with_the_two_commands_and_its_links_resolve() {
             }
         }
     }
-    assert!(missing.is_empty(), "links to nothing: {}", missing.join(", "));
+    assert!(
+        missing.is_empty(),
+        "links to nothing: {}",
+        missing.join(", ")
+    );
 }
