@@ -209,7 +209,21 @@ fn signals_leave_no_partial_file_and_keep_the_old_log() {
             );
             std::thread::sleep(Duration::from_millis(20));
         }
-        std::thread::sleep(Duration::from_millis(200));
+        // and has grown: the run is past its start, writing samples
+        let grown = |dir: &Path| {
+            std::fs::read_dir(dir).unwrap().any(|e| {
+                let e = e.unwrap();
+                e.file_name().to_string_lossy().contains(".partial")
+                    && e.metadata().is_ok_and(|m| m.len() > 64 * 1024)
+            })
+        };
+        while !grown(&dir) {
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "the run's log never grew"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
         let killed = Command::new("kill")
             .args([format!("-{sig}"), child.id().to_string()])
             .status()
@@ -569,19 +583,28 @@ fn limits_signals_and_names_at_the_edges() {
         "{:?}",
         o.stderr
     );
-    // SIGTERM at any moment, even as files are being created: no temporary file is left
-    for i in 0..40u64 {
+    // SIGTERM at any moment, even as files are being created: no temporary file is left. The
+    // moments are events, not times: at once, and after each line the run prints (the
+    // summary's file is written between its last two)
+    for i in 0..40usize {
         let mut child = Command::new(skinbot_bin())
             .args(["run", "s.toml", "--no-log", "--summary", "o.json"])
             .current_dir(&dir)
-            .stdout(Stdio::null())
+            .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(Duration::from_micros(500 * (i % 8)));
+        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+        for _ in 0..i % 11 {
+            let mut line = String::new();
+            if std::io::BufRead::read_line(&mut out, &mut line).unwrap_or(0) == 0 {
+                break;
+            }
+        }
         let _ = Command::new("kill")
             .args(["-TERM", &child.id().to_string()])
             .status();
+        drop(out);
         let _ = child.wait();
         no_temporaries(&dir);
     }
