@@ -7,17 +7,18 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use skinbot_core::{Fuselage, SkinPoint};
 use skinbot_log::coverage_colour::{colour, shade, Shade, DISPLAY_CELL};
 use skinbot_log::reader::LoggedCoverage;
 use skinbot_sim::inspection::CellKind;
 
+use crate::draw::{frame, Chart2};
 use crate::font::{err, FONT};
 use crate::rows::WalkRows;
 use crate::style::{legend, printable, title_font, write_svg_png, C_FRAMES};
-use crate::view3d::{chart_3d, mark_start};
+use crate::view3d::{chart_3d, mark_start, Spec3};
 
 /// The figures' file names (without extension).
 pub const COVERAGE_FIGURES: [&str; 2] = ["fig_inspection_coverage", "fig_inspection_3d"];
@@ -97,6 +98,8 @@ pub fn coverage_figures(
     Ok(files)
 }
 
+/// The unrolled figure: the target's cells (s across, φ up) shaded by their passes, the
+/// planned path and each frame's footholds, on the fuselage of `radius`.
 fn draw_unrolled<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     name: &str,
@@ -155,10 +158,21 @@ where
         .axis_desc_style((FONT, 14))
         .draw()
         .map_err(err)?;
-    crate::draw::frame(&chart)?;
-    // each row of cells (one φ) as runs of one shade along s; a grid finer than the chart's
-    // pixels in blocks of cells (shaded as the log's mesh shades them), so that the figure's
-    // size does not grow with the grid's
+    frame(&chart)?;
+    chart.draw_series(cell_rects(c, radius, lo)).map_err(err)?;
+    shade_legend(&mut chart)?;
+    draw_planned_path(&mut chart, &planned, lo)?;
+    draw_footholds(&mut chart, walk, lo)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// The target's cells as rectangles of (s m, φ °), φ wrapped into the axis's range from
+/// `lo`: each row of cells (one φ) as runs of one shade along s, a grid finer than the
+/// chart's pixels in blocks of cells (shaded as the log's mesh shades them), so that the
+/// figure's size does not grow with the grid's.
+fn cell_rects(c: &LoggedCoverage, radius: f64, lo: f64) -> Vec<Rectangle<(f64, f64)>> {
     let (bx, by) = (
         c.size.0.div_ceil(MAX_BLOCKS).max(1),
         c.size.1.div_ceil(MAX_BLOCKS).max(1),
@@ -187,16 +201,37 @@ where
             a = k;
         }
     }
-    chart.draw_series(rects).map_err(err)?;
+    rects
+}
+
+/// The legend's entries of the [`SHADES`] (a swatch each) on `chart`, which draws nothing.
+fn shade_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>) -> crate::Result<()>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    CT: CoordTranslate,
+{
     for (sh, label) in SHADES {
         let col = rgb(sh);
         chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .draw_series(std::iter::empty::<Circle<CT::From, i32>>())
             .map_err(err)?
             .label(label)
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], col.filled()));
     }
-    // the planned path: stripes and transits, cut at the seam
+    Ok(())
+}
+
+/// The planned path `planned` (s m, φ °) on the unrolled `chart`, φ wrapped into its range
+/// from `lo`: stripes and transits, cut at the seam.
+fn draw_planned_path<DB: DrawingBackend>(
+    chart: &mut Chart2<'_, DB>,
+    planned: &[(f64, f64)],
+    lo: f64,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     let path: Vec<(f64, f64)> = planned.iter().map(|p| (p.0, unwrapped(p.1, lo))).collect();
     let style = ShapeStyle::from(&BLACK.mix(0.55)).stroke_width(1);
     let mut first = true;
@@ -209,6 +244,19 @@ where
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
     }
+    Ok(())
+}
+
+/// Each frame's footholds of `walk` on the unrolled `chart`, a dot each, φ wrapped into its
+/// range from `lo`.
+fn draw_footholds<DB: DrawingBackend>(
+    chart: &mut Chart2<'_, DB>,
+    walk: &WalkRows,
+    lo: f64,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     for (frame, col) in ["inner", "outer"].into_iter().zip(C_FRAMES[0]) {
         let pts: Vec<(f64, f64)> = walk
             .footholds_deg(frame)
@@ -224,8 +272,6 @@ where
             .label(format!("{frame} frame's footholds ({})", pts.len()))
             .legend(move |(x, y)| Circle::new((x + 9, y), 3, col.filled()));
     }
-    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present().map_err(err)?;
     Ok(())
 }
 
@@ -264,87 +310,122 @@ where
         .titled(&title, (FONT, title_font(&title)))
         .map_err(err)?;
     let views = root.split_evenly((1, 2));
-    let opaque = |c: RGBAColor| RGBAColor(c.0, c.1, c.2, 1.0);
     let block = (
         ((DISPLAY_CELL / c.cell.0).ceil() as usize).clamp(1, c.size.0),
         ((DISPLAY_CELL / c.cell.1).ceil() as usize).clamp(1, c.size.1),
     );
-    let quads = display_quads(c, block, fuselage);
-    let r = fuselage.radius();
-    let (s0, s1) = (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0);
-    let span = (s1 - s0).max(2.0 * r) * 0.55;
-    let mid = 0.5 * (s0 + s1);
-    for (k, (area, (yaw, pitch))) in views.iter().zip([(-0.6, 0.35), (2.5, -0.35)]).enumerate() {
+    let barrel = Barrel {
+        fuselage,
+        quads: display_quads(c, block, fuselage),
+        s: (c.origin.0, c.origin.0 + c.size.0 as f64 * c.cell.0),
+        start,
+    };
+    for (k, (area, view)) in views.iter().zip([(-0.6, 0.35), (2.5, -0.35)]).enumerate() {
+        barrel.draw_view(area, view, k == 0)?;
+    }
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// What each view of the barrel draws: the fuselage, the target's display cells, its ends
+/// along the axis (m), and where the walk starts (s m, φ °).
+struct Barrel<'f> {
+    fuselage: &'f Fuselage<f64>,
+    quads: Vec<Quad>,
+    s: (f64, f64),
+    start: Option<(f64, f64)>,
+}
+
+impl Barrel<'_> {
+    /// Draws the barrel in `area` seen from `view` (yaw, pitch), with the shades' legend
+    /// when `with_legend`.
+    fn draw_view<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        view: (f64, f64),
+        with_legend: bool,
+    ) -> crate::Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (s0, s1) = self.s;
+        let span = (s1 - s0).max(2.0 * self.fuselage.radius()) * 0.55;
+        let mid = 0.5 * (s0 + s1);
         let r = [(mid - span)..(mid + span), -span..span, -span..span];
-        let mut chart = chart_3d(area, &r, ["X (m)", "Z (m)", "Y (m)"], (yaw, pitch))?;
-        // which side the view shows: the nearer of the crown and the belly
-        let spec0 = chart.as_coord_spec().clone();
+        let mut chart = chart_3d(area, &r, ["X (m)", "Z (m)", "Y (m)"], view)?;
+        area.draw(&Text::new(
+            self.side(chart.as_coord_spec(), mid),
+            (30, 20),
+            (FONT, 16),
+        ))
+        .map_err(err)?;
+        let front = self.back_to_front(chart.as_coord_spec());
+        let faint = ShapeStyle::from(&RGBColor(150, 160, 175).mix(0.6)).stroke_width(1);
+        chart
+            .draw_series(
+                self.outline()
+                    .into_iter()
+                    .map(|l| PathElement::new(l, faint)),
+            )
+            .map_err(err)?;
+        chart.draw_series(front).map_err(err)?;
+        if let Some((s, phi_deg)) = self.start {
+            mark_start(&mut chart, skin(self.fuselage, s, phi_deg.to_radians()))?;
+        }
+        if with_legend {
+            shade_legend(&mut chart)?;
+            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+        }
+        Ok(())
+    }
+
+    /// Which side a view with the projection `spec` shows: the nearer of the crown and the
+    /// belly at the station `mid`.
+    fn side(&self, spec: &Spec3, mid: f64) -> &'static str {
         let d = |phi: f64| {
-            let p = skin(fuselage, mid, phi);
-            spec0.projected_depth(&p.0, &p.1, &p.2)
+            let p = skin(self.fuselage, mid, phi);
+            spec.projected_depth(&p.0, &p.1, &p.2)
         };
-        let label = if d(0.0) < d(std::f64::consts::PI) {
+        if d(0.0) < d(std::f64::consts::PI) {
             "seen from the crown's side"
         } else {
             "seen from the belly's side"
-        };
-        area.draw(&Text::new(label, (30, 20), (FONT, 16)))
-            .map_err(err)?;
+        }
+    }
 
-        // back to front (plotters' depth grows away from the viewer), opaque: the near
-        // half of the skin covers the far one
-        let spec = chart.as_coord_spec().clone();
+    /// The display cells as polygons back to front for the projection `spec` (plotters'
+    /// depth grows away from the viewer), opaque: the near half of the skin covers the far
+    /// one.
+    fn back_to_front(&self, spec: &Spec3) -> Vec<Polygon<(f64, f64, f64)>> {
         let depth = |q: &Quad| {
             q.corners
                 .iter()
                 .map(|v| i64::from(spec.projected_depth(&v.0, &v.1, &v.2)))
                 .sum::<i64>()
         };
-        let mut order: Vec<(i64, &Quad)> = quads.iter().map(|q| (depth(q), q)).collect();
+        let mut order: Vec<(i64, &Quad)> = self.quads.iter().map(|q| (depth(q), q)).collect();
         order.sort_by_key(|(d, _)| std::cmp::Reverse(*d));
-        let front: Vec<Polygon<(f64, f64, f64)>> = order
+        let opaque = |c: RGBAColor| RGBAColor(c.0, c.1, c.2, 1.0);
+        order
             .iter()
             .map(|(_, q)| Polygon::new(q.corners.to_vec(), opaque(rgb(q.shade)).filled()))
-            .collect();
-        // the fuselage round the target, faint: rings at its ends, lines every 30°
+            .collect()
+    }
+
+    /// The fuselage round the target, to draw faint: rings at its ends, lines every 30°.
+    fn outline(&self) -> Vec<Vec<(f64, f64, f64)>> {
+        let (f, (s0, s1)) = (self.fuselage, self.s);
         let ring = |s: f64| -> Vec<(f64, f64, f64)> {
             (0..=72)
-                .map(|d| skin(fuselage, s, f64::from(d * 5).to_radians()))
+                .map(|d| skin(f, s, f64::from(d * 5).to_radians()))
                 .collect()
         };
         let lines = (0..12).map(|d| {
             let phi = f64::from(d * 30).to_radians();
-            vec![skin(fuselage, s0, phi), skin(fuselage, s1, phi)]
+            vec![skin(f, s0, phi), skin(f, s1, phi)]
         });
-        let faint = ShapeStyle::from(&RGBColor(150, 160, 175).mix(0.6)).stroke_width(1);
-        chart
-            .draw_series(
-                [ring(s0), ring(s1)]
-                    .into_iter()
-                    .chain(lines)
-                    .map(|l| PathElement::new(l, faint)),
-            )
-            .map_err(err)?;
-        chart.draw_series(front).map_err(err)?;
-        if let Some((s, phi_deg)) = start {
-            mark_start(&mut chart, skin(fuselage, s, phi_deg.to_radians()))?;
-        }
-        if k == 0 {
-            for (sh, label) in SHADES {
-                let col = rgb(sh);
-                chart
-                    .draw_series(std::iter::empty::<Circle<(f64, f64, f64), i32>>())
-                    .map_err(err)?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 5), (x + 18, y + 5)], col.filled())
-                    });
-            }
-            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
-        }
+        [ring(s0), ring(s1)].into_iter().chain(lines).collect()
     }
-    root.present().map_err(err)?;
-    Ok(())
 }
 
 /// A display cell on the skin: its corners in plotters' (X, Z, Y) order, and its shade.

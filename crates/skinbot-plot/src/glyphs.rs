@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 use std::sync::LazyLock;
 
-use ab_glyph::{Font, FontRef, GlyphId, OutlineCurve};
+use ab_glyph::{Font, FontRef, GlyphId, Outline, OutlineCurve};
 
 /// The bundled font, parsed once.
 static FONT: LazyLock<Option<FontRef<'static>>> =
@@ -154,17 +154,8 @@ fn text_path(
     let upem = font.units_per_em().unwrap_or(2048.0);
     let k = size / upem;
 
-    let ids: Vec<GlyphId> = content.chars().map(|c| font.glyph_id(c)).collect();
-    let mut pens = Vec::with_capacity(ids.len());
-    let mut pen = 0.0f32;
-    for (i, id) in ids.iter().enumerate() {
-        if i > 0 {
-            pen += font.kern_unscaled(ids[i - 1], *id);
-        }
-        pens.push(pen);
-        pen += font.h_advance_unscaled(*id);
-    }
-    let width = pen * k;
+    let (ids, pens, advance) = layout(font, content);
+    let width = advance * k;
     let x0 = match get("text-anchor").map(String::as_str) {
         Some("middle") => x - width / 2.0,
         Some("end") => x - width,
@@ -177,45 +168,9 @@ fn text_path(
         let Some(outline) = font.outline(*id) else {
             continue; // a space
         };
-        let px = |p: ab_glyph::Point| (x0 + (pen + p.x) * k, baseline - p.y * k);
-        let mut last: Option<(f32, f32)> = None;
-        for curve in &outline.curves {
-            let (OutlineCurve::Line(a, _) | OutlineCurve::Quad(a, ..) | OutlineCurve::Cubic(a, ..)) =
-                *curve;
-            let start = px(a);
-            if last != Some(start) {
-                if last.is_some() {
-                    d.push('Z');
-                }
-                d.push('M');
-                point(&mut d, start);
-            }
-            let end = match *curve {
-                OutlineCurve::Line(_, b) => {
-                    d.push('L');
-                    px(b)
-                }
-                OutlineCurve::Quad(_, b, c) => {
-                    d.push('Q');
-                    point(&mut d, px(b));
-                    d.push(' ');
-                    px(c)
-                }
-                OutlineCurve::Cubic(_, b, c, e) => {
-                    d.push('C');
-                    point(&mut d, px(b));
-                    d.push(' ');
-                    point(&mut d, px(c));
-                    d.push(' ');
-                    px(e)
-                }
-            };
-            point(&mut d, end);
-            last = Some(end);
-        }
-        if last.is_some() {
-            d.push('Z');
-        }
+        glyph_path(&mut d, &outline, |p| {
+            (x0 + (pen + p.x) * k, baseline - p.y * k)
+        });
     }
     if d.is_empty() {
         return Ok(());
@@ -230,6 +185,65 @@ fn text_path(
     }
     out.push_str("/>");
     Ok(())
+}
+
+/// The glyphs of `content` in `font` and where each starts along the line, in font units
+/// (the advances and the font's kerning between neighbours), and the line's advance.
+fn layout(font: &FontRef<'_>, content: &str) -> (Vec<GlyphId>, Vec<f32>, f32) {
+    let ids: Vec<GlyphId> = content.chars().map(|c| font.glyph_id(c)).collect();
+    let mut pens = Vec::with_capacity(ids.len());
+    let mut pen = 0.0f32;
+    for (i, id) in ids.iter().enumerate() {
+        if i > 0 {
+            pen += font.kern_unscaled(ids[i - 1], *id);
+        }
+        pens.push(pen);
+        pen += font.h_advance_unscaled(*id);
+    }
+    (ids, pens, pen)
+}
+
+/// Appends a glyph's `outline` to the path data `d`, its points placed on the figure by
+/// `px`: a subpath per contour, each closed.
+fn glyph_path(d: &mut String, outline: &Outline, px: impl Fn(ab_glyph::Point) -> (f32, f32)) {
+    let mut last: Option<(f32, f32)> = None;
+    for curve in &outline.curves {
+        let (OutlineCurve::Line(a, _) | OutlineCurve::Quad(a, ..) | OutlineCurve::Cubic(a, ..)) =
+            *curve;
+        let start = px(a);
+        if last != Some(start) {
+            if last.is_some() {
+                d.push('Z');
+            }
+            d.push('M');
+            point(d, start);
+        }
+        let end = match *curve {
+            OutlineCurve::Line(_, b) => {
+                d.push('L');
+                px(b)
+            }
+            OutlineCurve::Quad(_, b, c) => {
+                d.push('Q');
+                point(d, px(b));
+                d.push(' ');
+                px(c)
+            }
+            OutlineCurve::Cubic(_, b, c, e) => {
+                d.push('C');
+                point(d, px(b));
+                d.push(' ');
+                point(d, px(c));
+                d.push(' ');
+                px(e)
+            }
+        };
+        point(d, end);
+        last = Some(end);
+    }
+    if last.is_some() {
+        d.push('Z');
+    }
 }
 
 /// Appends `x y` with two decimals (a hundredth of a pixel).

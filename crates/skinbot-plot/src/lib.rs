@@ -1,8 +1,10 @@
 //! The figures of skinbot, as SVG and as PNG (the SVG rasterised at twice its size, for
 //! print): the paper's Figs. 4-7 of a run ([`paper`]), the BLF-vs-SMC comparison, a walk's
-//! footholds, phases and 3-D view ([`walk`]), a sweep's distributions ([`sweep`]), all drawn
-//! from a log read back ([`Series::from_mcap`], which streams it in bounded memory) or from
-//! the run's own samples ([`Series::push`]).
+//! footholds, phases and 3-D view ([`walk`]), its static margin map ([`margin_figure`], from
+//! the log's `/gait/margin`), an inspection's coverage ([`coverage_figures`], from the log's
+//! `/inspection/coverage`), a sweep's distributions ([`sweep`]). A run's figures are drawn
+//! from its log read back ([`Series::from_mcap`], which streams it in bounded memory) or from
+//! its own samples ([`Series::push`]); [`log_figures`] draws whichever figures a log holds.
 //!
 //! One style holds in every figure: the colours of the controllers and quantities, a frame
 //! round each chart, plain-decimal ticks, units on every axis, and a title that names the
@@ -37,11 +39,24 @@
 //! # }
 //! ```
 //!
-//! The modules form a DAG: `font`, `glyphs`, `axes` ← `style` ← `draw` ← `view3d` ←
-//! `paper`, `walk`, `sweep`; `series` and `rows` hold the data. Depends on skinbot-log (the
-//! reader), skinbot-sweep (the table a sweep's figures draw), skinbot-scenario (a walk's
-//! summary) and skinbot-files (every file through a temporary); writes nothing to stdout or
-//! stderr.
+//! The modules form a DAG, each using only those before it (and `error`, the crate's errors):
+//!
+//! - `series` (a run's time series) and `rows` (a walk's phases) hold the data;
+//! - `font` (the bundled DejaVu Sans), `glyphs` (text as glyph outlines, for the PNG) and
+//!   `axes` (tick labels, the legend's corner, lines cut at a panel's edges);
+//! - `style` (the colours, the canvas, the SVG and PNG files), on `font` and `glyphs`;
+//! - `draw` (a figure of stacked 2-D panels), on `axes`, `font` and `style`, and `view3d`
+//!   (the 3-D views), on `axes`, `font`, `style`, `series` and `rows`;
+//! - the figures: [`paper`] on `draw`, `series` and `view3d`; `margin` on `draw` and
+//!   `style`; [`sweep`] on `axes`, `draw`, `font` and `style`; `coverage` on `draw`, `font`,
+//!   `style`, `view3d` and `rows`; and [`walk`] on `draw`, `style`, `view3d`, `rows` and
+//!   `coverage` (its cut at the seam).
+//!
+//! Depends on skinbot-log (the reader, the messages of a walk and an inspection, the
+//! coverage colours), skinbot-core (the fuselage's geometry), skinbot-sim (a run's samples,
+//! an inspection's kinds of cell), skinbot-table (the table a sweep's figures draw) and
+//! skinbot-files (every file through a temporary, and the errors); writes nothing to stdout
+//! or stderr.
 
 #![deny(missing_docs)]
 

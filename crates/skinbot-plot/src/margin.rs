@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use skinbot_log::messages::StaticMargin;
 
 use crate::draw::{register_font, write_figure, Figure, Trace};
-use crate::style::{printable, C_BOUND, C_REF};
+use crate::style::{printable, C_REF};
 
 /// The figure's file name (without extension).
 pub const MARGIN_FIGURE: &str = "fig_static_margin";
@@ -22,24 +22,17 @@ pub fn margin_figure(dir: &Path, m: &StaticMargin, scenario: &str) -> crate::Res
         .copied()
         .zip(m.margin.iter().copied())
         .collect();
-    let mut traces = vec![Trace {
-        label: "static margin m_s, the worst stance at rest".into(),
-        points: map,
-        color: C_REF,
-        dashed: false,
-        marker: false,
-        clipped: false,
-    }];
+    let mut traces = vec![Trace::line(
+        "static margin m_s, the worst stance at rest",
+        map,
+        C_REF,
+    )];
     if m.inspection {
         let min = m.margin_min;
-        traces.push(Trace {
-            label: format!("margin_min = {min}: a foothold needs at least this"),
-            points: vec![(0.0, min), (180.0, min)],
-            color: C_BOUND,
-            dashed: true,
-            marker: false,
-            clipped: false,
-        });
+        traces.push(Trace::limit(
+            format!("margin_min = {min}: a foothold needs at least this"),
+            vec![(0.0, min), (180.0, min)],
+        ));
     }
     let name = printable(scenario);
     let fig = Figure {

@@ -20,22 +20,8 @@ fn bound_traces(s: &Series, axis: usize) -> [Trace; 2] {
     let (t0, t1) = s.span.unwrap_or((0.0, 1.0));
     let b = s.b[axis] * 1e3;
     [
-        Trace {
-            label: format!("±b = ±{b} mm"),
-            points: vec![(t0, b), (t1, b)],
-            color: C_BOUND,
-            dashed: true,
-            marker: false,
-            clipped: false,
-        },
-        Trace {
-            label: String::new(),
-            points: vec![(t0, -b), (t1, -b)],
-            color: C_BOUND,
-            dashed: true,
-            marker: false,
-            clipped: false,
-        },
+        Trace::limit(format!("±b = ±{b} mm"), vec![(t0, b), (t1, b)]),
+        Trace::limit("", vec![(t0, -b), (t1, -b)]),
     ]
 }
 
@@ -81,22 +67,8 @@ fn per_axis(
             (
                 named(ylabel),
                 vec![
-                    Trace {
-                        label: named(lb),
-                        points: s.column(data_b, i),
-                        color: C_REF,
-                        dashed: false,
-                        marker: false,
-                        clipped: false,
-                    },
-                    Trace {
-                        label: named(la),
-                        points: s.column(data_a, i),
-                        color: actual,
-                        dashed: false,
-                        marker: false,
-                        clipped: false,
-                    },
+                    Trace::line(named(lb), s.column(data_b, i), C_REF),
+                    Trace::line(named(la), s.column(data_a, i), actual),
                 ],
             )
         })
@@ -136,14 +108,7 @@ pub fn fig4(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
     panels.push((
         "error e1 = x − x_d (mm)".into(),
         (0..3)
-            .map(|i| Trace {
-                label: format!("e1 {}", AXES[i]),
-                points: mm(s.column(Q::E1, i)),
-                color: C_AXES[i],
-                dashed: false,
-                marker: false,
-                clipped: false,
-            })
+            .map(|i| Trace::line(format!("e1 {}", AXES[i]), mm(s.column(Q::E1, i)), C_AXES[i]))
             .collect(),
     ));
     let fig4 = Figure {
@@ -173,14 +138,11 @@ pub fn fig5(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
         title: format!("Fig. 5: position tracking errors e1 = x − x_d{who}"),
         panels: (0..3)
             .map(|i| {
-                let mut v = vec![Trace {
-                    label: format!("e1 {}", AXES[i]),
-                    points: mm(s.column(Q::E1, i)),
-                    color: actual,
-                    dashed: false,
-                    marker: false,
-                    clipped: false,
-                }];
+                let mut v = vec![Trace::line(
+                    format!("e1 {}", AXES[i]),
+                    mm(s.column(Q::E1, i)),
+                    actual,
+                )];
                 v.extend(bound_traces(s, i));
                 (format!("e1 {} (mm)", AXES[i]), v)
             })
@@ -199,14 +161,7 @@ pub fn fig6(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
             .map(|i| {
                 (
                     format!("{} (N·m)", JOINTS[i]),
-                    vec![Trace {
-                        label: JOINTS[i].into(),
-                        points: s.column(Q::Tau, i),
-                        color: actual,
-                        dashed: false,
-                        marker: false,
-                        clipped: false,
-                    }],
+                    vec![Trace::line(JOINTS[i], s.column(Q::Tau, i), actual)],
                 )
             })
             .collect(),
@@ -240,93 +195,81 @@ pub fn figures(dir: &Path, s: &Series) -> Result<Vec<PathBuf>> {
     Ok(files)
 }
 
-/// Figs. 5 and 6 with BLF-fuzzy and SMC on shared axes (and Fig. 4 in 3-D with both).
-pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> crate::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    register_font();
-    let on = scenario_tag(&blf.scenario);
-    let mut files = Vec::new();
-    let fig5 = Figure {
+/// The sliding mode's legend label.
+const SMC: &str = "sliding mode (MODEL.md §6)";
+/// The BLF-fuzzy controller's legend label.
+const BLF: &str = "BLF-fuzzy backstepping";
+
+/// The sliding mode's line and the BLF-fuzzy one over it, each in its controller's colour.
+fn both(smc: Vec<(f64, f64)>, blf: Vec<(f64, f64)>) -> Vec<Trace> {
+    vec![Trace::line(SMC, smc, C_SMC), Trace::line(BLF, blf, C_BLF)]
+}
+
+/// Fig. 5 of both controllers: their tracking errors per axis, in mm, inside the barrier.
+fn errors_compared(blf: &Series, smc: &Series, on: &str) -> Figure {
+    Figure {
         x_label: TIME.into(),
         title: format!("Fig. 5: tracking errors, sliding mode vs BLF backstepping{on}"),
         panels: (0..3)
             .map(|i| {
-                let mut v = vec![
-                    Trace {
-                        label: "sliding mode (MODEL.md §6)".into(),
-                        points: mm(smc.column(Q::E1, i)),
-                        color: C_SMC,
-                        dashed: false,
-                        marker: false,
-                        clipped: false,
-                    },
-                    Trace {
-                        label: "BLF-fuzzy backstepping".into(),
-                        points: mm(blf.column(Q::E1, i)),
-                        color: C_BLF,
-                        dashed: false,
-                        marker: false,
-                        clipped: false,
-                    },
-                ];
+                let mut v = both(mm(smc.column(Q::E1, i)), mm(blf.column(Q::E1, i)));
                 v.extend(bound_traces(blf, i));
                 (format!("e1 {} (mm)", AXES[i]), v)
             })
             .collect(),
+    }
+}
+
+/// The spread of the values of `v` (largest less smallest).
+fn span(v: &[(f64, f64)]) -> f64 {
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
+            (a.min(p.1), c.max(p.1))
+        });
+    hi - lo
+}
+
+/// The panel of joint `i`'s torque, both controllers: the sliding mode's chatter can dwarf
+/// the BLF torques, and then the panel is the BLF's range, and the chatter is cut at its
+/// edges (and said so).
+fn torque_panel(blf: &Series, smc: &Series, i: usize) -> (String, Vec<Trace>) {
+    let (s, b) = (smc.column(Q::Tau, i), blf.column(Q::Tau, i));
+    let clipped = span(&s) > 5.0 * span(&b) && span(&b) > 0.0;
+    let smc_label = if clipped {
+        "sliding mode (MODEL.md §6), cut at the panel's edges"
+    } else {
+        SMC
     };
-    files.extend(write_figure(dir, "fig5_errors_compare", &fig5)?);
-    let fig6 = Figure {
+    (
+        format!(
+            "{} (N·m){}",
+            JOINTS[i],
+            if clipped { ", SMC clipped" } else { "" }
+        ),
+        vec![
+            Trace {
+                clipped,
+                ..Trace::line(smc_label, s, C_SMC)
+            },
+            Trace::line(BLF, b, C_BLF),
+        ],
+    )
+}
+
+/// Fig. 6 of both controllers: their joint torques.
+fn torques_compared(blf: &Series, smc: &Series, on: &str) -> Figure {
+    Figure {
         x_label: TIME.into(),
         title: format!("Fig. 6: joint torques, sliding mode vs BLF backstepping{on}"),
-        panels: (0..3)
-            .map(|i| {
-                // the sliding mode's chatter can dwarf the BLF torques: then the panel is the
-                // BLF's range, and the chatter is cut at its edges (and said so)
-                let (s, b) = (smc.column(Q::Tau, i), blf.column(Q::Tau, i));
-                let span = |v: &[(f64, f64)]| {
-                    let (lo, hi) = v
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), p| {
-                            (a.min(p.1), c.max(p.1))
-                        });
-                    hi - lo
-                };
-                let clipped = span(&s) > 5.0 * span(&b) && span(&b) > 0.0;
-                (
-                    format!(
-                        "{} (N·m){}",
-                        JOINTS[i],
-                        if clipped { ", SMC clipped" } else { "" }
-                    ),
-                    vec![
-                        Trace {
-                            label: if clipped {
-                                "sliding mode (MODEL.md §6), cut at the panel's edges".into()
-                            } else {
-                                "sliding mode (MODEL.md §6)".into()
-                            },
-                            points: s,
-                            color: C_SMC,
-                            dashed: false,
-                            marker: false,
-                            clipped,
-                        },
-                        Trace {
-                            label: "BLF-fuzzy backstepping".into(),
-                            points: b,
-                            color: C_BLF,
-                            dashed: false,
-                            marker: false,
-                            clipped: false,
-                        },
-                    ],
-                )
-            })
-            .collect(),
-    };
-    files.extend(write_figure(dir, "fig6_torques_compare", &fig6)?);
-    // the paper's question: does the controller shake the cups loose?
-    let adhesion = Figure {
+        panels: (0..3).map(|i| torque_panel(blf, smc, i)).collect(),
+    }
+}
+
+/// The holder's adhesion under both controllers: the contact's normal force, and the
+/// adhesion margin over the 0 at which the cups let go.
+fn adhesion_compared(blf: &Series, smc: &Series, on: &str) -> Figure {
+    Figure {
         x_label: TIME.into(),
         title: format!("Adhesion of the holder, sliding mode vs BLF backstepping{on}"),
         panels: [
@@ -335,40 +278,42 @@ pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> crate::Result<
         ]
         .into_iter()
         .map(|(label, axis)| {
-            let mut v = vec![
-                Trace {
-                    label: "sliding mode (MODEL.md §6)".into(),
-                    points: smc.column(Q::Adhesion, axis),
-                    color: C_SMC,
-                    dashed: false,
-                    marker: false,
-                    clipped: false,
-                },
-                Trace {
-                    label: "BLF-fuzzy backstepping".into(),
-                    points: blf.column(Q::Adhesion, axis),
-                    color: C_BLF,
-                    dashed: false,
-                    marker: false,
-                    clipped: false,
-                },
-            ];
+            let mut v = both(smc.column(Q::Adhesion, axis), blf.column(Q::Adhesion, axis));
             if axis == 1 {
                 let (t0, t1) = blf.span.unwrap_or((0.0, 1.0));
-                v.push(Trace {
-                    label: "0: the cups let go".into(),
-                    points: vec![(t0, 0.0), (t1, 0.0)],
-                    color: C_BOUND,
-                    dashed: true,
-                    marker: false,
-                    clipped: false,
-                });
+                v.push(Trace::limit(
+                    "0: the cups let go",
+                    vec![(t0, 0.0), (t1, 0.0)],
+                ));
             }
             (label.to_string(), v)
         })
         .collect(),
-    };
-    files.extend(write_figure(dir, "fig_adhesion_compare", &adhesion)?);
+    }
+}
+
+/// Figs. 5 and 6 with BLF-fuzzy and SMC on shared axes (and Fig. 4 in 3-D with both).
+pub fn compare_figures(dir: &Path, blf: &Series, smc: &Series) -> crate::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    register_font();
+    let on = scenario_tag(&blf.scenario);
+    let mut files = Vec::new();
+    files.extend(write_figure(
+        dir,
+        "fig5_errors_compare",
+        &errors_compared(blf, smc, &on),
+    )?);
+    files.extend(write_figure(
+        dir,
+        "fig6_torques_compare",
+        &torques_compared(blf, smc, &on),
+    )?);
+    // the paper's question: does the controller shake the cups loose?
+    files.extend(write_figure(
+        dir,
+        "fig_adhesion_compare",
+        &adhesion_compared(blf, smc, &on),
+    )?);
     files.extend(write_3d(
         dir,
         "fig4_trajectory_3d_compare",

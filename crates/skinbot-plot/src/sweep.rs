@@ -9,7 +9,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::axes::{decimals, legend_room, padded, tick, LegendSize};
-use crate::draw::frame;
+use crate::draw::{frame, Chart2};
 use crate::font::{err, register_font, FONT};
 use crate::style::{
     controller_colour, legend, printable, title_font, write_svg_png, C_BOUND, C_PASS,
@@ -42,6 +42,106 @@ fn by_controller(t: &Table) -> Vec<(String, Vec<usize>)> {
     out
 }
 
+/// The [`BINS`] bins of a histogram over a range, each `width` wide from `start`.
+struct Bins {
+    start: f64,
+    width: f64,
+}
+
+impl Bins {
+    /// The bins over `xr`.
+    fn over(xr: &std::ops::Range<f64>) -> Self {
+        Bins {
+            start: xr.start,
+            width: (xr.end - xr.start) / BINS as f64,
+        }
+    }
+
+    /// The number of values of `v` in each bin (the last one takes the range's end).
+    fn counts(&self, v: &[f64]) -> Vec<usize> {
+        let mut c = vec![0usize; BINS];
+        for x in v {
+            let b = (((x - self.start) / self.width) as usize).min(BINS - 1);
+            c[b] += 1;
+        }
+        c
+    }
+
+    /// Bin `b`'s left edge.
+    fn left(&self, b: usize) -> f64 {
+        self.start + b as f64 * self.width
+    }
+
+    /// Points on the bars of `counts`, which the legend leaves free: a bar fills its bin
+    /// from 0 to its count, so its centre at 0, half and all of its count.
+    fn bar_points(&self, counts: &[Vec<usize>]) -> Vec<(f64, f64)> {
+        counts
+            .iter()
+            .flat_map(|c| {
+                c.iter()
+                    .enumerate()
+                    .filter(|(_, n)| **n > 0)
+                    .flat_map(|(b, n)| {
+                        let x = self.start + (b as f64 + 0.5) * self.width;
+                        [(x, 0.0), (x, *n as f64 / 2.0), (x, *n as f64)]
+                    })
+            })
+            .collect()
+    }
+}
+
+/// The smallest and largest of `values` (infinities when there are none).
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
+}
+
+/// A sweep figure's axes: their names, and the width of the y axis's label area (px).
+struct AxisNames<'l> {
+    x_label: &'l str,
+    y_label: &'l str,
+    y_label_px: u32,
+}
+
+impl AxisNames<'_> {
+    /// Builds the chart of `title` on `root` over `xr` and `yr`, draws its mesh with the
+    /// tick labels `x_tick` and `y_tick`, and frames it.
+    fn chart<'a, DB: DrawingBackend>(
+        &self,
+        root: &'a DrawingArea<DB, Shift>,
+        title: &str,
+        (xr, yr): (std::ops::Range<f64>, std::ops::Range<f64>),
+        x_tick: &dyn Fn(&f64) -> String,
+        y_tick: &dyn Fn(&f64) -> String,
+    ) -> crate::Result<Chart2<'a, DB>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, title_font(title)))
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(self.y_label_px)
+            .build_cartesian_2d(xr, yr)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.x_label)
+            .y_desc(self.y_label)
+            .x_label_formatter(x_tick)
+            .y_label_formatter(y_tick)
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .draw()
+            .map_err(err)?;
+        frame(&chart)?;
+        Ok(chart)
+    }
+}
+
+/// A histogram per group (a controller's values) over one x axis, each in its controller's
+/// colour, with the number of runs in its legend.
 fn histogram<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
@@ -52,79 +152,40 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let all: Vec<f64> = groups.iter().flat_map(|(_, v)| v.iter().copied()).collect();
-    let (lo, hi) = all
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(*x), b.max(*x))
-        });
+    let (lo, hi) = min_max(groups.iter().flat_map(|(_, v)| v.iter().copied()));
     let xr =
         padded(lo, hi, 0.02).ok_or_else(|| crate::error::error!("{title}: no finite values"))?;
-    let width = (xr.end - xr.start) / BINS as f64;
-    let counts: Vec<Vec<usize>> = groups
-        .iter()
-        .map(|(_, v)| {
-            let mut c = vec![0usize; BINS];
-            for x in v {
-                let b = (((x - xr.start) / width) as usize).min(BINS - 1);
-                c[b] += 1;
-            }
-            c
-        })
-        .collect();
+    let bins = Bins::over(&xr);
+    let counts: Vec<Vec<usize>> = groups.iter().map(|(_, v)| bins.counts(v)).collect();
     let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64;
     let xd = decimals(&xr, 10);
-    let tops: Vec<(f64, f64)> = counts
-        .iter()
-        .flat_map(|c| {
-            c.iter()
-                .enumerate()
-                .filter(|(_, n)| **n > 0)
-                .flat_map(|(b, n)| {
-                    // a bar fills its bin from 0 to its count
-                    let x = xr.start + (b as f64 + 0.5) * width;
-                    [(x, 0.0), (x, *n as f64 / 2.0), (x, *n as f64)]
-                })
-        })
-        .collect();
     let labels: Vec<String> = groups
         .iter()
         .map(|(name, v)| runs_label(name, v.len()))
         .collect();
     let size = LegendSize::of(labels.iter().map(String::as_str), PLOT_PX);
-    let (corner, yr) = legend_room(&tops, &xr, &(0.0..top * 1.1), size);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, title_font(title)))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(60)
-        .build_cartesian_2d(xr.clone(), yr)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc("runs (count)")
-        .x_label_formatter(&|v| tick(*v, xd))
-        // counts are whole: a tick between two is left unlabelled
-        .y_label_formatter(&|v| {
-            if (v - v.round()).abs() < 1e-9 {
-                tick(v.round(), 0)
-            } else {
-                String::new()
-            }
-        })
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .draw()
-        .map_err(err)?;
-    frame(&chart)?;
+    let (corner, yr) = legend_room(&bins.bar_points(&counts), &xr, &(0.0..top * 1.1), size);
+    let axes = AxisNames {
+        x_label,
+        y_label: "runs (count)",
+        y_label_px: 60,
+    };
+    // counts are whole: a tick between two is left unlabelled
+    let count_tick = |v: &f64| {
+        if (v - v.round()).abs() < 1e-9 {
+            tick(v.round(), 0)
+        } else {
+            String::new()
+        }
+    };
+    let mut chart = axes.chart(&root, title, (xr, yr), &|v| tick(*v, xd), &count_tick)?;
     for ((name, v), c) in groups.iter().zip(&counts) {
         let colour = controller_colour(name);
         chart
             .draw_series(c.iter().enumerate().map(|(b, n)| {
-                let x0 = xr.start + b as f64 * width;
+                let x0 = bins.left(b);
                 Rectangle::new(
-                    [(x0, 0.0), (x0 + width, *n as f64)],
+                    [(x0, 0.0), (x0 + bins.width, *n as f64)],
                     colour.mix(0.45).filled(),
                 )
             }))
@@ -142,6 +203,8 @@ where
 /// (x label, y label, points, pass) of the scatter.
 type Scatter = (String, String, Vec<(f64, f64, bool, usize)>);
 
+/// The scatter of a sweep's runs (x, y, pass, the controller's index into `controllers`):
+/// grey for a pass, red for a fail; the first controller's as dots, the others' triangles.
 fn scatter<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
@@ -152,16 +215,11 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let fold = |f: fn(&(f64, f64, bool, usize)) -> f64| {
-        pts.iter()
-            .map(f)
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                (a.min(x), b.max(x))
-            })
+    let finite = |f: fn(&(f64, f64, bool, usize)) -> f64| {
+        min_max(pts.iter().map(f).filter(|v| v.is_finite()))
     };
-    let (x0, x1) = fold(|p| p.0);
-    let (y0, y1) = fold(|p| p.1);
+    let (x0, x1) = finite(|p| p.0);
+    let (y0, y1) = finite(|p| p.1);
     let xr =
         padded(x0, x1, 0.05).ok_or_else(|| crate::error::error!("{title}: no finite points"))?;
     let yr =
@@ -181,24 +239,12 @@ where
     };
     let (corner, yr) = legend_room(&xy, &xr, &yr, size);
     let yd = decimals(&yr, 10);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, (FONT, title_font(title)))
-        .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr, yr)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(xl.as_str())
-        .y_desc(yl.as_str())
-        .x_label_formatter(&|v| tick(*v, xd))
-        .y_label_formatter(&|v| tick(*v, yd))
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
-        .draw()
-        .map_err(err)?;
-    frame(&chart)?;
+    let axes = AxisNames {
+        x_label: xl,
+        y_label: yl,
+        y_label_px: 70,
+    };
+    let mut chart = axes.chart(&root, title, (xr, yr), &|v| tick(*v, xd), &|v| tick(*v, yd))?;
     for (ci, name) in controllers.iter().enumerate() {
         for (pass, colour, what) in [(true, C_PASS, "pass"), (false, C_BOUND, "fail")] {
             let mine: Vec<(f64, f64)> = pts
@@ -206,33 +252,54 @@ where
                 .filter(|p| p.3 == ci && p.2 == pass)
                 .map(|p| (p.0, p.1))
                 .collect();
-            let label = format!("{name}: {what} ({})", mine.len());
-            let series = if ci == 0 {
-                chart
-                    .draw_series(mine.iter().map(|p| Circle::new(*p, 4, colour.filled())))
-                    .map_err(err)?
-            } else {
-                chart
-                    .draw_series(
-                        mine.iter()
-                            .map(|p| TriangleMarker::new(*p, 5, colour.filled())),
-                    )
-                    .map_err(err)?
-            };
-            let round = ci == 0;
-            series
-                .label(label)
-                .legend(move |(x, y)| -> DynElement<'static, _, _> {
-                    if round {
-                        Circle::new((x + 7, y), 4, colour.filled()).into_dyn()
-                    } else {
-                        TriangleMarker::new((x + 7, y), 5, colour.filled()).into_dyn()
-                    }
-                });
+            draw_runs(
+                &mut chart,
+                &mine,
+                ci == 0,
+                colour,
+                format!("{name}: {what} ({})", mine.len()),
+            )?;
         }
     }
     legend(&mut chart, corner)?;
     root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Draws the runs `points` on `chart` in `colour`, as dots when `round` and triangles
+/// otherwise, with their legend entry `label`.
+fn draw_runs<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart2<'a, DB>,
+    points: &[(f64, f64)],
+    round: bool,
+    colour: RGBColor,
+    label: String,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let series = if round {
+        chart
+            .draw_series(points.iter().map(|p| Circle::new(*p, 4, colour.filled())))
+            .map_err(err)?
+    } else {
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| TriangleMarker::new(*p, 5, colour.filled())),
+            )
+            .map_err(err)?
+    };
+    series
+        .label(label)
+        .legend(move |(x, y)| -> DynElement<'static, _, _> {
+            if round {
+                Circle::new((x + 7, y), 4, colour.filled()).into_dyn()
+            } else {
+                TriangleMarker::new((x + 7, y), 5, colour.filled()).into_dyn()
+            }
+        });
     Ok(())
 }
 

@@ -23,8 +23,10 @@ use skinbot_core::fuselage::{Fuselage, SkinPoint};
 /// The usual view: from above and aside (yaw, pitch in rad).
 pub(crate) const ASIDE: (f64, f64) = (-0.6, 0.35);
 
-pub(crate) type Chart3<'a, DB> =
-    ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>;
+/// The coordinates of a 3-D chart (and its projection).
+pub(crate) type Spec3 = Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>;
+
+pub(crate) type Chart3<'a, DB> = ChartContext<'a, DB, Spec3>;
 
 /// The skin's colour: the plane's fill, the fuselage's lines.
 const C_SKIN: RGBColor = RGBColor(150, 160, 175);
@@ -195,25 +197,11 @@ fn skin(f: &Fuselage<f64>, (s, phi_deg): (f64, f64)) -> (f64, f64, f64) {
     (p.x, p.z, p.y)
 }
 
-/// A walk in 3-D: the fuselage's skin around the path (lines along it every 10°, rings at
-/// six stations), the planned footholds, each frame's landed footholds, and the start.
-pub(crate) fn draw_walk_3d<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    title: &str,
-    runs: &[WalkRows],
-) -> crate::Result<()>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(title, (FONT, title_font(title))).map_err(err)?;
-    let first = runs
-        .first()
-        .ok_or_else(|| crate::error::error!("no walk to draw"))?;
-    let radius = first.radius;
-    let fuselage =
-        Fuselage::try_new(radius).map_err(|e| crate::error::error!("the walk's fuselage: {e}"))?;
-    let skin = |q: (f64, f64)| skin(&fuselage, q);
+/// A patch of skin: (s0, s1) m along the axis and (φ0, φ1) ° round it.
+type Patch = ((f64, f64), (f64, f64));
+
+/// The patch of skin the walk `runs` covers, and a margin round it.
+fn walk_patch(runs: &[WalkRows]) -> crate::Result<Patch> {
     let feet = runs.iter().flat_map(|w| {
         w.rows.iter().flat_map(|r| {
             [Some(r.holder), Some(r.target), r.end]
@@ -233,26 +221,54 @@ where
     if !(s0.is_finite() && p0.is_finite()) {
         return Err(crate::error::error!("no finite foothold to draw"));
     }
-    // the patch of skin the walk covers, and a margin round it
-    let (s0, s1) = (s0 - 0.25, s1 + 0.25);
-    let (p0, p1) = ((p0 - 15.0).max(-179.0), (p1 + 15.0).min(179.0));
+    Ok((
+        (s0 - 0.25, s1 + 0.25),
+        ((p0 - 15.0).max(-179.0), (p1 + 15.0).min(179.0)),
+    ))
+}
+
+/// The lines of `f`'s skin over a patch: arcs round it at six stations (the rings), and
+/// lines along it every 10°.
+fn skin_lines(f: &Fuselage<f64>, ((s0, s1), (p0, p1)): Patch) -> [Vec<Vec<(f64, f64, f64)>>; 2] {
     let arc = |s: f64| -> Vec<(f64, f64, f64)> {
         (0..=60)
-            .map(|k| skin((s, p0 + (p1 - p0) * f64::from(k) / 60.0)))
+            .map(|k| skin(f, (s, p0 + (p1 - p0) * f64::from(k) / 60.0)))
             .collect()
     };
-    let rings: Vec<Vec<(f64, f64, f64)>> = (0..6)
+    let rings = (0..6)
         .map(|k| arc(s0 + (s1 - s0) * f64::from(k) / 5.0))
         .collect();
-    let lines: Vec<Vec<(f64, f64, f64)>> = (((p0 / 10.0).ceil() as i32)
-        ..=((p1 / 10.0).floor() as i32))
+    let lines = (((p0 / 10.0).ceil() as i32)..=((p1 / 10.0).floor() as i32))
         .map(|k| {
             vec![
-                skin((s0, f64::from(k) * 10.0)),
-                skin((s1, f64::from(k) * 10.0)),
+                skin(f, (s0, f64::from(k) * 10.0)),
+                skin(f, (s1, f64::from(k) * 10.0)),
             ]
         })
         .collect();
+    [rings, lines]
+}
+
+/// A walk in 3-D: the fuselage's skin around the path (lines along it every 10°, rings at
+/// six stations), the planned footholds, each frame's landed footholds, and the start.
+pub(crate) fn draw_walk_3d<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    runs: &[WalkRows],
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let root = root.titled(title, (FONT, title_font(title))).map_err(err)?;
+    let first = runs
+        .first()
+        .ok_or_else(|| crate::error::error!("no walk to draw"))?;
+    let radius = first.radius;
+    let fuselage =
+        Fuselage::try_new(radius).map_err(|e| crate::error::error!("the walk's fuselage: {e}"))?;
+    let skin = |q: (f64, f64)| skin(&fuselage, q);
+    let [rings, lines] = skin_lines(&fuselage, walk_patch(runs)?);
     let r = ranges(rings.iter().flatten().map(|p| [p.0, p.1, p.2]), true)?;
     let mut chart = chart_3d(&root, &r, ["X (m)", "Z (m)", "Y (m)"], ASIDE)?;
     let skin_style = ShapeStyle::from(&C_SKIN).stroke_width(1);
@@ -278,6 +294,22 @@ where
         .map_err(err)?
         .label("planned footholds")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], C_REF));
+    draw_landed(&mut chart, runs, &fuselage)?;
+    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Each frame's landed footholds of every run in `runs` on `f`, as lines with a dot at each
+/// (a second run's in lighter shades, and named by its controller).
+fn draw_landed<DB: DrawingBackend>(
+    chart: &mut Chart3<'_, DB>,
+    runs: &[WalkRows],
+    f: &Fuselage<f64>,
+) -> crate::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     for (w, colours) in runs.iter().zip(C_FRAMES) {
         let who = if runs.len() > 1 {
             format!(" ({})", printable(&w.controller))
@@ -286,7 +318,7 @@ where
         };
         for (frame, c) in ["inner", "outer"].into_iter().zip(colours) {
             let pts: Vec<(f64, f64, f64)> =
-                w.footholds_deg(frame).iter().map(|q| skin(*q)).collect();
+                w.footholds_deg(frame).iter().map(|q| skin(f, *q)).collect();
             let style = ShapeStyle::from(&c).stroke_width(2);
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), style).point_size(3))
@@ -295,8 +327,6 @@ where
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
         }
     }
-    legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present().map_err(err)?;
     Ok(())
 }
 
