@@ -245,17 +245,17 @@ fn bad_sweeps_and_overrides_are_refused_by_name() {
         (
             "range.toml",
             "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = 1.0, stop = 2.0, steps = 0 }\n",
-            "parameter[0].range.steps: 0: an empty range",
+            "parameter[0].range.steps: 0: must be an integer in [1, 10000000]",
         ),
         (
             "std.toml",
             "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = -0.5 }\n",
-            "parameter[0].normal.std: -0.5: must be > 0",
+            "parameter[0].normal.std: -0.5: must be finite and > 0",
         ),
         (
             "samples.toml",
             "samples = 0\n[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 5.0, high = 7.0 }\n",
-            "samples: 0: must be at least 1",
+            "samples: 0: must be an integer in [1, 10000000]",
         ),
     ] {
         let p = write(file, body);

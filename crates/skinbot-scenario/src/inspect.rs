@@ -77,14 +77,15 @@ pub struct Inspection {
     pub adhesion: Adhesion<f64>,
 }
 
+/// `p` with the potential `gravity`, refused as `--gravity` would be.
 fn with_gravity(p: RobotParams<f64>, gravity: Gravity) -> Result<RobotParams<f64>, InspectError> {
     p.with_gravity(gravity)
         .map_err(|e| InspectError::Input(format!("--gravity {}: {e}", gravity.name())))
 }
 
-/// The model at the request's state, or why not (the guards and overflows included: every
-/// number of an inspection is finite).
-pub fn inspect(r: &InspectRequest<'_>) -> Result<Inspection, InspectError> {
+/// The robot of the request: the file's (or the paper's) with the request's gravity and α,
+/// and its cups.
+fn robot(r: &InspectRequest<'_>) -> Result<(RobotParams<f64>, SuctionCups<f64>), InspectError> {
     let (mut params, cups) = match r.robot {
         Some(p) => crate::load_robot(p).map_err(InspectError::Robot)?,
         None => (RobotParams::paper(), SuctionCups::paper()),
@@ -100,20 +101,64 @@ pub fn inspect(r: &InspectRequest<'_>) -> Result<Inspection, InspectError> {
             InspectError::Input(msg)
         })?;
     }
+    Ok((params, cups))
+}
+
+/// Refuses a state at which a reported number is not one (JSON would say null, the text
+/// inf); `state` names the state.
+fn all_finite(
+    vectors: &[Vector3<f64>],
+    matrices: &[Matrix3<f64>],
+    det: f64,
+    state: &str,
+) -> Result<(), InspectError> {
+    let mut all = vectors
+        .iter()
+        .flat_map(|v| v.iter().copied())
+        .chain(matrices.iter().flat_map(|v| v.iter().copied()))
+        .chain([det]);
+    match all.find(|v| !v.is_finite()) {
+        Some(bad) => Err(InspectError::Input(format!(
+            "{state}: the model overflows at this state ({bad} in the result); give smaller values"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The holder's wrench and margins at `qdd`, or why not; `state` names the state.
+fn holder(
+    model: &Model<f64>,
+    cups: &SuctionCups<f64>,
+    (q, qd, qdd): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>),
+    state: &str,
+) -> Result<Adhesion<f64>, InspectError> {
+    adhesion(model, cups, q, qd, qdd, &Vector3::zeros()).map_err(|f| {
+        let at = format!("{state} --qdd {:?},{:?},{:?}", qdd.x, qdd.y, qdd.z);
+        match f {
+            skinbot_core::Fault::NonFinite { .. } => InspectError::Input(format!(
+                "{at}: the model overflows at this state (in the adhesion wrench); give smaller values"
+            )),
+            f => InspectError::Input(format!("{at}: {f}")),
+        }
+    })
+}
+
+/// The model at the request's state, or why not (the guards and overflows included: every
+/// number of an inspection is finite).
+pub fn inspect(r: &InspectRequest<'_>) -> Result<Inspection, InspectError> {
+    let (params, cups) = robot(r)?;
     let model =
         Model::try_new(params, Guards::paper()).map_err(|e| InspectError::Input(e.to_string()))?;
     let q = r.q;
     let qd = r.qd.unwrap_or_else(Vector3::zeros);
-    let state = || {
-        format!(
-            "--q {:?},{:?},{:?} --qd {:?},{:?},{:?}",
-            q.x, q.y, q.z, qd.x, qd.y, qd.z
-        )
-    };
+    let state = format!(
+        "--q {:?},{:?},{:?} --qd {:?},{:?},{:?}",
+        q.x, q.y, q.z, qd.x, qd.y, qd.z
+    );
     // the guards first: everything below needs J⁻¹
     let cd = model
         .cartesian(&q, &qd)
-        .map_err(|f| InspectError::Input(format!("{}: {f}", state())))?;
+        .map_err(|f| InspectError::Input(format!("{state}: {f}")))?;
     let j = model.jacobian(&q);
     let exact = Model::try_new(with_gravity(params, Gravity::Exact)?, Guards::paper())
         .map_err(|e| InspectError::Input(e.to_string()))?;
@@ -128,30 +173,14 @@ pub fn inspect(r: &InspectRequest<'_>) -> Result<Inspection, InspectError> {
         model.gravity(&q),
         exact.gravity(&q),
     );
-    // every number reported must be a number: JSON would say null, the text inf
-    let vectors = [x, xdot, cq, g, cd.gravity, g_exact];
-    let matrices = [j, jd, m, c, cd.jacobian_inv, cd.mass, cd.coriolis];
-    let mut all = vectors
-        .iter()
-        .flat_map(|v| v.iter().copied())
-        .chain(matrices.iter().flat_map(|v| v.iter().copied()))
-        .chain([det]);
-    if let Some(bad) = all.find(|v| !v.is_finite()) {
-        return Err(InspectError::Input(format!(
-            "{}: the model overflows at this state ({bad} in the result); give smaller values",
-            state()
-        )));
-    }
+    all_finite(
+        &[x, xdot, cq, g, cd.gravity, g_exact],
+        &[j, jd, m, c, cd.jacobian_inv, cd.mass, cd.coriolis],
+        det,
+        &state,
+    )?;
     let qdd = r.qdd.unwrap_or_else(Vector3::zeros);
-    let adh = adhesion(&model, &cups, &q, &qd, &qdd, &Vector3::zeros()).map_err(|f| {
-        let at = format!("{} --qdd {:?},{:?},{:?}", state(), qdd.x, qdd.y, qdd.z);
-        match f {
-            skinbot_core::Fault::NonFinite { .. } => InspectError::Input(format!(
-                "{at}: the model overflows at this state (in the adhesion wrench); give smaller values"
-            )),
-            f => InspectError::Input(format!("{at}: {f}")),
-        }
-    })?;
+    let adh = holder(&model, &cups, (&q, &qd, &qdd), &state)?;
     Ok(Inspection {
         model,
         cups,
@@ -173,6 +202,7 @@ pub fn inspect(r: &InspectRequest<'_>) -> Result<Inspection, InspectError> {
     })
 }
 
+/// A matrix as JSON rows.
 fn rows(m: &Matrix3<f64>) -> serde_json::Value {
     json!([
         [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
@@ -181,6 +211,7 @@ fn rows(m: &Matrix3<f64>) -> serde_json::Value {
     ])
 }
 
+/// A vector as a JSON array.
 fn arr(v: &Vector3<f64>) -> serde_json::Value {
     json!([v.x, v.y, v.z])
 }

@@ -10,9 +10,12 @@ use skinbot_core::{
 
 use super::Scenario;
 use crate::error::{At, ScenarioError};
+use crate::inspection::RawInspection;
 use crate::raw::{
-    Arr, Raw, RawGravity, RawGuards, RawKind, RawReference, RawRobot, RawSurface, V3,
+    Arr, Raw, RawController, RawGravity, RawGuards, RawKind, RawMission, RawReference, RawRobot,
+    RawSurface, V3,
 };
+use crate::MissionSpec;
 use skinbot_sim::controller::ControllerKind;
 use skinbot_sim::initial::{Initial, InitialError};
 use skinbot_sim::plant::{Disturbance, Friction, Plant, SineTerm, Slope};
@@ -206,7 +209,6 @@ fn initial(
 /// Longest scenario name, bytes (it becomes a file name, with `-blf-fuzzy.mcap` added).
 pub const MAX_NAME_BYTES: usize = 200;
 
-/// The validated scenario of `raw` (read from `text`, named `at.file` in errors).
 /// The `[adhesion]` table's cups.
 pub(crate) fn cups(
     a: &crate::raw::RawAdhesion,
@@ -229,7 +231,8 @@ pub(crate) fn cups(
     .map_err(at.in_table("adhesion"))
 }
 
-pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, ScenarioError> {
+/// The name and the description: text that goes into a file name and into the log.
+fn texts(raw: &Raw, at: &At<'_>) -> Result<(), ScenarioError> {
     if raw.name.trim().is_empty()
         || raw.name.contains(['/', '\\'])
         || raw.name.chars().any(char::is_control)
@@ -255,6 +258,65 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
             "text without control characters other than newlines and tabs (it goes into the log)",
         ));
     }
+    Ok(())
+}
+
+/// `[controller]`: the kind, both controllers validated at the simulation's period, and
+/// the gains and fuzzy basis a mission's phases take up again.
+struct Controllers {
+    kind: ControllerKind,
+    blf: BlfConfig<f64, 7>,
+    smc: SmcConfig<f64>,
+    blf_gains: BlfGains<f64>,
+    fuzzy: FuzzyBasis<f64, 7>,
+    smc_gains: SmcGains<f64>,
+}
+
+/// The controllers of `raw` for `model` at `period`.
+fn controllers(
+    raw: &RawController,
+    model: Model<f64>,
+    period: Period,
+    at: &At<'_>,
+) -> Result<Controllers, ScenarioError> {
+    let b = &raw.blf;
+    let fuzzy = FuzzyBasis::try_new(b.centres.0, b.width).map_err(at.in_table("controller.blf"))?;
+    let blf_gains = BlfGains {
+        k1: v3(b.k1),
+        k2: v3(b.k2),
+        b: v3(b.b),
+        l: b.l,
+        gamma: b.gamma,
+        a: b.a,
+    };
+    let blf = BlfConfig::try_new(model, blf_gains, fuzzy, period)
+        .map_err(at.in_table("controller.blf"))?;
+    let s = &raw.smc;
+    let smc_gains = SmcGains {
+        lambda: v3(s.lambda),
+        ks: v3(s.ks),
+        gamma: v3(s.gamma),
+        delta: v3(s.delta),
+    };
+    let smc =
+        SmcConfig::try_new(model, smc_gains, period).map_err(at.in_table("controller.smc"))?;
+    let kind = match raw.kind {
+        RawKind::BlfFuzzy => ControllerKind::BlfFuzzy,
+        RawKind::Smc => ControllerKind::Smc,
+    };
+    Ok(Controllers {
+        kind,
+        blf,
+        smc,
+        blf_gains,
+        fuzzy,
+        smc_gains,
+    })
+}
+
+/// The validated scenario of `raw` (read from `text`, named `at.file` in errors).
+pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, ScenarioError> {
+    texts(&raw, at)?;
     let params = raw.robot.to_params(at.file, "robot")?;
     let guards = guards(&raw.guards, at)?;
     let model = Model::try_new(params, guards).map_err(at.in_table("guards"))?;
@@ -263,84 +325,56 @@ pub(crate) fn scenario(raw: Raw, text: &str, at: &At<'_>) -> Result<Scenario, Sc
     let sim = &raw.simulation;
     let simulation = SimConfig::try_new(sim.duration_s, sim.control_rate_hz, sim.substeps)
         .map_err(at.in_table("simulation"))?;
-    let b = &raw.controller.blf;
-    let fuzzy = FuzzyBasis::try_new(b.centres.0, b.width).map_err(at.in_table("controller.blf"))?;
-    let gains = BlfGains {
-        k1: v3(b.k1),
-        k2: v3(b.k2),
-        b: v3(b.b),
-        l: b.l,
-        gamma: b.gamma,
-        a: b.a,
-    };
-    let blf = BlfConfig::try_new(model, gains, fuzzy, simulation.period())
-        .map_err(at.in_table("controller.blf"))?;
-    let (blf_gains, blf_fuzzy) = (gains, fuzzy);
-    let s = &raw.controller.smc;
-    let gains = SmcGains {
-        lambda: v3(s.lambda),
-        ks: v3(s.ks),
-        gamma: v3(s.gamma),
-        delta: v3(s.delta),
-    };
-    let smc_gains = gains;
-    let smc = SmcConfig::try_new(model, gains, simulation.period())
-        .map_err(at.in_table("controller.smc"))?;
-    let kind = match raw.controller.kind {
-        RawKind::BlfFuzzy => ControllerKind::BlfFuzzy,
-        RawKind::Smc => ControllerKind::Smc,
-    };
+    let c = controllers(&raw.controller, model, simulation.period(), at)?;
     let f = &raw.friction;
     let friction =
         Friction::try_new(v3(f.coulomb), f.smoothing_velocity).map_err(at.in_table("friction"))?;
     let disturbance = disturbance(&raw.disturbance, at)?;
-    let initial = initial(&raw.initial, &model, &reference, &blf.bounds(), at)?;
+    let initial = initial(&raw.initial, &model, &reference, &c.blf.bounds(), at)?;
     let a = &raw.adhesion;
     let cups = cups(a, at)?;
-    // an [inspection] is a mission whose path is planned: [mission] gives its frames, or
-    // its defaults when left out
-    let default_mission = raw
-        .inspection
-        .as_ref()
-        .map(|_| crate::raw::RawMission::default());
-    let mission = raw
-        .mission
-        .as_ref()
-        .or(default_mission.as_ref())
-        .map(|m| {
-            crate::mission::mission(
-                m,
-                raw.inspection.as_ref(),
-                crate::mission::Shared {
-                    robot: &params,
-                    guards: &guards,
-                    gains: blf_gains,
-                    fuzzy: blf_fuzzy,
-                    smc: smc_gains,
-                    friction,
-                    disturbance: disturbance.clone(),
-                    rate_hz: simulation.control_rate_hz(),
-                    substeps: simulation.substeps(),
-                    cups,
-                    stop_on_adhesion_loss: a.stop_on_loss,
-                },
-                at,
-            )
-        })
-        .transpose()?;
+    let shared = crate::mission::Shared {
+        robot: &params,
+        guards: &guards,
+        gains: c.blf_gains,
+        fuzzy: c.fuzzy,
+        smc: c.smc_gains,
+        friction,
+        disturbance: disturbance.clone(),
+        rate_hz: simulation.control_rate_hz(),
+        substeps: simulation.substeps(),
+        cups,
+        stop_on_adhesion_loss: a.stop_on_loss,
+    };
+    let mission = mission(raw.mission.as_ref(), raw.inspection.as_ref(), shared, at)?;
     Ok(Scenario {
         name: raw.name,
         description: raw.description,
         source: text.to_string(),
         plant: Plant::new(model, friction, disturbance, slope),
         reference,
-        kind,
-        blf,
-        smc,
+        kind: c.kind,
+        blf: c.blf,
+        smc: c.smc,
         initial,
         simulation,
         cups,
         stop_on_adhesion_loss: a.stop_on_loss,
         mission,
     })
+}
+
+/// The walk of `[mission]`, or of an `[inspection]`: a mission whose path is planned, which
+/// takes its frames from `[mission]`, or its defaults when that is left out. None for a
+/// scenario of neither.
+fn mission(
+    raw: Option<&RawMission>,
+    inspection: Option<&RawInspection>,
+    shared: crate::mission::Shared<'_>,
+    at: &At<'_>,
+) -> Result<Option<MissionSpec>, ScenarioError> {
+    let default_mission = inspection.map(|_| RawMission::default());
+    raw.or(default_mission.as_ref())
+        .map(|m| crate::mission::mission(m, inspection, shared, at))
+        .transpose()
 }

@@ -3,13 +3,13 @@
 //! before a walk, naming the waypoint in its errors ([`ScenarioError::Mission`]).
 
 use skinbot_core::{
-    BlfGains, Fuselage, FuzzyBasis, Guards, Period, RobotParams, SkinPoint, SmcGains, SuctionCups,
+    BlfGains, Fuselage, FuzzyBasis, Guards, RobotParams, SkinPoint, SmcGains, SuctionCups,
 };
 
 use crate::error::{At, ScenarioError};
 use crate::inspection::RawInspection;
 use crate::raw::{RawFrame, RawMission};
-use skinbot_sim::gait::{FrameSpec, Walk};
+use skinbot_sim::gait::{check_path, phase_timing, FrameSpec, StepSpec, Walk};
 use skinbot_sim::inspection::Inspection;
 use skinbot_sim::plant::{Disturbance, Friction};
 
@@ -29,6 +29,8 @@ pub struct MissionSpec {
     pub file: String,
 }
 
+/// A frame of `[mission.inner]` or `[mission.outer]` (`table`): its mass and geometry by the
+/// robot's rule book, with the robot's k and g and both frames' cups.
 fn frame(
     f: &RawFrame,
     robot: &RobotParams<f64>,
@@ -86,6 +88,84 @@ pub(crate) fn mission(
     shared: Shared<'_>,
     at: &At<'_>,
 ) -> Result<MissionSpec, ScenarioError> {
+    let fuselage = Fuselage::try_new(raw.radius).map_err(at.in_table("mission"))?;
+    let step = StepSpec::try_new(
+        (raw.stroke.0[0], raw.stroke.0[1]),
+        raw.clearance,
+        raw.step_durations.0,
+        raw.settle_s,
+        raw.tolerance,
+    )
+    .map_err(at.in_table("mission"))?;
+    let path = drawn_path(raw, inspection.is_some(), at)?;
+    let cups = shared.cups;
+    let walk = walk(raw, fuselage, &step, shared, at)?;
+    timed(&walk, at)?;
+    let step = raw
+        .step
+        .unwrap_or_else(|| skinbot_sim::gait::max_step(&walk));
+    let inspection = inspection
+        .map(|raw_insp| crate::inspection::inspection(raw_insp, &walk, &cups, at))
+        .transpose()?;
+    Ok(MissionSpec {
+        walk,
+        path,
+        step,
+        inspection,
+        file: at.file.to_string(),
+    })
+}
+
+/// A mission's refusal that is not a single value's: `field` (after `mission.`) and why.
+fn refused(at: &At<'_>, field: &str, message: String) -> ScenarioError {
+    ScenarioError::Mission {
+        file: at.file.to_string(),
+        field: format!("mission.{field}"),
+        message,
+    }
+}
+
+/// The drawn path (`mission.path`, φ in degrees to radians): at least two points, or none
+/// with an `[inspection]`, which plans its own.
+fn drawn_path(
+    raw: &RawMission,
+    inspected: bool,
+    at: &At<'_>,
+) -> Result<Vec<SkinPoint<f64>>, ScenarioError> {
+    if inspected {
+        if !raw.path.is_empty() {
+            return Err(refused(
+                at,
+                "path",
+                format!(
+                    "{} point(s): an [inspection] plans the path itself; leave mission.path out",
+                    raw.path.len()
+                ),
+            ));
+        }
+        return Ok(Vec::new());
+    }
+    let path: Vec<SkinPoint<f64>> = raw
+        .path
+        .iter()
+        .map(|p| SkinPoint {
+            s: p.0[0],
+            phi: p.0[1].to_radians(),
+        })
+        .collect();
+    check_path(&path).map_err(at.in_table("mission"))?;
+    Ok(path)
+}
+
+/// The walk of `raw`: its fuselage and step, its frames, and what it shares with the
+/// scenario.
+fn walk(
+    raw: &RawMission,
+    fuselage: Fuselage<f64>,
+    step: &StepSpec,
+    shared: Shared<'_>,
+    at: &At<'_>,
+) -> Result<Walk, ScenarioError> {
     let Shared {
         robot,
         guards,
@@ -99,71 +179,13 @@ pub(crate) fn mission(
         cups,
         stop_on_adhesion_loss,
     } = shared;
-    let bad = |field: &str, message: String| ScenarioError::Mission {
-        file: at.file.to_string(),
-        field: format!("mission.{field}"),
-        message,
-    };
-    let fuselage = Fuselage::try_new(raw.radius).map_err(at.in_table("mission"))?;
-    let [lo, hi] = raw.stroke.0;
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
-        return Err(bad(
-            "stroke",
-            format!("[{lo}, {hi}]: must be [r_min, r_max] m with 0 < r_min < r_max"),
-        ));
-    }
-    let margins = 2.0 * skinbot_sim::gait::STROKE_MARGIN;
-    if hi - lo <= margins {
-        return Err(bad(
-            "stroke",
-            format!(
-                "[{lo}, {hi}]: must be longer than {margins} m (a step keeps 1 cm inside each end)"
-            ),
-        ));
-    }
-    if inspection.is_some() && !raw.path.is_empty() {
-        return Err(bad(
-            "path",
-            format!(
-                "{} point(s): an [inspection] plans the path itself; leave mission.path out",
-                raw.path.len()
-            ),
-        ));
-    }
-    if inspection.is_none() && raw.path.len() < 2 {
-        return Err(bad(
-            "path",
-            format!(
-                "{} point(s): at least 2 are needed, [[s, φ], ...]",
-                raw.path.len()
-            ),
-        ));
-    }
-    for (i, d) in raw.step_durations.0.iter().enumerate() {
-        Period::from_secs_f64(*d)
-            .map_err(|e| bad(&format!("step_durations[{i}]"), format!("{d}: {e}")))?;
-    }
-    for (name, v, strict) in [
-        ("clearance", raw.clearance, true),
-        ("tolerance", raw.tolerance, true),
-        ("settle_s", raw.settle_s, false),
-    ] {
-        if !(v.is_finite() && (v > 0.0 || (!strict && v == 0.0)) && v < 1e3) {
-            let must = if strict {
-                "> 0 and < 1000"
-            } else {
-                ">= 0 and < 1000"
-            };
-            return Err(bad(name, format!("{v}: must be finite and {must}")));
-        }
-    }
-    let walk = Walk {
+    Ok(Walk {
         fuselage,
         inner: frame(&raw.inner, robot, cups, "mission.inner", at)?,
         outer: frame(&raw.outer, robot, cups, "mission.outer", at)?,
         k: robot.k(),
         g: robot.g(),
-        stroke: (lo, hi),
+        stroke: step.stroke(),
         pitch_max: guards.pitch_max(),
         gains,
         fuzzy,
@@ -172,49 +194,29 @@ pub(crate) fn mission(
         disturbance,
         rate_hz,
         substeps,
-        clearance: raw.clearance,
-        durations: raw.step_durations.0,
-        settle_s: raw.settle_s,
-        tolerance: raw.tolerance,
+        clearance: step.clearance(),
+        durations: step.durations(),
+        settle_s: step.settle_s(),
+        tolerance: step.tolerance(),
         stop_on_adhesion_loss,
         stop_on_skin_contact: raw.stop_on_skin_contact,
-    };
-    let path: Vec<SkinPoint<f64>> = raw
-        .path
-        .iter()
-        .map(|p| SkinPoint {
-            s: p.0[0],
-            phi: p.0[1].to_radians(),
-        })
-        .collect();
-    // a phase is a whole number of control periods, and the walk at most 1e9 RK4 steps
-    skinbot_sim::gait::phase_timing(&walk).map_err(|e| {
-        bad(
+    })
+}
+
+/// A phase of the walk is a whole number of control periods, and the walk at most 1e9 RK4
+/// steps ([`phase_timing`]'s rule), said of the durations and `settle_s` together.
+fn timed(walk: &Walk, at: &At<'_>) -> Result<(), ScenarioError> {
+    phase_timing(walk).map(|_| ()).map_err(|e| {
+        refused(
+            at,
             "step_durations",
             format!(
                 "{:?} and settle_s = {}: a phase ({} s) must be a whole number of control periods ({} Hz): {e}",
-                raw.step_durations.0,
-                raw.settle_s,
-                raw.step_durations.0.iter().sum::<f64>() + raw.settle_s,
-                rate_hz
+                walk.durations,
+                walk.settle_s,
+                walk.durations.iter().sum::<f64>() + walk.settle_s,
+                walk.rate_hz
             ),
         )
-    })?;
-    let step = raw
-        .step
-        .unwrap_or_else(|| skinbot_sim::gait::max_step(&walk));
-    let inspection = inspection
-        .map(|raw_insp| crate::inspection::inspection(raw_insp, &walk, &cups, at))
-        .transpose()?;
-    Ok(MissionSpec {
-        walk,
-        path: if inspection.is_some() {
-            Vec::new()
-        } else {
-            path
-        },
-        step,
-        inspection,
-        file: at.file.to_string(),
     })
 }

@@ -153,4 +153,70 @@ mod tests {
             "{e}"
         );
     }
+
+    /// The message a scenario of `[mission]` `body` (after a two-point path) is refused with.
+    fn mission_refused(body: &str) -> String {
+        let text = format!("name = \"m\"\n[mission]\npath = [[0.0, 45.0], [1.0, 45.0]]\n{body}");
+        Scenario::from_toml(&text, "m.toml")
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_walk_is_refused_by_the_rule_book_under_its_toml_path() {
+        assert_eq!(
+            mission_refused("stroke = [-0.1, 0.3]\n"),
+            "m.toml: mission.stroke[0] = -0.1: must be finite and > 0"
+        );
+        assert_eq!(
+            mission_refused("stroke = [0.2, 0.21]\n"),
+            "m.toml: mission.stroke[1] = 0.21: must be finite and > 0.22 \
+             (stroke[0] + 2 cm: a step keeps 1 cm inside each end)"
+        );
+        assert_eq!(
+            mission_refused("clearance = 0.0\n"),
+            "m.toml: mission.clearance = 0: must be finite, in (0, 1000)"
+        );
+        assert_eq!(
+            mission_refused("tolerance = inf\n"),
+            "m.toml: mission.tolerance = inf: must be finite, in (0, 1000)"
+        );
+        assert_eq!(
+            mission_refused("settle_s = 1000.0\n"),
+            "m.toml: mission.settle_s = 1000: must be finite, in [0, 1000)"
+        );
+        assert_eq!(
+            mission_refused("step_durations = [1.0, 0.0, 1.0]\n"),
+            "m.toml: mission.step_durations[1] = 0: must be a whole number of nanoseconds, \
+             from 1e-9 to 1000000 s"
+        );
+        // the phase's timing is the durations and settle_s together, at the rate
+        assert!(mission_refused("settle_s = 0.0005\n").starts_with(
+            "m.toml: mission.step_durations: [1.0, 2.0, 1.0] and settle_s = 0.0005: a phase \
+             (4.0005 s) must be a whole number of control periods (1000 Hz): "
+        ));
+    }
+
+    #[test]
+    fn a_drawn_path_has_two_points_and_an_inspection_none() {
+        let one = "name = \"m\"\n[mission]\npath = [[0.0, 45.0]]\n";
+        assert_eq!(
+            Scenario::from_toml(one, "m.toml").unwrap_err().to_string(),
+            "m.toml: mission.path = 1 values: must be at least 2 values"
+        );
+        let both = "name = \"m\"\n[inspection]\ns = [0.0, 1.0]\n[mission]\npath = [[0.0, 0.0], [1.0, 0.0]]\n";
+        assert!(Scenario::from_toml(both, "m.toml")
+            .unwrap_err()
+            .to_string()
+            .starts_with(
+                "m.toml: mission.path: 2 point(s): an [inspection] plans the path itself"
+            ));
+        let walk = "name = \"m\"\n[mission]\npath = [[0.0, 45.0], [1.0, 45.0]]\n";
+        let m = Scenario::from_toml(walk, "m.toml").unwrap();
+        let m = m.mission().unwrap();
+        assert_eq!(m.path.len(), 2);
+        assert!((m.path[1].phi - 45f64.to_radians()).abs() < 1e-15);
+        // the step left out is the longest the stroke allows: 0.30 - 0.10 - 2 cm
+        assert!((m.step - 0.18).abs() < 1e-12);
+    }
 }

@@ -104,6 +104,7 @@ pub struct Case {
     pub overrides: Vec<Override>,
 }
 
+/// The value at the dotted key path `key` of `tree` (a number indexes an array).
 fn get<'a>(tree: &'a Table, key: &str) -> Option<&'a Value> {
     let mut segs = key.split('.');
     let mut node = tree.get(segs.next()?)?;
@@ -117,11 +118,23 @@ fn get<'a>(tree: &'a Table, key: &str) -> Option<&'a Value> {
     Some(node)
 }
 
+/// A TOML number as an f64.
 fn number(v: &Value) -> Option<f64> {
     match v {
         Value::Float(f) => Some(*f),
         Value::Integer(i) => Some(*i as f64),
         _ => None,
+    }
+}
+
+impl SweepError {
+    /// The refusal of `field` of the sweep file `file`.
+    fn new(file: &str, field: &str, message: String) -> Self {
+        SweepError {
+            file: file.to_string(),
+            field: field.to_string(),
+            message,
+        }
     }
 }
 
@@ -131,11 +144,7 @@ impl Sweep {
     /// and every grid value must make a valid scenario.
     pub fn load(path: &Path) -> Result<Self, SweepError> {
         let file = path.display().to_string();
-        let bad = |field: &str, message: String| SweepError {
-            file: file.clone(),
-            field: field.to_string(),
-            message,
-        };
+        let bad = |field: &str, message: String| SweepError::new(&file, field, message);
         let (_, text) = crate::read_file(path).map_err(|e| bad("(file)", e.to_string()))?;
         let raw: RawSweep = crate::parse_text(&text, &file).map_err(|e| match e {
             ScenarioError::Parse { path, message, .. } => bad(&path, message),
@@ -152,88 +161,14 @@ impl Sweep {
         let scen_file = scenario_path.display().to_string();
         let scenario = Scenario::from_toml_with(&scenario_text, &scen_file, &fixed)
             .map_err(|e| bad("scenario", e.to_string()))?;
-        let controllers = match &raw.controllers {
-            None => vec![scenario.kind()],
-            Some(list) if list.is_empty() => {
-                return Err(bad(
-                    "controllers",
-                    "[]: name at least one of blf-fuzzy, smc".into(),
-                ))
-            }
-            Some(list) => {
-                let mut out = Vec::new();
-                for (i, name) in list.iter().enumerate() {
-                    let k = ControllerKind::from_name(name).ok_or_else(|| {
-                        bad(
-                            &format!("controllers[{i}]"),
-                            format!("{name:?}: must be blf-fuzzy or smc"),
-                        )
-                    })?;
-                    if out.contains(&k) {
-                        return Err(bad(
-                            &format!("controllers[{i}]"),
-                            format!("{name:?} is named twice"),
-                        ));
-                    }
-                    out.push(k);
-                }
-                out
-            }
-        };
+        let controllers = controllers(raw.controllers.as_deref(), scenario.kind(), &file)?;
         let mut base: Table = scenario_text
             .parse()
             .map_err(|e: toml::de::Error| bad("scenario", e.message().to_string()))?;
         crate::apply_overrides(&mut base, &fixed, &scen_file)
             .map_err(|e| bad("set", e.to_string()))?;
-        let mut parameters: Vec<Parameter> = Vec::new();
-        for (i, p) in raw.parameter.iter().enumerate() {
-            let at = |f: &str| format!("parameter[{i}]{f}");
-            let p = parameter(p, &base, &at).map_err(|(f, m)| bad(&f, m))?;
-            for (k, key) in p.keys.iter().enumerate() {
-                if key == "controller.kind" {
-                    return Err(bad(
-                        &at(&format!(".keys[{k}]")),
-                        "controller.kind: a sweep runs each case with each of its `controllers` (name them there)".into(),
-                    ));
-                }
-                let overlaps = |a: &str, b: &str| {
-                    a == b || a.starts_with(&format!("{b}.")) || b.starts_with(&format!("{a}."))
-                };
-                if let Some(j) = parameters
-                    .iter()
-                    .position(|q| q.keys.iter().any(|o| overlaps(o, key)))
-                {
-                    return Err(bad(
-                        &at(&format!(".keys[{k}]")),
-                        format!("{key} is set by parameter[{j}] too: one key, one parameter"),
-                    ));
-                }
-            }
-            if let Some(j) = parameters.iter().position(|q| q.name == p.name) {
-                return Err(bad(
-                    &at(".name"),
-                    format!(
-                        "{:?} is parameter[{j}]'s name too: each column needs its own",
-                        p.name
-                    ),
-                ));
-            }
-            parameters.push(p);
-        }
-        let any_random = parameters
-            .iter()
-            .any(|p| !matches!(p.source, Source::Grid(_)));
-        let samples = match raw.samples {
-            None => 1,
-            Some(n) if n >= 1 => n as u64,
-            Some(n) => return Err(bad("samples", format!("{n}: must be at least 1"))),
-        };
-        if raw.samples.is_some_and(|n| n > 1) && !any_random {
-            return Err(bad(
-                "samples",
-                format!("{samples}: more than 1 needs a random parameter (uniform, normal, lognormal): the draws would be identical"),
-            ));
-        }
+        let parameters = parameters(&raw.parameter, &base, &file)?;
+        let samples = samples(raw.samples, &parameters, &file)?;
         let sweep = Sweep {
             file: file.clone(),
             source: text,
@@ -247,7 +182,14 @@ impl Sweep {
             parameters,
             base,
         };
-        let grid = sweep
+        sweep.check_size()?;
+        sweep.check_probes()?;
+        Ok(sweep)
+    }
+
+    /// At most [`MAX_CASES`] cases: the grid's points, and those times the samples.
+    fn check_size(&self) -> Result<(), SweepError> {
+        let grid = self
             .parameters
             .iter()
             .try_fold(1u64, |n, p| match &p.source {
@@ -255,22 +197,29 @@ impl Sweep {
                 _ => Some(n),
             })
             .ok_or_else(|| {
-                bad(
+                SweepError::new(
+                    &self.file,
                     "parameter",
                     format!("the grid axes make more than {MAX_CASES} points, the most cases a sweep may have"),
                 )
             })?;
+        let samples = self.samples;
         if grid.checked_mul(samples).is_none_or(|n| n > MAX_CASES) {
-            return Err(bad(
+            return Err(SweepError::new(
+                &self.file,
                 "samples",
                 format!("{samples}: {grid} grid point(s) × {samples} samples make more than {MAX_CASES} cases"),
             ));
         }
-        // case 0, and every value of every grid axis, make valid scenarios (with sample 0's
-        // draws, which every grid point shares)
+        Ok(())
+    }
+
+    /// Case 0, and every value of every grid axis, make valid scenarios (with sample 0's
+    /// draws, which every grid point shares).
+    fn check_probes(&self) -> Result<(), SweepError> {
         let mut probes = vec![0u64];
-        let mut stride = samples;
-        for p in sweep.parameters.iter().rev() {
+        let mut stride = self.samples;
+        for p in self.parameters.iter().rev() {
             if let Source::Grid(v) = &p.source {
                 for j in 1..v.len() as u64 {
                     probes.push(j * stride);
@@ -279,15 +228,16 @@ impl Sweep {
             }
         }
         for i in probes {
-            let case = sweep.case(i);
-            sweep.scenario(&case).map_err(|e| {
-                bad(
+            let case = self.case(i);
+            self.scenario(&case).map_err(|e| {
+                SweepError::new(
+                    &self.file,
                     "parameter",
                     format!("case {i} ({}) is not a valid scenario: {e}", case.shown()),
                 )
             })?;
         }
-        Ok(sweep)
+        Ok(())
     }
 
     /// The number of grid points (1 without a grid parameter).
@@ -444,7 +394,7 @@ fn scaled(base: Option<&Value>, factor: &Value) -> Value {
 }
 
 mod file;
-use file::{parameter, RawSweep};
+use file::{controllers, parameters, samples, RawSweep};
 
 #[cfg(test)]
 mod tests;

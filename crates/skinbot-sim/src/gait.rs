@@ -83,7 +83,8 @@ impl Which {
     }
 }
 
-/// Everything a walk needs besides its path.
+/// Everything a walk needs besides its path. A reader builds it from validated parts: the
+/// step's geometry and timing from a [`StepSpec`], each frame by the robot's rule book.
 #[derive(Clone, Debug)]
 pub struct Walk {
     /// The skin.
@@ -376,5 +377,7 @@ pub fn margin_map(w: &Walk) -> Result<MarginMap<f64>, ParamError> {
 
 mod phase;
 mod plan;
+mod step;
 pub use phase::{phase_model, phase_timing, step_reference, LIFT_OFF};
 pub use plan::{max_step, passing_gap, plan, plan_segments, wrap, MAX_PHASES, STROKE_MARGIN};
+pub use step::{check_path, StepSpec};

@@ -2,12 +2,14 @@
 //! (sweep file, seed, index) alone, run in parallel over the cores ([`run`], rayon) or over a
 //! cluster's array jobs ([`Shard`]); its rows go into a typed [`Table`], written as Parquet
 //! (and CSV) with a `sweep.json` of the totals beside it ([`write_outputs`]), and the part
-//! files of a sharded sweep merge into the table of the whole ([`merge`]).
+//! files of a sharded sweep merge into the table of the whole ([`merge()`]).
 //!
 //! The same sweep gives the same rows to the last bit whatever the number of threads or
-//! shards. Depends on skinbot-scenario (the sweep file, the scenarios of its cases, the
-//! summaries that become rows) and skinbot-files (the outputs); progress and cancellation
-//! reach it as callbacks, and it writes nothing to stdout or stderr.
+//! shards. Depends on skinbot-scenario (the sweep file, the scenarios of its cases),
+//! skinbot-run (each case's run or walk, and the summaries that become rows), skinbot-table
+//! (the table, as Parquet and CSV) and skinbot-files (writing the outputs, and its errors);
+//! progress and cancellation reach it as callbacks, and it writes nothing to stdout or
+//! stderr.
 
 #![deny(missing_docs)]
 

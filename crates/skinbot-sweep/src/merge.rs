@@ -9,7 +9,7 @@ use crate::{Error, MAX_SHARDS};
 use skinbot_table::Table;
 
 /// The part files of `dir` (`part-I-of-N.parquet`) as (I, N, path) in order: all N of one
-/// sweep, or an error that says which are missing or foreign.
+/// sweep, each once, or an error that says which are missing, repeated or foreign.
 pub fn parts(dir: &Path) -> Result<Vec<(u64, u64, PathBuf)>, Error> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| Error::Io(format!("cannot read {}: {e}", dir.display())))?;
@@ -53,6 +53,15 @@ pub fn parts(dir: &Path) -> Result<Vec<(u64, u64, PathBuf)>, Error> {
             MAX_SHARDS
         )));
     }
+    if let Some(w) = parts.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(Error::Input(format!(
+            "{}: part {} of {count} twice ({} and {}): one file a part",
+            dir.display(),
+            w[0].0,
+            w[0].2.display(),
+            w[1].2.display()
+        )));
+    }
     let missing: Vec<String> = (0..count)
         .filter(|i| !parts.iter().any(|p| p.0 == *i))
         .take(5)
@@ -84,8 +93,108 @@ pub struct Merged {
     pub incomplete: Vec<String>,
 }
 
+/// What every part of one sweep shares in its `sweep.json`.
+const SAME_SWEEP: [&str; 5] = [
+    "sweep_sha256",
+    "scenario_sha256",
+    "skinbot_version",
+    "cases",
+    "seed",
+];
+
+/// A part file's table and its `sweep.json` (from the Parquet metadata), and the part's
+/// name in messages.
+fn read_part(p: &Path) -> Result<(Table, serde_json::Value, String), Error> {
+    let shown = p.display().to_string();
+    let f = skinbot_files::open_regular(p)
+        .map_err(|e| Error::Input(format!("cannot read {}: {e}", p.display())))?;
+    let (t, kv) = Table::from_parquet(f, &shown)?;
+    let get = |k: &str| kv.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
+    let doc: serde_json::Value = get("sweep_json")
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .ok_or_else(|| {
+            Error::Input(format!(
+                "{shown}: not a skinbot sweep part (no sweep_json metadata)"
+            ))
+        })?;
+    Ok((t, doc, shown))
+}
+
+/// Refuses the part `shown` (its `doc`) when it is of another sweep than the first part's
+/// `first`.
+fn same_sweep(
+    first: &serde_json::Value,
+    doc: &serde_json::Value,
+    shown: &str,
+) -> Result<(), Error> {
+    for k in SAME_SWEEP {
+        if first[k] != doc[k] {
+            return Err(Error::Input(format!(
+                "{shown}: another sweep than the first part ({k} {} against {})",
+                doc[k], first[k]
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses the part `shown` (its `doc`) when its `sweep.json` is not of the shard its name
+/// says, `index` of `count`: another part's file renamed, whose rows would be merged twice.
+fn named_right(doc: &serde_json::Value, index: u64, count: u64, shown: &str) -> Result<(), Error> {
+    let shard = &doc["shard"];
+    let of = match (shard["index"].as_u64(), shard["count"].as_u64()) {
+        (Some(i), Some(n)) if (i, n) == (index, count) => return Ok(()),
+        (Some(i), Some(n)) => format!("of shard {i}/{n}"),
+        _ => "of no shard".to_string(),
+    };
+    Err(Error::Input(format!(
+        "{shown}: its sweep.json is {of}, its name says {index}/{count}: a part renamed from another, whose rows would be merged twice"
+    )))
+}
+
+/// The `sweep.json` of the whole: the first part's `first`, with the merged table's rows,
+/// its totals recomputed, whether every part was `complete`, and how many were merged.
+fn merged_doc(
+    first: serde_json::Value,
+    merged: &Table,
+    complete: bool,
+    parts: usize,
+) -> serde_json::Value {
+    let mut doc = first;
+    doc["shard"] = serde_json::Value::Null;
+    doc["rows"] = json!(merged.rows());
+    doc["cases_run"] =
+        json!(merged.rows() / doc["controllers"].as_array().map_or(1, |c| c.len().max(1)));
+    doc["complete"] = json!(complete);
+    doc["totals"] = crate::rows::totals(merged);
+    doc["merged_from"] = json!(parts);
+    doc
+}
+
+/// The Parquet key-value metadata of the merged `doc`, as an unsharded run writes it (its
+/// `sweep_json` the doc without the merge's own fields).
+fn metadata(doc: &serde_json::Value) -> Vec<(&'static str, String)> {
+    let text = |k: &str| doc[k].as_str().unwrap_or("").to_string();
+    let mut stored = doc.clone();
+    if let Some(o) = stored.as_object_mut() {
+        o.remove("merged_from");
+    }
+    vec![
+        ("skinbot_version", text("skinbot_version")),
+        ("sweep_sha256", text("sweep_sha256")),
+        ("scenario_sha256", text("scenario_sha256")),
+        ("cases", doc["cases"].to_string()),
+        ("shard", String::new()),
+        (
+            "sweep_json",
+            serde_json::to_string(&stored).unwrap_or_default(),
+        ),
+    ]
+}
+
 /// Merges `parts` (from [`parts`]) of the sweep in `dir`: they must be one sweep's (the same
-/// files, hashes, version, cases and seed), and each complete unless `allow_incomplete`.
+/// files, hashes, version, cases and seed), each the shard its name says, and each complete
+/// unless `allow_incomplete`.
 pub fn merge(
     dir: &Path,
     parts: &[(u64, u64, PathBuf)],
@@ -93,40 +202,15 @@ pub fn merge(
 ) -> Result<Merged, Error> {
     let mut tables = Vec::new();
     let mut first_doc: Option<serde_json::Value> = None;
-    let mut complete = true;
     let mut incomplete = Vec::new();
-    for (_, _, p) in parts {
-        let shown = p.display().to_string();
-        let f = skinbot_files::open_regular(p)
-            .map_err(|e| Error::Input(format!("cannot read {}: {e}", p.display())))?;
-        let (t, kv) = Table::from_parquet(f, &shown)?;
-        let get = |k: &str| kv.iter().find(|(a, _)| a == k).map(|(_, v)| v.clone());
-        let doc: serde_json::Value = get("sweep_json")
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .ok_or_else(|| {
-                Error::Input(format!(
-                    "{shown}: not a skinbot sweep part (no sweep_json metadata)"
-                ))
-            })?;
-        if let Some(d) = &first_doc {
-            for k in [
-                "sweep_sha256",
-                "scenario_sha256",
-                "skinbot_version",
-                "cases",
-                "seed",
-            ] {
-                if d[k] != doc[k] {
-                    return Err(Error::Input(format!(
-                        "{shown}: another sweep than the first part ({k} {} against {})",
-                        doc[k], d[k]
-                    )));
-                }
-            }
+    for (index, count, p) in parts {
+        let (t, doc, shown) = read_part(p)?;
+        named_right(&doc, *index, *count, &shown)?;
+        if let Some(first) = &first_doc {
+            same_sweep(first, &doc, &shown)?;
         }
         if doc["complete"] != true {
-            complete = false;
-            incomplete.push(shown.clone());
+            incomplete.push(shown);
         }
         first_doc.get_or_insert(doc);
         tables.push(t);
@@ -139,52 +223,21 @@ pub fn merge(
         )));
     }
     let merged = Table::concat_sorted(&tables)?;
-    let mut doc = first_doc.unwrap_or_default();
-    let totals = crate::rows::totals(&merged);
-    doc["shard"] = serde_json::Value::Null;
-    doc["rows"] = json!(merged.rows());
-    doc["cases_run"] =
-        json!(merged.rows() / doc["controllers"].as_array().map_or(1, |c| c.len().max(1)));
-    doc["complete"] = json!(complete);
-    doc["totals"] = totals;
-    doc["merged_from"] = json!(parts.len());
-    let meta = [
-        (
-            "skinbot_version",
-            doc["skinbot_version"].as_str().unwrap_or("").to_string(),
-        ),
-        (
-            "sweep_sha256",
-            doc["sweep_sha256"].as_str().unwrap_or("").to_string(),
-        ),
-        (
-            "scenario_sha256",
-            doc["scenario_sha256"].as_str().unwrap_or("").to_string(),
-        ),
-        ("cases", doc["cases"].to_string()),
-        ("shard", String::new()),
-        ("sweep_json", String::new()),
-    ];
-    // the merged doc without the merge's own fields, as an unsharded run writes it
-    let mut stored = doc.clone();
-    if let Some(o) = stored.as_object_mut() {
-        o.remove("merged_from");
-    }
-    let meta: Vec<(&str, String)> = meta
-        .into_iter()
-        .map(|(k, v)| {
-            if k == "sweep_json" {
-                (k, serde_json::to_string(&stored).unwrap_or_default())
-            } else {
-                (k, v)
-            }
-        })
-        .collect();
+    let complete = incomplete.is_empty();
+    let doc = merged_doc(
+        first_doc.unwrap_or_default(),
+        &merged,
+        complete,
+        parts.len(),
+    );
     Ok(Merged {
         table: merged,
+        meta: metadata(&doc),
         doc,
-        meta,
         complete,
         incomplete,
     })
 }
+
+#[cfg(test)]
+mod tests;

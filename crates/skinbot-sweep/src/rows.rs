@@ -106,6 +106,7 @@ const F64_METRICS: &[Metric] = &[
     ("normal_force_tv", |s| s.normal_force_total_variation),
 ];
 
+/// A TOML number as an f64 (NaN for anything else).
 fn number(v: &Value) -> f64 {
     match v {
         Value::Float(f) => *f,
@@ -262,7 +263,7 @@ fn no_metrics(outcome: &Result<Ran, String>) -> String {
 }
 
 /// The rows as a table: `case`, `seed`, `controller`, the parameters, then a run's columns
-/// ([`run_columns`]) or a mission sweep's ([`walk_columns`]).
+/// (`run_columns`) or a mission sweep's (`walk_columns`).
 pub fn table(sweep: &Sweep, rows: &[Row]) -> Table {
     let mut t = case_columns(sweep, rows);
     if walks(sweep, rows) {
@@ -362,100 +363,113 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[rank.min(sorted.len()) - 1]
 }
 
+/// The text column `name` of `t` (empty when there is none).
+fn texts<'t>(t: &'t Table, name: &str) -> &'t [String] {
+    match t.column(name) {
+        Some(Column::Str(v)) => v,
+        _ => &[],
+    }
+}
+
+/// The flag column `name` of `t` (empty when there is none).
+fn flags<'t>(t: &'t Table, name: &str) -> &'t [bool] {
+    match t.column(name) {
+        Some(Column::Bool(v)) => v,
+        _ => &[],
+    }
+}
+
+/// p5, p50, p95 and the extreme (the min when `low_is_bad`, else the max) of the finite
+/// values of the metric `name` over `rows`.
+fn stats(t: &Table, rows: &[usize], name: &str, low_is_bad: bool) -> Json {
+    let col = t.f64s(name);
+    let mut v: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| col.get(*r).copied())
+        .filter(|x| x.is_finite())
+        .collect();
+    v.sort_by(f64::total_cmp);
+    let extreme = if low_is_bad {
+        v.first().copied().unwrap_or(f64::NAN)
+    } else {
+        v.last().copied().unwrap_or(f64::NAN)
+    };
+    json!({
+        "p5": percentile(&v, 0.05),
+        "p50": percentile(&v, 0.50),
+        "p95": percentile(&v, 0.95),
+        if low_is_bad { "min" } else { "max" }: extreme,
+    })
+}
+
+/// The totals of the rows `rows` of `t` (one controller's): cases, invalid cases, the pass
+/// rates and the key metrics', a run's or a walk's.
+fn entry(t: &Table, rows: &[usize]) -> Json {
+    let (done, within, attached) = (
+        flags(t, "completed"),
+        flags(t, "within_barrier"),
+        flags(t, "attached"),
+    );
+    let faults = texts(t, "fault");
+    let n = rows.len();
+    let count = |f: &[bool]| rows.iter().filter(|r| f.get(**r) == Some(&true)).count();
+    // a walk's table has no barrier column: its pass is completed and attached
+    let passes: Vec<&[bool]> = [done, within, attached]
+        .into_iter()
+        .filter(|f| !f.is_empty())
+        .collect();
+    let pass = rows
+        .iter()
+        .filter(|r| passes.iter().all(|f| f.get(**r) == Some(&true)))
+        .count();
+    let invalid = rows
+        .iter()
+        .filter(|r| {
+            faults
+                .get(**r)
+                .is_some_and(|f| f.starts_with("invalid scenario"))
+        })
+        .count();
+    let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
+    let stats = |name: &str, low_is_bad: bool| stats(t, rows, name, low_is_bad);
+    let mut entry = json!({
+        "cases": n,
+        "invalid": invalid,
+        "completed": rate(count(done)),
+        "attached": rate(count(attached)),
+        "pass": rate(pass),
+        "error_max_abs_m": stats("error_max_abs", false),
+        "adhesion_margin_min": stats("adhesion_margin_min", true),
+    });
+    if t.column("within_barrier").is_some() {
+        entry["within_barrier"] = json!(rate(count(within)));
+        entry["torque_tv_nm"] = stats("torque_tv", false);
+        entry["barrier_usage_max"] = stats("barrier_usage_max", false);
+    } else {
+        entry["coverage"] = stats("coverage", true);
+        entry["reachable_coverage"] = stats("reachable_coverage", true);
+        entry["static_margin_min"] = stats("static_margin_min", true);
+    }
+    entry
+}
+
 /// The totals of `t`, per controller: cases, the pass rates (completed, within ±b, attached,
 /// all three), and p5 / p50 / p95 and the extreme of the key metrics.
 pub fn totals(t: &Table) -> Json {
-    let controllers: Vec<String> = match t.column("controller") {
-        Some(Column::Str(v)) => {
-            let mut c: Vec<String> = Vec::new();
-            for x in v {
-                if !c.contains(x) {
-                    c.push(x.clone());
-                }
-            }
-            c
+    let who = texts(t, "controller");
+    let mut controllers: Vec<&String> = Vec::new();
+    for c in who {
+        if !controllers.contains(&c) {
+            controllers.push(c);
         }
-        _ => Vec::new(),
-    };
-    let flags = |name: &str| match t.column(name) {
-        Some(Column::Bool(v)) => v.clone(),
-        _ => Vec::new(),
-    };
-    let who: Vec<String> = match t.column("controller") {
-        Some(Column::Str(v)) => v.clone(),
-        _ => Vec::new(),
-    };
-    let (done, within, attached) = (
-        flags("completed"),
-        flags("within_barrier"),
-        flags("attached"),
-    );
-    let faults: Vec<String> = match t.column("fault") {
-        Some(Column::Str(v)) => v.clone(),
-        _ => Vec::new(),
-    };
+    }
     let mut out = serde_json::Map::new();
-    for c in &controllers {
+    for c in controllers {
         let rows: Vec<usize> = (0..t.rows()).filter(|r| who.get(*r) == Some(c)).collect();
-        let n = rows.len();
-        let count = |f: &[bool]| rows.iter().filter(|r| f.get(**r) == Some(&true)).count();
-        // a walk's table has no barrier column: its pass is completed and attached
-        let flags: Vec<&Vec<bool>> = [&done, &within, &attached]
-            .into_iter()
-            .filter(|f| !f.is_empty())
-            .collect();
-        let pass = rows
-            .iter()
-            .filter(|r| flags.iter().all(|f| f.get(**r) == Some(&true)))
-            .count();
-        let invalid = rows
-            .iter()
-            .filter(|r| {
-                faults
-                    .get(**r)
-                    .is_some_and(|f| f.starts_with("invalid scenario"))
-            })
-            .count();
-        let rate = |k: usize| if n == 0 { 0.0 } else { k as f64 / n as f64 };
-        let stats = |name: &str, low_is_bad: bool| {
-            let col = t.f64s(name);
-            let mut v: Vec<f64> = rows
-                .iter()
-                .filter_map(|r| col.get(*r).copied())
-                .filter(|x| x.is_finite())
-                .collect();
-            v.sort_by(f64::total_cmp);
-            let extreme = if low_is_bad {
-                v.first().copied().unwrap_or(f64::NAN)
-            } else {
-                v.last().copied().unwrap_or(f64::NAN)
-            };
-            json!({
-                "p5": percentile(&v, 0.05),
-                "p50": percentile(&v, 0.50),
-                "p95": percentile(&v, 0.95),
-                if low_is_bad { "min" } else { "max" }: extreme,
-            })
-        };
-        let mut entry = json!({
-            "cases": n,
-            "invalid": invalid,
-            "completed": rate(count(&done)),
-            "attached": rate(count(&attached)),
-            "pass": rate(pass),
-            "error_max_abs_m": stats("error_max_abs", false),
-            "adhesion_margin_min": stats("adhesion_margin_min", true),
-        });
-        if t.column("within_barrier").is_some() {
-            entry["within_barrier"] = json!(rate(count(&within)));
-            entry["torque_tv_nm"] = stats("torque_tv", false);
-            entry["barrier_usage_max"] = stats("barrier_usage_max", false);
-        } else {
-            entry["coverage"] = stats("coverage", true);
-            entry["reachable_coverage"] = stats("reachable_coverage", true);
-            entry["static_margin_min"] = stats("static_margin_min", true);
-        }
-        out.insert(c.clone(), entry);
+        out.insert(c.clone(), entry(t, &rows));
     }
     Json::Object(out)
 }
+
+#[cfg(test)]
+mod tests;

@@ -1,7 +1,9 @@
 //! A table of typed columns: a sweep's rows (skinbot-sweep) and what its figures draw
 //! (skinbot-plot), written as Parquet (the `parquet` crate's own column writer, no arrow)
-//! and CSV, and read back from Parquet (`sweep-merge`). Errors are skinbot-files' (bad input,
-//! or I/O); it writes nothing to stdout or stderr.
+//! and CSV, and read back from Parquet (`sweep-merge`); an f64 that is not finite is NULL in
+//! Parquet and an empty cell in CSV, and reads back as NaN. Depends on skinbot-files alone
+//! of skinbot's crates, whose errors it returns (bad input, or I/O); it writes nothing to
+//! stdout or stderr.
 
 #![deny(missing_docs)]
 
@@ -327,3 +329,6 @@ impl Table {
         Ok((table, kv))
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -152,31 +152,31 @@ fn bad_sweep_files_are_refused_by_name() {
         "empty_range",
         "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = 1.0, stop = 2.0, steps = 0 }\n",
         "parameter[0].range.steps",
-        "empty range",
+        "0: must be an integer in [1, 10000000]",
     );
     refused(
         "negative_std",
         "samples = 3\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = -1.0 }\n",
         "parameter[0].normal.std",
-        "must be > 0",
+        "-1: must be finite and > 0",
     );
     refused(
         "zero_samples",
         "samples = 0\n[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 5.0, high = 7.0 }\n",
         "samples",
-        "at least 1",
+        "0: must be an integer in [1, 10000000]",
     );
     refused(
         "no_values",
         "[[parameter]]\nkey = \"robot.m1\"\nvalues = []\n",
         "parameter[0].values",
-        "at least one",
+        "0 values: must be at least 1 value",
     );
     refused(
         "low_high",
         "[[parameter]]\nkey = \"robot.m1\"\nuniform = { low = 7.0, high = 5.0 }\n",
-        "parameter[0].uniform",
-        "low < high",
+        "parameter[0].uniform.high",
+        "5: must be finite and > 7",
     );
     refused(
         "two_sources",
@@ -239,4 +239,49 @@ fn bad_sweep_files_are_refused_by_name() {
         "controllers[0]",
         "blf-fuzzy or smc",
     );
+    refused(
+        "no_keys",
+        "[[parameter]]\nkeys = []\nvalues = [1.0]\n",
+        "parameter[0].keys",
+        "0 values: must be at least 1 value",
+    );
+    refused(
+        "range_start",
+        "[[parameter]]\nkey = \"robot.m1\"\nrange = { start = nan, stop = 2.0, steps = 2 }\n",
+        "parameter[0].range.start",
+        "NaN: must be finite",
+    );
+    refused(
+        "truncation",
+        "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = 1.0, low = 7.0, high = 5.0 }\n",
+        "parameter[0].normal.high",
+        "5: must be finite and > 7",
+    );
+    refused(
+        "truncation_nan",
+        "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = 1.0, low = nan }\n",
+        "parameter[0].normal.low",
+        "NaN: must be finite",
+    );
+    refused(
+        "sigma",
+        "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nlognormal = { mu = 1.0, sigma = 0.0 }\n",
+        "parameter[0].lognormal.sigma",
+        "0: must be finite and > 0",
+    );
+}
+
+/// An infinite bound on its own side of a truncated normal is no truncation there, as when
+/// it is left out.
+#[test]
+fn an_infinite_bound_is_no_truncation() {
+    let p = sweep_file(
+        "unbounded",
+        "samples = 2\n[[parameter]]\nkey = \"robot.m1\"\nnormal = { mean = 6.0, std = 0.1, low = -inf, high = inf }\n",
+    );
+    let s = Sweep::load(&p).expect("an untruncated normal");
+    match &s.parameters[0].source {
+        Source::Normal(_, lo, hi) => assert_eq!((*lo, *hi), (f64::NEG_INFINITY, f64::INFINITY)),
+        other => panic!("{other:?}"),
+    }
 }
