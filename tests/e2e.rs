@@ -2,9 +2,7 @@
 //! all of them, and their tests share the machine's cores instead of running binary after
 //! binary. Most run the built `skinbot` binary of the same profile
 //! (`skinbot_workspace::skinbot_bin`): under `./scripts/test.sh`, the release binary that the
-//! README's first command built.
-
-mod common;
+//! README's first command built. Their helpers are this package's library, `tests/support`.
 
 mod adhesion;
 mod cli_inspect;

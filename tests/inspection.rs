@@ -5,7 +5,7 @@
 use serde_json::Value;
 use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
 
-use crate::common::figure::{assert_legends_clear, check_figure, Kind};
+use skinbot_workspace::figure::{assert_legends_clear, check_figure, Kind};
 
 /// MODEL.md section 12's worked values at 60 kPa.
 const WORKED: [(f64, f64, &str); 4] = [
@@ -390,7 +390,7 @@ fn an_inspection_log_read_back() {
     }
     // drawn from the log alone, its attached scenario taken out
     let removed =
-        crate::common::without_attachments(&dir.join("side.mcap"), &dir.join("bare.mcap"));
+        skinbot_workspace::without_attachments(&dir.join("side.mcap"), &dir.join("bare.mcap"));
     assert!(removed.iter().any(|n| n.ends_with(".toml")), "{removed:?}");
     let o = skinbot(&dir, &["plot", "bare.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);

@@ -11,7 +11,7 @@ use std::path::Path;
 use serde_json::Value;
 use skinbot_workspace::{python_reader, scratch, skinbot, workspace_root};
 
-use crate::common::figure::{assert_legends_clear, check_figure, Kind};
+use skinbot_workspace::figure::{assert_legends_clear, check_figure, Kind};
 
 fn walk_scenario() -> String {
     workspace_root()
@@ -237,7 +237,7 @@ fn a_mission_log_is_in_world_coordinates() {
     // and `plot` draws its footholds and phases from the log alone: its scenario, attached,
     // taken out first
     let removed =
-        crate::common::without_attachments(&dir.join("walk.mcap"), &dir.join("bare.mcap"));
+        skinbot_workspace::without_attachments(&dir.join("walk.mcap"), &dir.join("bare.mcap"));
     assert!(removed.iter().any(|n| n.ends_with(".toml")), "{removed:?}");
     let o = skinbot(&dir, &["plot", "bare.mcap", "-o", "figs"]);
     assert_eq!(o.code, 0, "{}", o.stderr);

@@ -11,7 +11,7 @@ use skinbot_pil::{decode, encode, Command as Answer, Frame, Refusal, Sample, Sta
 use skinbot_pil_host::qemu::{Machine, Qemu};
 use skinbot_workspace::{pil_images, scratch, skinbot, skinbot_bin, workspace_root};
 
-use crate::common::json;
+use skinbot_workspace::json;
 
 fn paper() -> String {
     workspace_root()

@@ -16,7 +16,7 @@ use skinbot_pil_host::PilSpec;
 use skinbot_scenario::{Override, Scenario};
 use skinbot_workspace::{pil_images, scratch, skinbot_bin, workspace_root};
 
-use crate::common::gdb::Gdb;
+use skinbot_workspace::gdb::Gdb;
 
 /// The paper's scenario, 20 control periods of it.
 fn short_paper() -> Scenario {

@@ -1,12 +1,14 @@
 //! `skinbot plot` on a real log, and `skinbot compare --plot`: every figure passes
-//! `common::figure`'s checks (the SVG parsed: its title, nothing outside a chart, plain
+//! `skinbot_workspace::figure`'s checks (the SVG parsed: its title, nothing outside a chart, plain
 //! ticks, a unit on every axis; the PNG decoded at 2×), in each controller's colour.
 
 use std::path::Path;
 
 use skinbot_workspace::{paper_scenario, scratch, skinbot, skinbot_with};
 
-use crate::common::figure::{assert_legends_clear, check_figure, decode_png, tick_nearest, Kind};
+use skinbot_workspace::figure::{
+    assert_legends_clear, check_figure, decode_png, tick_nearest, Kind,
+};
 
 /// Pixels of `colour` in rows `rows` of the PNG at `p`.
 fn pixels_of(p: &Path, colour: [u8; 3], rows: std::ops::Range<usize>) -> usize {

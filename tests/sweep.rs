@@ -1,4 +1,4 @@
-//! `skinbot sweep` end to end (issue 14's "done when"): the same sweep with one job, with
+//! `skinbot sweep` end to end: the same sweep with one job, with
 //! eight, and as shards merged (by `--shard`, by Slurm's and by Kubernetes' index) gives the
 //! same rows to the last bit; a case's row is what `skinbot run` of its overrides gives; the
 //! table reads with pyarrow and DuckDB, typed; a bad sweep file or `--set` is refused by name
@@ -10,8 +10,8 @@ use skinbot_workspace::{
     assert_one_line_error, paper_scenario, scratch, skinbot, skinbot_bin, workspace_root, Output,
 };
 
-use crate::common::figure::{assert_legends_clear, check_figure, Kind};
-use crate::common::json;
+use skinbot_workspace::figure::{assert_legends_clear, check_figure, Kind};
+use skinbot_workspace::json;
 
 fn fixture() -> String {
     workspace_root()
@@ -330,6 +330,31 @@ fn bad_sweeps_and_overrides_are_refused_by_name() {
     assert!(text.starts_with("# "), "says it is the effective scenario");
 }
 
+/// Sends SIGINT to the sweep `child` once it has said, on its piped stderr, that a tenth of its
+/// cases are done (`sweep: N/M cases, ...`), an event rather than a time; returns how it ended
+/// and all it wrote to stderr.
+fn interrupt_after_progress(mut child: std::process::Child) -> (std::process::ExitStatus, String) {
+    use std::io::BufRead;
+    let mut err = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        let n = err.read_line(&mut line).unwrap();
+        seen.push_str(&line);
+        assert!(n > 0, "the sweep ended before any progress: {seen}");
+        if line.starts_with("sweep: ") {
+            break;
+        }
+    }
+    let k = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success());
+    std::io::Read::read_to_string(&mut err, &mut seen).unwrap();
+    (child.wait().unwrap(), seen)
+}
+
 /// SIGINT stops a sweep: the finished cases are written, whole (both controllers), and the
 /// exit code is 130.
 #[cfg(unix)]
@@ -344,20 +369,13 @@ fn a_signal_keeps_the_finished_cases() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2500));
-    let pid = child.id().to_string();
-    let k = std::process::Command::new("kill")
-        .args(["-INT", &pid])
-        .status()
-        .unwrap();
-    assert!(k.success());
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    let (status, stderr) = interrupt_after_progress(child);
+    assert_eq!(status.code(), Some(130), "{stderr}");
     let doc = json(&dir.join("out/sweep.json"));
     assert_eq!(doc["complete"], false);
     let rows = doc["rows"].as_u64().unwrap();
-    assert!(rows > 0 && rows < 1000, "{rows}");
+    // past the tenth of the cases it said were done, short of all
+    assert!((100..1000).contains(&rows), "{rows}");
     assert_eq!(rows % 2, 0, "whole cases: both controllers");
     assert_eq!(doc["cases_run"].as_u64().unwrap() * 2, rows);
     let leftovers: Vec<_> = std::fs::read_dir(dir.join("out"))
@@ -518,16 +536,11 @@ fn an_incomplete_part_is_merged_only_when_asked() {
             ])
             .current_dir(&dir)
             .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
-        std::thread::sleep(std::time::Duration::from_millis(800));
-        let pid = child.id().to_string();
-        std::process::Command::new("kill")
-            .args(["-INT", &pid])
-            .status()
-            .unwrap();
-        assert_eq!(child.wait_with_output().unwrap().status.code(), Some(130));
+        let (status, stderr) = interrupt_after_progress(child);
+        assert_eq!(status.code(), Some(130), "{stderr}");
     }
     let o = skinbot(&dir, &["sweep-merge", "parts"]);
     assert_eq!(o.code, 2, "{}", o.stderr);
@@ -542,5 +555,6 @@ fn an_incomplete_part_is_merged_only_when_asked() {
     let doc = json(&dir.join("parts/sweep.json"));
     assert_eq!(doc["complete"], false);
     let rows = doc["rows"].as_u64().unwrap();
-    assert!(rows > 0 && rows < 60, "{rows}");
+    // each shard past the tenth of its 30 cases it said were done (a row a case), short of all
+    assert!((6..60).contains(&rows), "{rows}");
 }

@@ -3,13 +3,11 @@
 //! tick label is in scientific notation, every axis is labelled with a unit) and the PNG
 //! decoded at the promised size (2× the SVG's, for print) and not blank.
 
-// each test binary that draws figures uses the checks it needs of these
-#![allow(dead_code)]
-
 use std::path::Path;
 
-/// The SVG canvas, px, and the PNG's (twice as wide and high).
+/// The SVG canvas, px.
 pub const SVG_SIZE: (f64, f64) = (1000.0, 900.0);
+/// The PNG's, px: twice as wide and high as the SVG.
 pub const PNG_SIZE: (u32, u32) = (2000, 1800);
 
 /// The units an axis label may give, in parentheses (docs/scenario.md's, and the words for
@@ -36,7 +34,9 @@ const UNITS: &[&str] = &[
 /// What kind of figure: stacked or single 2-D charts, or one 3-D view.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum Kind {
+    /// Stacked or single 2-D charts, each in a frame.
     Charts,
+    /// One 3-D view.
     ThreeD,
 }
 
