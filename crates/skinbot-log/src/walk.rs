@@ -13,7 +13,8 @@
 //! - `/gait` at the log rate: the phase, the mover, the segment, the attached state of each
 //!   frame, the foot and its clearance; `/gait/phase` once per phase: its row of the table.
 
-use skinbot_sim::gait::{GaitError, PhaseReport, WalkSample};
+use skinbot_core::Fuselage;
+use skinbot_sim::gait::{GaitError, Phase, PhaseReport, WalkSample};
 use skinbot_sim::inspection::{Coverage, Grid};
 use skinbot_sim::Mission;
 
@@ -117,6 +118,7 @@ impl Logger {
         scene.update(&mut self.out, ch, walk.last_ns, grid, cov)
     }
 
+    /// A phase's end (see [`Logger::walk_phase_end`]), without the coverage.
     fn walk_phase_end_inner(
         &mut self,
         index: usize,
@@ -128,7 +130,6 @@ impl Logger {
         };
         let end_ns = walk.last_ns.max(start_ns);
         let fuselage = walk.fuselage;
-        let deg = f64::to_degrees;
         let mut m = PhaseEnd {
             timestamp: time(end_ns),
             phase: index as u32,
@@ -143,50 +144,14 @@ impl Logger {
             Err(_) => walk.planned.get(index).copied(),
         };
         if let Some(p) = ran {
-            let frame = fuselage.frame(&p.holder);
-            m.mover = p.mover.name().to_string();
-            m.holder_s = p.holder.s;
-            m.holder_phi_deg = deg(p.holder.phi);
-            m.alpha_deg = deg(frame.alpha);
-            m.target_s = p.to.s;
-            m.target_phi_deg = deg(p.to.phi);
+            planned_row(&mut m, &p, &fuselage);
         }
         let text = match r {
             Ok(p) => {
-                let end = fuselage.skin_point_of(&p.end);
-                m.completed = p.failure.is_none();
-                if m.completed {
+                if p.failure.is_none() {
                     walk.landed.push((p.phase.mover, p.end));
                 }
-                if let Some(e) = &p.failure {
-                    m.fault = e.to_string();
-                }
-                m.end_s = end.s;
-                m.end_phi_deg = deg(end.phi);
-                m.step_length = p.step_length;
-                m.duration_s = p.elapsed_s;
-                m.e1_min = p.error_min.into();
-                m.e1_max = p.error_max.into();
-                m.clearance_min = p.clearance_min;
-                m.skin_contact_s = p.skin_contact.map_or(-1.0, |(t, _)| t);
-                m.adhesion_margin_min = p.adhesion_margin_min;
-                m.adhesion_limit = p
-                    .adhesion_limit
-                    .map_or(String::new(), |(l, _)| l.name().to_string());
-                m.landing_tilt_deg = deg(p.landing_tilt);
-                m.end_error = p.end_error;
-                match &p.failure {
-                    Some(e) => format!("the walk stopped: {e}"),
-                    None => format!(
-                    "phase {index} ({} frame moving) ended on its foothold (s = {:.3} m, φ = {:.1}°), {:.1} mm off; clearance min {:.1} mm, adhesion margin min {:.3}",
-                    p.phase.mover.name(),
-                    end.s,
-                    deg(end.phi),
-                    p.end_error * 1e3,
-                    p.clearance_min * 1e3,
-                    p.adhesion_margin_min
-                ),
-                }
+                report_row(&mut m, index, p, &fuselage)
             }
             Err(e) => {
                 m.fault = e.to_string();
@@ -211,5 +176,54 @@ impl Logger {
                 ("message", &text),
             ],
         )
+    }
+}
+
+/// The phase `p` in its `/gait/phase` row: the mover, its holder and its target.
+fn planned_row(m: &mut PhaseEnd, p: &Phase, fuselage: &Fuselage<f64>) {
+    let deg = f64::to_degrees;
+    let frame = fuselage.frame(&p.holder);
+    m.mover = p.mover.name().to_string();
+    m.holder_s = p.holder.s;
+    m.holder_phi_deg = deg(p.holder.phi);
+    m.alpha_deg = deg(frame.alpha);
+    m.target_s = p.to.s;
+    m.target_phi_deg = deg(p.to.phi);
+}
+
+/// The report `p` of phase `index` in its `/gait/phase` row: how it ended and what it
+/// measured; the line for `/log`.
+fn report_row(m: &mut PhaseEnd, index: usize, p: &PhaseReport, fuselage: &Fuselage<f64>) -> String {
+    let deg = f64::to_degrees;
+    let end = fuselage.skin_point_of(&p.end);
+    m.completed = p.failure.is_none();
+    if let Some(e) = &p.failure {
+        m.fault = e.to_string();
+    }
+    m.end_s = end.s;
+    m.end_phi_deg = deg(end.phi);
+    m.step_length = p.step_length;
+    m.duration_s = p.elapsed_s;
+    m.e1_min = p.error_min.into();
+    m.e1_max = p.error_max.into();
+    m.clearance_min = p.clearance_min;
+    m.skin_contact_s = p.skin_contact.map_or(-1.0, |(t, _)| t);
+    m.adhesion_margin_min = p.adhesion_margin_min;
+    m.adhesion_limit = p
+        .adhesion_limit
+        .map_or(String::new(), |(l, _)| l.name().to_string());
+    m.landing_tilt_deg = deg(p.landing_tilt);
+    m.end_error = p.end_error;
+    match &p.failure {
+        Some(e) => format!("the walk stopped: {e}"),
+        None => format!(
+            "phase {index} ({} frame moving) ended on its foothold (s = {:.3} m, φ = {:.1}°), {:.1} mm off; clearance min {:.1} mm, adhesion margin min {:.3}",
+            p.phase.mover.name(),
+            end.s,
+            deg(end.phi),
+            p.end_error * 1e3,
+            p.clearance_min * 1e3,
+            p.adhesion_margin_min
+        ),
     }
 }

@@ -1,20 +1,21 @@
 //! The [`Logger`]: a log opened (its channels, the scenario's records, the writer thread),
 //! the messages of a control sample, `/log` and `/events`, and the end of the file.
 
-use std::borrow::Cow;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
+use std::sync::mpsc::{Receiver, SyncSender};
+use std::thread::JoinHandle;
 
 use foxglove::messages::{
     Event, FrameTransforms, Grid, JointStates, KeyValuePair, Log, SceneUpdate,
 };
-use mcap::WriteOptions;
+use mcap::{WriteOptions, Writer};
 use skinbot_files::Output;
 use skinbot_sim::Sample;
 
-use crate::encoding::LogMessage;
+use crate::encoding::{Encoding, LogMessage};
 use crate::error::{Context, Error, Io, Result};
 use crate::file::{write_batches, write_records, Batch, BATCHES};
 use crate::messages::*;
@@ -88,6 +89,8 @@ impl Logger {
             .with_context(|| format!("cannot write {shown}"))
     }
 
+    /// Starts the log of `subject` in `file` (none: the live view alone): the channels, the
+    /// records, the writer thread, then the static scene and the robot's description.
     fn start(
         file: Option<(Output, File)>,
         about: &About<'_>,
@@ -97,22 +100,9 @@ impl Logger {
         mut live: Option<Box<dyn Sink>>,
     ) -> Result<Self> {
         let (every, encoding) = (spec.every.max(1), spec.encoding);
-        let opts = WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .profile("")
-            .library(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
-            // 512 KiB chunks: zstd level 1 keeps a 512 KiB window, and a chunk that fits in it
-            // is compressed without the slower wrapped-window path (a tenth fewer instructions
-            // than 4 MiB chunks, measured; the file is 0.2% larger)
-            .chunk_size(Some(512 << 10))
-            // level 1: most of a logged run's time is compression (profiled). zstd runs on
-            // the writer thread itself (0 workers): more threads only contend for 2 cores, and
-            // a fixed count keeps the bytes the same on every machine
-            .compression_level(1)
-            .compression_threads(0);
         let (out, mut w) = match file {
             Some((out, file)) => {
-                let w = opts
+                let w = write_options()
                     .create(BufWriter::new(file))
                     .io()
                     .context("cannot start the MCAP file")?;
@@ -120,86 +110,20 @@ impl Logger {
             }
             None => (None, None),
         };
-        // each channel in the file (its id) and in the live view (under the same id)
-        let mut next_id = 0;
-        let mut channel = |topic: &str, name: &str, data: Cow<'static, [u8]>| {
-            let id = match w.as_mut() {
-                Some(w) => {
-                    let sid = w.add_schema(name, encoding.schema_encoding(), &data).io()?;
-                    w.add_channel(sid, topic, encoding.message_encoding(), &BTreeMap::new())
-                        .io()?
-                }
-                None => {
-                    next_id += 1;
-                    next_id
-                }
-            };
-            if let Some(l) = live.as_mut() {
-                let schema = Schema {
-                    name,
-                    encoding: encoding.schema_encoding(),
-                    data: &data,
-                };
-                l.add_channel(id, topic, schema, encoding.message_encoding());
-            }
-            Ok::<u16, Error>(id)
-        };
-        macro_rules! ch {
-            ($m:ty, $topic:expr) => {
-                channel($topic, <$m>::NAME, <$m>::schema(encoding))?
-            };
+        let ch = ChannelAdder {
+            w: w.as_mut(),
+            live: live.as_mut(),
+            encoding,
+            next_id: 0,
         }
-        let ch = Channels {
-            joint: ch!(JointState, topics::JOINT_STATE),
-            cartesian: ch!(Cartesian, topics::CARTESIAN),
-            controller: ch!(Controller, topics::CONTROLLER),
-            adhesion: ch!(Adhesion, topics::ADHESION),
-            tf: ch!(FrameTransforms, topics::TF),
-            scene_static: ch!(SceneUpdate, topics::SCENE_STATIC),
-            scene: ch!(SceneUpdate, topics::SCENE),
-            scene_path: ch!(SceneUpdate, topics::SCENE_PATH),
-            joint_states: ch!(JointStates, topics::JOINT_STATES),
-            robot_description: ch!(RobotDescription, topics::ROBOT_DESCRIPTION),
-            events: ch!(Event, topics::EVENTS),
-            log: ch!(Log, topics::LOG),
-            pil: match subject {
-                Subject::Plane { pil: true, .. } => Some(ch!(Pil, topics::PIL)),
-                _ => None,
-            },
-            gait: match subject {
-                Subject::Plane { .. } => None,
-                Subject::Walk(_) => {
-                    Some((ch!(Gait, topics::GAIT), ch!(PhaseEnd, topics::GAIT_PHASE)))
-                }
-            },
-            coverage: match subject {
-                Subject::Walk(m) if m.inspection.is_some() => Some((
-                    ch!(SceneUpdate, topics::SCENE_COVERAGE),
-                    ch!(Grid, topics::INSPECTION_COVERAGE),
-                )),
-                _ => None,
-            },
-            margin: match subject {
-                Subject::Plane { .. } => None,
-                Subject::Walk(_) => Some(ch!(StaticMargin, topics::GAIT_MARGIN)),
-            },
-        };
+        .channels(subject)?;
         if let Some(w) = w.as_mut() {
             write_records(w, about, subject, controller, spec)?;
         }
         let (tx, rx) = std::sync::mpsc::sync_channel::<Batch>(BATCHES);
         let (back, spare) = std::sync::mpsc::sync_channel::<Batch>(BATCHES + 1);
         let (sink, thread) = match (w, &out) {
-            (Some(w), Some(out)) => {
-                let shown = out.target().display().to_string();
-                let thread = std::thread::Builder::new()
-                    .name("mcap-writer".into())
-                    .spawn(move || {
-                        write_batches(w, rx, back).with_context(|| format!("cannot write {shown}"))
-                    })
-                    .context("cannot start the log writer thread")?;
-                (Some(tx), Some(thread))
-            }
+            (Some(w), Some(out)) => (Some(tx), Some(spawn_writer(w, out, rx, back)?)),
             _ => (None, None),
         };
         let mut lg = Logger {
@@ -228,23 +152,29 @@ impl Logger {
             offset_ns: 0,
             error: None,
         };
-        match (subject, lg.walk.as_mut()) {
+        lg.static_scene(subject)?;
+        Ok(lg)
+    }
+
+    /// What is written once at t = 0: the static scene of `subject` (a walk's and its margin
+    /// map, or the plane's) and the robot's description.
+    fn static_scene(&mut self, subject: Subject<'_>) -> Result<()> {
+        match (subject, self.walk.as_mut()) {
             (Subject::Walk(m), Some(w)) => {
-                w.static_scene(&mut lg.out, m)?;
-                crate::walk_scene::static_margin(&mut lg.out, m)?;
+                w.static_scene(&mut self.out, m)?;
+                crate::walk_scene::static_margin(&mut self.out, m)?;
             }
-            (Subject::Plane { plane, .. }, _) => static_scene(&mut lg.out, &plane)?,
+            (Subject::Plane { plane, .. }, _) => static_scene(&mut self.out, &plane)?,
             (Subject::Walk(_), None) => {}
         }
-        let ch = lg.out.ch.robot_description;
-        lg.out.write(
+        let ch = self.out.ch.robot_description;
+        self.out.write(
             ch,
             0,
             &RobotDescription {
                 data: URDF.to_string(),
             },
-        )?;
-        Ok(lg)
+        )
     }
 
     /// Writes one message (for the modules that extend the logger).
@@ -409,5 +339,113 @@ impl Logger {
     pub fn finish(mut self) -> Result<Option<PathBuf>> {
         let error = self.error.take();
         self.out.finish(error)
+    }
+}
+
+/// The MCAP file's options.
+fn write_options() -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .profile("")
+        .library(format!("skinbot {}", env!("CARGO_PKG_VERSION")))
+        // 512 KiB chunks: zstd level 1 keeps a 512 KiB window, and a chunk that fits in it
+        // is compressed without the slower wrapped-window path (a tenth fewer instructions
+        // than 4 MiB chunks, measured; the file is 0.2% larger)
+        .chunk_size(Some(512 << 10))
+        // level 1: most of a logged run's time is compression (profiled). zstd runs on
+        // the writer thread itself (0 workers): more threads only contend for 2 cores, and
+        // a fixed count keeps the bytes the same on every machine
+        .compression_level(1)
+        .compression_threads(0)
+}
+
+/// The thread that writes the batches from `rx` with `w` into the file `out`, and hands
+/// each emptied one `back`.
+fn spawn_writer(
+    w: Writer<BufWriter<File>>,
+    out: &Output,
+    rx: Receiver<Batch>,
+    back: SyncSender<Batch>,
+) -> Result<JoinHandle<Result<()>>> {
+    let shown = out.target().display().to_string();
+    std::thread::Builder::new()
+        .name("mcap-writer".into())
+        .spawn(move || write_batches(w, rx, back).with_context(|| format!("cannot write {shown}")))
+        .context("cannot start the log writer thread")
+}
+
+/// Adds a log's channels: each to the file (its schema, then the channel) and to the live
+/// view under the same id (the live view alone numbers them from 1).
+struct ChannelAdder<'a> {
+    w: Option<&'a mut Writer<BufWriter<File>>>,
+    live: Option<&'a mut Box<dyn Sink>>,
+    encoding: Encoding,
+    next_id: u16,
+}
+
+impl ChannelAdder<'_> {
+    /// The channel of messages `M` on `topic`: its id.
+    fn add<M: LogMessage>(&mut self, topic: &str) -> Result<u16> {
+        let (name, data, encoding) = (M::NAME, M::schema(self.encoding), self.encoding);
+        let id = match self.w.as_mut() {
+            Some(w) => {
+                let sid = w.add_schema(name, encoding.schema_encoding(), &data).io()?;
+                w.add_channel(sid, topic, encoding.message_encoding(), &BTreeMap::new())
+                    .io()?
+            }
+            None => {
+                self.next_id += 1;
+                self.next_id
+            }
+        };
+        if let Some(l) = self.live.as_mut() {
+            let schema = Schema {
+                name,
+                encoding: encoding.schema_encoding(),
+                data: &data,
+            };
+            l.add_channel(id, topic, schema, encoding.message_encoding());
+        }
+        Ok(id)
+    }
+
+    /// The channels of a log of `subject`, added in this order (the file's channel ids).
+    fn channels(mut self, subject: Subject<'_>) -> Result<Channels> {
+        Ok(Channels {
+            joint: self.add::<JointState>(topics::JOINT_STATE)?,
+            cartesian: self.add::<Cartesian>(topics::CARTESIAN)?,
+            controller: self.add::<Controller>(topics::CONTROLLER)?,
+            adhesion: self.add::<Adhesion>(topics::ADHESION)?,
+            tf: self.add::<FrameTransforms>(topics::TF)?,
+            scene_static: self.add::<SceneUpdate>(topics::SCENE_STATIC)?,
+            scene: self.add::<SceneUpdate>(topics::SCENE)?,
+            scene_path: self.add::<SceneUpdate>(topics::SCENE_PATH)?,
+            joint_states: self.add::<JointStates>(topics::JOINT_STATES)?,
+            robot_description: self.add::<RobotDescription>(topics::ROBOT_DESCRIPTION)?,
+            events: self.add::<Event>(topics::EVENTS)?,
+            log: self.add::<Log>(topics::LOG)?,
+            pil: match subject {
+                Subject::Plane { pil: true, .. } => Some(self.add::<Pil>(topics::PIL)?),
+                _ => None,
+            },
+            gait: match subject {
+                Subject::Plane { .. } => None,
+                Subject::Walk(_) => Some((
+                    self.add::<Gait>(topics::GAIT)?,
+                    self.add::<PhaseEnd>(topics::GAIT_PHASE)?,
+                )),
+            },
+            coverage: match subject {
+                Subject::Walk(m) if m.inspection.is_some() => Some((
+                    self.add::<SceneUpdate>(topics::SCENE_COVERAGE)?,
+                    self.add::<Grid>(topics::INSPECTION_COVERAGE)?,
+                )),
+                _ => None,
+            },
+            margin: match subject {
+                Subject::Plane { .. } => None,
+                Subject::Walk(_) => Some(self.add::<StaticMargin>(topics::GAIT_MARGIN)?),
+            },
+        })
     }
 }

@@ -236,23 +236,8 @@ pub fn encode(frame: &Frame, out: &mut [u8; MAX_WIRE]) -> usize {
 /// refused. Checked in this order: its length (`too_long`), COBS, a frame too short to hold
 /// a CRC (`length`), the CRC-32, the version, the kind and its length.
 pub fn decode(segment: &[u8]) -> Result<Frame, Refusal> {
-    // the longest frame's COBS bytes, without its two zeros
-    if segment.len() > MAX_WIRE - 2 {
-        return Err(Refusal::TooLong);
-    }
     let mut buf = [0u8; MAX_WIRE];
-    let n = cobs::decode(segment, &mut buf)
-        .map_err(|_| Refusal::Framing)?
-        .frame_size();
-    let bytes = buf.get(..n).ok_or(Refusal::Framing)?;
-    if n < OVERHEAD {
-        return Err(Refusal::Length);
-    }
-    let (body, crc) = bytes.split_at(n - 4);
-    let mut c = Get::new(crc);
-    if c.u32() != Some(crc32fast::hash(body)) {
-        return Err(Refusal::Crc);
-    }
+    let body = unframe(segment, &mut buf)?;
     let mut g = Get::new(body);
     if g.u8() != Some(VERSION) {
         return Err(Refusal::Version);
@@ -265,56 +250,95 @@ pub fn decode(segment: &[u8]) -> Result<Frame, Refusal> {
         KIND_CONFIG_REPLY => CONFIG_REPLY_LEN,
         _ => return Err(Refusal::Kind),
     };
-    if n != want {
+    // (the frame's length: its body and the CRC)
+    if body.len() + 4 != want {
         return Err(Refusal::Length);
     }
     let frame = match kind {
         KIND_CONFIG => Config::get(&mut g).map(Frame::Config),
-        KIND_SAMPLE => (|| {
-            Some(Frame::Sample(Sample {
-                seq: g.u32()?,
-                tick: g.u32()?,
-                q: g.f32s()?,
-                qd: g.f32s()?,
-                x_d: g.f32s()?,
-                xdot_d: g.f32s()?,
-                xddot_d: g.f32s()?,
-            }))
-        })(),
-        KIND_COMMAND => (|| {
-            let seq = g.u32()?;
-            let status = match g.u8()? {
-                0 => Status::Ok,
-                1 => Status::Fault,
-                2 => Status::Holding,
-                3 => Status::Stopped,
-                _ => return None,
-            };
-            let code = g.u8()?;
-            g.array::<2>()?;
-            Some(Frame::Command(Command {
-                seq,
-                status,
-                code,
-                tau: g.f32s()?,
-                cost: g.u32()?,
-                refused: g.u32()?,
-            }))
-        })(),
-        _ => (|| {
-            let seq = g.u32()?;
-            let ok = g.u8()? == 0;
-            let index = g.u8()?;
-            g.array::<2>()?;
-            let value = g.f32()?;
-            Some(Frame::ConfigReply(ConfigReply {
-                seq,
-                ok,
-                index,
-                value,
-                param: g.array()?,
-            }))
-        })(),
+        KIND_SAMPLE => Sample::get(&mut g).map(Frame::Sample),
+        KIND_COMMAND => Command::get(&mut g).map(Frame::Command),
+        _ => ConfigReply::get(&mut g).map(Frame::ConfigReply),
     };
     frame.ok_or(Refusal::Length)
+}
+
+/// The body (version, kind, payload) of the frame of one segment of the wire, decoded into
+/// `buf`, or why it is refused: its length (`too_long`), COBS, a frame too short to hold a
+/// CRC (`length`), the CRC-32 of the body.
+fn unframe<'a>(segment: &[u8], buf: &'a mut [u8; MAX_WIRE]) -> Result<&'a [u8], Refusal> {
+    // the longest frame's COBS bytes, without its two zeros
+    if segment.len() > MAX_WIRE - 2 {
+        return Err(Refusal::TooLong);
+    }
+    let n = cobs::decode(segment, buf)
+        .map_err(|_| Refusal::Framing)?
+        .frame_size();
+    let bytes = buf.get(..n).ok_or(Refusal::Framing)?;
+    if n < OVERHEAD {
+        return Err(Refusal::Length);
+    }
+    let (body, crc) = bytes.split_at(n - 4);
+    let mut c = Get::new(crc);
+    if c.u32() != Some(crc32fast::hash(body)) {
+        return Err(Refusal::Crc);
+    }
+    Ok(body)
+}
+
+impl Sample {
+    /// A sample's payload (`None`: too short).
+    fn get(g: &mut Get<'_>) -> Option<Sample> {
+        Some(Sample {
+            seq: g.u32()?,
+            tick: g.u32()?,
+            q: g.f32s()?,
+            qd: g.f32s()?,
+            x_d: g.f32s()?,
+            xdot_d: g.f32s()?,
+            xddot_d: g.f32s()?,
+        })
+    }
+}
+
+impl Command {
+    /// A command's payload (`None`: too short, or a status byte of none of the statuses).
+    fn get(g: &mut Get<'_>) -> Option<Command> {
+        let seq = g.u32()?;
+        let status = match g.u8()? {
+            0 => Status::Ok,
+            1 => Status::Fault,
+            2 => Status::Holding,
+            3 => Status::Stopped,
+            _ => return None,
+        };
+        let code = g.u8()?;
+        g.array::<2>()?;
+        Some(Command {
+            seq,
+            status,
+            code,
+            tau: g.f32s()?,
+            cost: g.u32()?,
+            refused: g.u32()?,
+        })
+    }
+}
+
+impl ConfigReply {
+    /// A configuration reply's payload (`None`: too short).
+    fn get(g: &mut Get<'_>) -> Option<ConfigReply> {
+        let seq = g.u32()?;
+        let ok = g.u8()? == 0;
+        let index = g.u8()?;
+        g.array::<2>()?;
+        let value = g.f32()?;
+        Some(ConfigReply {
+            seq,
+            ok,
+            index,
+            value,
+            param: g.array()?,
+        })
+    }
 }

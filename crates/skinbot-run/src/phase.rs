@@ -2,13 +2,13 @@
 //! in the holder's plane frame.
 
 use nalgebra::Vector3;
-use skinbot_core::{BlfConfig, Period, SmcConfig, Time, Trajectory};
+use skinbot_core::{BlfConfig, Model, Period, PlaneFrame, SmcConfig, Time, Trajectory};
 use skinbot_sim::gait::{
     phase_model, phase_timing, step_reference, GaitError, Phase, PhaseReport, Segment, Walk,
     WalkObserver, WalkSample, LIFT_OFF,
 };
 use skinbot_sim::plant::{split, Plant, Slope};
-use skinbot_sim::{ControllerKind, Initial, Reference, Simulation};
+use skinbot_sim::{ControllerKind, Initial, Reference, RunResult, Simulation, SimulationParts};
 
 /// Runs one phase (numbered `index` in errors) with `kind`, starting at mission time
 /// `start_ns`, showing every sample to `obs` (its `phase_end` is the caller's to call).
@@ -22,6 +22,49 @@ pub fn run_phase(
     start_ns: u64,
     obs: &mut dyn WalkObserver,
 ) -> Result<PhaseReport, GaitError> {
+    let (sim, setup) = prepare(w, index, p, kind, start_ns)?;
+    let frame = &setup.frame;
+    let mut watch = Watch::new();
+    let result = crate::drive::run(sim, |s| {
+        let segment = w.segment(s.t);
+        let foot = frame.to_world(&s.out.x);
+        let clearance = w.fuselage.clearance(&foot);
+        let touch = watch.see(w, segment, clearance, s.t);
+        let go = obs.sample(&WalkSample {
+            index,
+            phase: p,
+            frame,
+            start_ns,
+            segment,
+            foot,
+            clearance,
+            sample: s,
+        });
+        watch.stopped |= !go;
+        go && !(touch && w.stop_on_skin_contact)
+    });
+    Ok(setup.report(w, index, p, &watch, &result))
+}
+
+/// A phase set up: the mover's model in the holder's plane `frame`, the foothold in world
+/// coordinates and the control period, what the report measures the run against.
+struct Setup {
+    model: Model<f64>,
+    frame: PlaneFrame<f64>,
+    target_world: Vector3<f64>,
+    period_ns: u64,
+}
+
+/// The run of phase `index` (`p`) with `kind` from mission time `start_ns`: the mover's step
+/// in the holder's plane frame, its estimate pre-loaded; and its [`Setup`]. The error is for
+/// a phase that cannot start (a start or a foothold out of reach).
+fn prepare(
+    w: &Walk,
+    index: usize,
+    p: &Phase,
+    kind: ControllerKind,
+    start_ns: u64,
+) -> Result<(Simulation, Setup), GaitError> {
     let mover = w.frame(p.mover);
     let holder = w.frame(p.mover.other());
     let frame = w.fuselage.frame(&p.holder);
@@ -61,108 +104,156 @@ pub fn run_phase(
         .cartesian(&q0, &Vector3::zeros())
         .map(|cd| -cd.gravity)
         .map_err(|f| reach(format!("the start is out of reach: {f}")))?;
-    let sim = Simulation::from_parts(
+    let sim = Simulation::from_parts(SimulationParts {
         plant,
         reference,
         kind,
-        &blf,
-        &smc,
-        &initial,
+        blf: &blf,
+        smc: &smc,
+        initial: &initial,
         timing,
         cups,
-        w.stop_on_adhesion_loss,
-    )
+        stop_on_adhesion_loss: w.stop_on_adhesion_loss,
+    })
     .with_initial_estimate(&preload);
-    let mut clearance_min = f64::INFINITY;
-    // (before the travel: for a phase that stops before it)
-    let mut clearance_early = f64::INFINITY;
-    let mut samples = 0u64;
-    let mut lifted = false;
-    let mut contact: Option<(f64, f64)> = None;
-    let mut stopped = false;
-    let result = crate::drive::run(sim, |s| {
-        let segment = w.segment(s.t);
-        let foot = frame.to_world(&s.out.x);
-        let clearance = w.fuselage.clearance(&foot);
+    let setup = Setup {
+        model,
+        frame,
+        target_world,
+        period_ns: timing.period_ns(),
+    };
+    Ok((sim, setup))
+}
+
+/// What a phase's samples showed of the foot and the skin, and whether the observer
+/// stopped it.
+struct Watch {
+    /// The lowest clearance over the travel, m.
+    clearance_min: f64,
+    /// Over the lift since the lift-off (before the travel: for a phase that stops before
+    /// it), m.
+    clearance_early: f64,
+    samples: u64,
+    /// Whether the foot has lifted off.
+    lifted: bool,
+    /// The first touch of the skin, s, and the deepest, m.
+    contact: Option<(f64, f64)>,
+    stopped: bool,
+}
+
+impl Watch {
+    /// Nothing seen yet.
+    fn new() -> Self {
+        Self {
+            clearance_min: f64::INFINITY,
+            clearance_early: f64::INFINITY,
+            samples: 0,
+            lifted: false,
+            contact: None,
+            stopped: false,
+        }
+    }
+
+    /// Takes in a sample at phase time `t` in `segment` with the foot `clearance` m above the
+    /// skin: whether the foot touches the skin there.
+    fn see(&mut self, w: &Walk, segment: Segment, clearance: f64, t: f64) -> bool {
         let before_lowering = matches!(segment, Segment::Lift | Segment::Travel);
-        lifted |= clearance > LIFT_OFF * w.clearance;
-        samples += 1;
+        self.lifted |= clearance > LIFT_OFF * w.clearance;
+        self.samples += 1;
         if segment == Segment::Travel {
-            clearance_min = clearance_min.min(clearance);
-        } else if segment == Segment::Lift && lifted {
-            clearance_early = clearance_early.min(clearance);
+            self.clearance_min = self.clearance_min.min(clearance);
+        } else if segment == Segment::Lift && self.lifted {
+            self.clearance_early = self.clearance_early.min(clearance);
         }
         // a touch after the lift-off, or a foot still on the skin once the lift is over
-        let touch = before_lowering && clearance < 0.0 && (lifted || segment == Segment::Travel);
+        let touch =
+            before_lowering && clearance < 0.0 && (self.lifted || segment == Segment::Travel);
         if touch {
-            let (first, deepest) = contact.unwrap_or((s.t, 0.0));
-            contact = Some((first, deepest.max(-clearance)));
+            let (first, deepest) = self.contact.unwrap_or((t, 0.0));
+            self.contact = Some((first, deepest.max(-clearance)));
         }
-        let go = obs.sample(&WalkSample {
-            index,
-            phase: p,
-            frame: &frame,
-            start_ns,
-            segment,
-            foot,
-            clearance,
-            sample: s,
-        });
-        stopped |= !go;
-        go && !(touch && w.stop_on_skin_contact)
-    });
-    let (q, _) = split(&result.final_state);
-    let end = frame.to_world(&model.forward(&q));
-    let end_error = (end - target_world).norm();
-    let failure = if let Some(fault) = result.faults.first() {
-        Some(GaitError::Fault {
-            phase: index,
-            mover: p.mover.name(),
-            fault: *fault,
-        })
-    } else if stopped {
-        Some(GaitError::Interrupted { phase: index })
-    } else if let (Some((t, _)), true) = (contact, w.stop_on_skin_contact) {
-        Some(GaitError::SkinContact {
-            phase: index,
-            mover: p.mover.name(),
-            time_s: t,
-        })
-    } else if end_error > w.tolerance {
-        Some(GaitError::Missed {
-            phase: index,
-            error: end_error,
-            tolerance: w.tolerance,
-        })
-    } else {
-        None
-    };
-    let n_holder = w.fuselage.normal(&p.holder);
-    let n_target = w.fuselage.normal(&p.to);
-    let m = &result.metrics;
-    let any = m.samples > 0;
-    Ok(PhaseReport {
-        phase: *p,
-        alpha: frame.alpha,
-        step_length: (target_world - p.from).norm(),
-        // the samples it ran, each a control period (a phase that ran to its end: its
-        // durations and settling time)
-        elapsed_s: samples as f64 * timing.period_ns() as f64 * 1e-9,
-        error_min: if any { m.error_min } else { Vector3::zeros() },
-        error_max: if any { m.error_max } else { Vector3::zeros() },
-        // over the travel; for a phase that stopped before it, over its lift since the
-        // lift-off; 0 (on the skin) before
-        clearance_min: [clearance_min, clearance_early, 0.0]
-            .into_iter()
-            .find(|c| c.is_finite())
-            .unwrap_or(0.0),
-        skin_contact: contact,
-        landing_tilt: n_holder.dot(&n_target).clamp(-1.0, 1.0).acos(),
-        // (0 without a sample, as a run's summary says)
-        adhesion_margin_min: m.adhesion_min.map_or(0.0, |(v, _, _)| v),
-        adhesion_limit: m.adhesion_min.map(|(_, l, t)| (l, t)),
-        end,
-        end_error,
-        failure,
-    })
+        touch
+    }
+
+    /// Why phase `index` (`p`) did not end on its foothold, its run's `result` ending
+    /// `end_error` m from it: a fault, a stop, a touch of the skin that ends the walk, or a
+    /// miss; none when it did.
+    fn failure(
+        &self,
+        w: &Walk,
+        index: usize,
+        p: &Phase,
+        result: &RunResult,
+        end_error: f64,
+    ) -> Option<GaitError> {
+        if let Some(fault) = result.faults.first() {
+            Some(GaitError::Fault {
+                phase: index,
+                mover: p.mover.name(),
+                fault: *fault,
+            })
+        } else if self.stopped {
+            Some(GaitError::Interrupted { phase: index })
+        } else if let (Some((t, _)), true) = (self.contact, w.stop_on_skin_contact) {
+            Some(GaitError::SkinContact {
+                phase: index,
+                mover: p.mover.name(),
+                time_s: t,
+            })
+        } else if end_error > w.tolerance {
+            Some(GaitError::Missed {
+                phase: index,
+                error: end_error,
+                tolerance: w.tolerance,
+            })
+        } else {
+            None
+        }
+    }
+}
+
+impl Setup {
+    /// The report of phase `index` (`p`): where its run's `result` left the foot, what
+    /// `watch` saw, and the metrics.
+    fn report(
+        &self,
+        w: &Walk,
+        index: usize,
+        p: &Phase,
+        watch: &Watch,
+        result: &RunResult,
+    ) -> PhaseReport {
+        let (q, _) = split(&result.final_state);
+        let end = self.frame.to_world(&self.model.forward(&q));
+        let end_error = (end - self.target_world).norm();
+        let failure = watch.failure(w, index, p, result, end_error);
+        let n_holder = w.fuselage.normal(&p.holder);
+        let n_target = w.fuselage.normal(&p.to);
+        let m = &result.metrics;
+        let any = m.samples > 0;
+        PhaseReport {
+            phase: *p,
+            alpha: self.frame.alpha,
+            step_length: (self.target_world - p.from).norm(),
+            // the samples it ran, each a control period (a phase that ran to its end: its
+            // durations and settling time)
+            elapsed_s: watch.samples as f64 * self.period_ns as f64 * 1e-9,
+            error_min: if any { m.error_min } else { Vector3::zeros() },
+            error_max: if any { m.error_max } else { Vector3::zeros() },
+            // over the travel; for a phase that stopped before it, over its lift since the
+            // lift-off; 0 (on the skin) before
+            clearance_min: [watch.clearance_min, watch.clearance_early, 0.0]
+                .into_iter()
+                .find(|c| c.is_finite())
+                .unwrap_or(0.0),
+            skin_contact: watch.contact,
+            landing_tilt: n_holder.dot(&n_target).clamp(-1.0, 1.0).acos(),
+            // (0 without a sample, as a run's summary says)
+            adhesion_margin_min: m.adhesion_min.map_or(0.0, |(v, _, _)| v),
+            adhesion_limit: m.adhesion_min.map(|(_, l, t)| (l, t)),
+            end,
+            end_error,
+            failure,
+        }
+    }
 }

@@ -87,17 +87,17 @@ pub(crate) fn inspection(
     let standoff = raw
         .standoff
         .map_or_else(|| default_standoff(w), |a| (a.0[0], a.0[1]));
-    Inspection::try_new(
-        (raw.s.0[0], raw.s.0[1]),
-        rad(raw.phi_deg),
+    Inspection::try_new(skinbot_sim::inspection::InspectionParts {
+        s: (raw.s.0[0], raw.s.0[1]),
+        phi: rad(raw.phi_deg),
         keep_outs,
-        raw.sensor_width,
+        sensor_width: raw.sensor_width,
         standoff,
-        raw.overlap,
-        raw.cell,
-        raw.margin_min,
-        raw.kappa,
-        cups.ring_radius() + 0.5 * d_cup,
-    )
+        overlap: raw.overlap,
+        cell: raw.cell,
+        margin_min: raw.margin_min,
+        kappa: raw.kappa,
+        clear: cups.ring_radius() + 0.5 * d_cup,
+    })
     .map_err(at.in_table("inspection"))
 }

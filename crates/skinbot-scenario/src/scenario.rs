@@ -32,17 +32,17 @@ impl Scenario {
     /// The run of this scenario with controller `kind` (which may differ from the
     /// scenario's own, [`Scenario::kind`]).
     pub fn to_simulation(&self, kind: ControllerKind) -> Simulation {
-        Simulation::from_parts(
-            self.plant().clone(),
-            self.reference().clone(),
+        Simulation::from_parts(skinbot_sim::run::SimulationParts {
+            plant: self.plant().clone(),
+            reference: self.reference().clone(),
             kind,
-            self.blf(),
-            self.smc(),
-            self.initial(),
-            *self.simulation(),
-            *self.cups(),
-            self.stop_on_adhesion_loss(),
-        )
+            blf: self.blf(),
+            smc: self.smc(),
+            initial: self.initial(),
+            timing: *self.simulation(),
+            cups: *self.cups(),
+            stop_on_adhesion_loss: self.stop_on_adhesion_loss(),
+        })
     }
 
     /// Name (used for the default log file name).

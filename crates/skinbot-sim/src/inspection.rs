@@ -56,24 +56,49 @@ pub struct Inspection {
     pub clear: f64,
 }
 
+/// What an [`Inspection`] is made of, before [`Inspection::try_new`] validates it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InspectionParts {
+    /// Axial range [s0, s1], m.
+    pub s: (f64, f64),
+    /// Circumferential range [φ0, φ1], rad; the whole ring when it spans 2π.
+    pub phi: (f64, f64),
+    /// The keep-outs.
+    pub keep_outs: Vec<KeepOut>,
+    /// The sensor's footprint diameter w, m.
+    pub sensor_width: f64,
+    /// The standoffs between which the sensor sees, m.
+    pub standoff: (f64, f64),
+    /// The planned overlap o of neighbouring stripes.
+    pub overlap: f64,
+    /// The cell's side, m.
+    pub cell: f64,
+    /// The smallest static margin a foothold may have.
+    pub margin_min: f64,
+    /// κ: how much the transits avoid low margins.
+    pub kappa: f64,
+    /// How far a foothold keeps its centre from every keep-out, m (R_c + d_cup/2).
+    pub clear: f64,
+}
+
 impl Inspection {
     /// Validated: s0 < s1; φ0 < φ1 ≤ φ0 + 2π; every keep-out's ranges increasing; w > cell >
     /// 0; standoff_min < standoff_max; overlap in [0, 0.9); margin_min finite; κ ≥ 0;
     /// clear ≥ 0. Errors name the field (`s[1]`, `keep_out[2][3]` for a keep-out's φ_b, ...). That the
     /// target is not all keep-out, and its size, are [`Grid::new`]'s to check.
-    #[allow(clippy::too_many_arguments)]
-    pub fn try_new(
-        s: (f64, f64),
-        phi: (f64, f64),
-        keep_outs: Vec<KeepOut>,
-        sensor_width: f64,
-        standoff: (f64, f64),
-        overlap: f64,
-        cell: f64,
-        margin_min: f64,
-        kappa: f64,
-        clear: f64,
-    ) -> Result<Self, ParamError> {
+    pub fn try_new(parts: InspectionParts) -> Result<Self, ParamError> {
+        let InspectionParts {
+            s,
+            phi,
+            keep_outs,
+            sensor_width,
+            standoff,
+            overlap,
+            cell,
+            margin_min,
+            kappa,
+            clear,
+        } = parts;
         range("s", s, f64::INFINITY)?;
         range("phi_deg", phi, std::f64::consts::TAU).map_err(ParamError::in_radians)?;
         // a keep-out is [s_a, s_b, φ_a, φ_b]: errors name keep_out[i][j]

@@ -1,7 +1,8 @@
-//! The closed loop: a controller from `skinbot-core` at a fixed rate with zero-order hold,
-//! the plant integrated by RK4 with an integer number of substeps per control period. Time
-//! is an integer tick count; every time is `tick × period_ns`, so runs are bit-for-bit
-//! reproducible and log times exact.
+//! The closed loop, one control period at a time (skinbot-run's `drive` is the loop): a
+//! controller from `skinbot-core` at a fixed rate with zero-order hold, the plant integrated
+//! by RK4 with an integer number of substeps per control period. Time is an integer tick
+//! count; every time is `tick × period_ns`, so runs are bit-for-bit reproducible and log
+//! times exact.
 
 use nalgebra::Vector3;
 use skinbot_core::{
@@ -88,22 +89,44 @@ pub struct Simulation {
     stage_times: Vec<f64>,
 }
 
+/// What a [`Simulation`] is built from, when not from a scenario file (the gait's phases).
+pub struct SimulationParts<'a> {
+    /// The plant.
+    pub plant: Plant,
+    /// The reference the controller tracks.
+    pub reference: Reference,
+    /// The controller the run's own periods use.
+    pub kind: ControllerKind,
+    /// The BLF-fuzzy controller's configuration (the same model as `smc`'s).
+    pub blf: &'a BlfConfig<f64, 7>,
+    /// The sliding mode's configuration.
+    pub smc: &'a SmcConfig<f64>,
+    /// The initial state.
+    pub initial: &'a Initial,
+    /// The timing.
+    pub timing: SimConfig,
+    /// The holder's suction cups.
+    pub cups: SuctionCups<f64>,
+    /// Whether losing adhesion ends the run in a fault.
+    pub stop_on_adhesion_loss: bool,
+}
+
 impl Simulation {
     /// A run built from its parts rather than a scenario file (the gait's phases): the plant,
     /// the reference, the controller `kind` with both configurations (the same model), the
     /// initial state, the timing and the holder's cups.
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_parts(
-        plant: Plant,
-        reference: Reference,
-        kind: ControllerKind,
-        blf: &BlfConfig<f64, 7>,
-        smc: &SmcConfig<f64>,
-        initial: &Initial,
-        timing: SimConfig,
-        cups: SuctionCups<f64>,
-        stop_on_adhesion_loss: bool,
-    ) -> Self {
+    pub fn from_parts(parts: SimulationParts<'_>) -> Self {
+        let SimulationParts {
+            plant,
+            reference,
+            kind,
+            blf,
+            smc,
+            initial,
+            timing,
+            cups,
+            stop_on_adhesion_loss,
+        } = parts;
         let h = timing.period().secs::<f64>() / f64::from(timing.substeps());
         // each substep i evaluates f_dis at i h, (i + ½) h and (i + 1) h from the period's start
         let offsets: Vec<f64> = (0..timing.substeps())
@@ -157,17 +180,17 @@ impl Simulation {
             crate::plant::Disturbance::paper(),
             crate::plant::Slope::constant(alpha).expect("the paper's 30°"),
         );
-        Self::from_parts(
+        Self::from_parts(SimulationParts {
             plant,
             reference,
             kind,
-            &blf,
-            &smc,
-            &initial,
-            SimConfig::paper(),
-            SuctionCups::paper(),
-            false,
-        )
+            blf: &blf,
+            smc: &smc,
+            initial: &initial,
+            timing: SimConfig::paper(),
+            cups: SuctionCups::paper(),
+            stop_on_adhesion_loss: false,
+        })
     }
 
     /// The same run with the BLF-fuzzy estimate starting at Φ(0) = `phi0` (see
@@ -299,15 +322,7 @@ impl Simulation {
         let truth = self.plant.model_at(t);
         let f_true = -truth.cartesian_force_at(&at_q, &qd, &out.alpha, &out.alpha_dot)?
             - self.plant.friction().force(&qd);
-        // f_dis at the stage times of the period's RK4 steps, as they compute them
-        let h = self.rk.h();
-        self.stage_times.clear();
-        for i in 0..self.timing.substeps() {
-            let ti = if i == 0 { t } else { t + f64::from(i) * h };
-            self.stage_times.extend(self.rk.stage_times(ti));
-        }
-        self.stages
-            .start(self.plant.disturbance(), self.tick, &self.stage_times);
+        self.start_stages(t);
         // will the cups hold? The plant's q̈ under τ at (t, q, q̇), and its disturbance: the
         // first RK4 stage of the step, which the integration below reuses
         let plant = self.plant.stepping_with(&self.stages, &at_q);
@@ -338,6 +353,7 @@ impl Simulation {
             adhesion.check()?;
         }
         // zero-order hold of τ over the period, `substeps` RK4 steps
+        let h = self.rk.h();
         for i in 0..self.timing.substeps() {
             self.y = if i == 0 {
                 self.rk.step_from(&plant, t, &self.y, &out.tau, &k1)
@@ -348,6 +364,20 @@ impl Simulation {
         }
         self.tick += 1;
         Ok(())
+    }
+
+    /// f_dis at the stage times of the period's RK4 steps from `t`, as they compute them.
+    // always: with the hint `#[inline]` alone, the split cost 3 instructions a period (callgrind)
+    #[inline(always)]
+    fn start_stages(&mut self, t: f64) {
+        let h = self.rk.h();
+        self.stage_times.clear();
+        for i in 0..self.timing.substeps() {
+            let ti = if i == 0 { t } else { t + f64::from(i) * h };
+            self.stage_times.extend(self.rk.stage_times(ti));
+        }
+        self.stages
+            .start(self.plant.disturbance(), self.tick, &self.stage_times);
     }
 }
 

@@ -88,45 +88,7 @@ pub fn walk(
         coverage,
     } = crate::mission::walk(s, m, kind, &mut obs);
     let log = match logger {
-        Some(mut lg) => {
-            let end_ns = (summary.elapsed_s * 1e9).round() as u64;
-            lg.walk_end()?;
-            if let (Some(plan), Some(cov)) = (&m.inspection, &coverage) {
-                lg.walk_coverage_end(end_ns, &plan.grid, cov)?;
-            }
-            let end = format!(
-                "walked {:.3} m in {} of {} phases{}",
-                summary.distance_m,
-                summary.steps,
-                summary.phases_planned,
-                summary
-                    .fault
-                    .as_ref()
-                    .map(|f| format!("; stopped: {f}"))
-                    .unwrap_or_default()
-            );
-            let level = if summary.completed {
-                Level::Info
-            } else {
-                Level::Warning
-            };
-            lg.log(end_ns, level, &format!("mission end: {end}"))?;
-            lg.event(
-                0,
-                end_ns,
-                &[
-                    ("kind", "run"),
-                    ("scenario", s.name()),
-                    ("controller", kind.name()),
-                    (
-                        "completed",
-                        if summary.completed { "true" } else { "false" },
-                    ),
-                    ("summary", &end),
-                ],
-            )?;
-            lg.finish()?
-        }
+        Some(lg) => finish(lg, s, m, kind, &summary, coverage.as_ref())?,
         None => None,
     };
     Ok(Walked {
@@ -134,4 +96,54 @@ pub fn walk(
         failure,
         log,
     })
+}
+
+/// The end of the log of the walk of `m` (`summary`, and an inspection's `coverage`): the
+/// last `/scene/path` and coverage, the end on `/log` and the whole run on `/events`; the
+/// log finished, its path.
+fn finish(
+    mut lg: Logger,
+    s: &Scenario,
+    m: &Mission,
+    kind: ControllerKind,
+    summary: &WalkSummary,
+    coverage: Option<&Coverage>,
+) -> Result<Option<PathBuf>> {
+    let end_ns = (summary.elapsed_s * 1e9).round() as u64;
+    lg.walk_end()?;
+    if let (Some(plan), Some(cov)) = (&m.inspection, coverage) {
+        lg.walk_coverage_end(end_ns, &plan.grid, cov)?;
+    }
+    let end = format!(
+        "walked {:.3} m in {} of {} phases{}",
+        summary.distance_m,
+        summary.steps,
+        summary.phases_planned,
+        summary
+            .fault
+            .as_ref()
+            .map(|f| format!("; stopped: {f}"))
+            .unwrap_or_default()
+    );
+    let level = if summary.completed {
+        Level::Info
+    } else {
+        Level::Warning
+    };
+    lg.log(end_ns, level, &format!("mission end: {end}"))?;
+    lg.event(
+        0,
+        end_ns,
+        &[
+            ("kind", "run"),
+            ("scenario", s.name()),
+            ("controller", kind.name()),
+            (
+                "completed",
+                if summary.completed { "true" } else { "false" },
+            ),
+            ("summary", &end),
+        ],
+    )?;
+    lg.finish()
 }

@@ -38,6 +38,56 @@ struct Unrolled {
 }
 
 impl Unrolled {
+    /// `path` on the skin of `radius` unrolled continuously: each waypoint's angle from the
+    /// last, the shorter way round. Refused, naming the waypoint: a path of fewer than two
+    /// points, a non-finite point, a point that repeats the one before it.
+    fn new(path: &[SkinPoint<f64>], radius: f64) -> Result<Self, GaitError> {
+        if path.len() < 2 {
+            return Err(GaitError::Reach {
+                waypoint: path.len(),
+                reason: "a path needs at least two points".into(),
+            });
+        }
+        let mut pts: Vec<Vector2<f64>> = Vec::with_capacity(path.len());
+        let mut at: Vec<f64> = Vec::with_capacity(path.len());
+        for (i, p) in path.iter().enumerate() {
+            if !p.s.is_finite() {
+                return Err(GaitError::Reach {
+                    waypoint: i,
+                    reason: format!("s = {}: must be finite (m along the fuselage)", p.s),
+                });
+            }
+            if !p.phi.is_finite() {
+                return Err(GaitError::Reach {
+                    waypoint: i,
+                    reason: format!("φ = {}: must be finite (degrees from the crown)", p.phi),
+                });
+            }
+            // unrolled continuously: each waypoint's angle from the last, the shorter way round
+            let c = match pts.last() {
+                Some(prev) => prev.y + radius * wrap(p.phi - prev.y / radius),
+                None => radius * wrap(p.phi),
+            };
+            let u = Vector2::new(p.s, c);
+            let a = match (pts.last(), at.last()) {
+                (Some(prev), Some(a)) => {
+                    let d = (u - *prev).norm();
+                    if d < 1e-9 {
+                        return Err(GaitError::Reach {
+                            waypoint: i,
+                            reason: "repeats the point before it".into(),
+                        });
+                    }
+                    a + d
+                }
+                _ => 0.0,
+            };
+            pts.push(u);
+            at.push(a);
+        }
+        Ok(Self { pts, at, radius })
+    }
+
     fn total(&self) -> f64 {
         self.at.last().copied().unwrap_or(0.0)
     }
@@ -89,65 +139,102 @@ pub fn plan_segments(
     if !(step.is_finite() && step > 0.0 && step <= usable + 1e-12) {
         return Err(GaitError::Step { step, max: usable });
     }
-    if path.len() < 2 {
-        return Err(GaitError::Reach {
-            waypoint: path.len(),
-            reason: "a path needs at least two points".into(),
-        });
-    }
-    let radius = w.fuselage.radius();
-    let mut pts: Vec<Vector2<f64>> = Vec::with_capacity(path.len());
-    let mut at: Vec<f64> = Vec::with_capacity(path.len());
-    for (i, p) in path.iter().enumerate() {
-        if !p.s.is_finite() {
-            return Err(GaitError::Reach {
-                waypoint: i,
-                reason: format!("s = {}: must be finite (m along the fuselage)", p.s),
-            });
-        }
-        if !p.phi.is_finite() {
-            return Err(GaitError::Reach {
-                waypoint: i,
-                reason: format!("φ = {}: must be finite (degrees from the crown)", p.phi),
-            });
-        }
-        // unrolled continuously: each waypoint's angle from the last, the shorter way round
-        let c = match pts.last() {
-            Some(prev) => prev.y + radius * wrap(p.phi - prev.y / radius),
-            None => radius * wrap(p.phi),
-        };
-        let u = Vector2::new(p.s, c);
-        let a = match (pts.last(), at.last()) {
-            (Some(prev), Some(a)) => {
-                let d = (u - *prev).norm();
-                if d < 1e-9 {
-                    return Err(GaitError::Reach {
-                        waypoint: i,
-                        reason: "repeats the point before it".into(),
-                    });
+    let planner = Planner {
+        w,
+        path: Unrolled::new(path, w.fuselage.radius())?,
+        step,
+        near: w.stroke.0 + STROKE_MARGIN,
+        far: w.stroke.1 - STROKE_MARGIN,
+        pass: passing_gap(w),
+    };
+    let (phases, mut segments) = planner.phases()?;
+    next_inner_segments(&phases, &mut segments);
+    Ok((phases, segments))
+}
+
+/// The walk along an unrolled path and the stroke's limits on each foothold.
+struct Planner<'a> {
+    w: &'a Walk,
+    path: Unrolled,
+    /// The longest step, m.
+    step: f64,
+    /// The stroke's near end plus [`STROKE_MARGIN`]: the shortest arm to a foothold, m.
+    near: f64,
+    /// Its far end less [`STROKE_MARGIN`]: the longest, m.
+    far: f64,
+    /// How near the moving foot may pass the holder's foothold ([`passing_gap`]), m.
+    pass: f64,
+}
+
+impl Planner<'_> {
+    /// The phases, the frames taking turns from the inner one, until the inner frame reaches
+    /// the path's end; and for each phase the path segment of its foothold.
+    fn phases(&self) -> Result<(Vec<Phase>, Vec<usize>), GaitError> {
+        let (w, path) = (self.w, &self.path);
+        let total = path.total();
+        // (inner, outer) positions along the path
+        let (mut a_inner, mut a_outer) = (self.near, 0.0);
+        let mut mover = Which::Inner;
+        let mut phases = Vec::new();
+        let mut segments: Vec<usize> = Vec::new();
+        loop {
+            let (from, holder) = match mover {
+                Which::Inner => (a_inner, a_outer),
+                Which::Outer => (a_outer, a_inner),
+            };
+            let (h, _) = path.point(holder);
+            let to = self.foothold(mover, from, holder, &h);
+            if to <= from + 1e-9 {
+                if a_inner >= total - 1e-9 {
+                    break;
                 }
-                a + d
+                // neither frame can move on before the inner one reaches the path's end:
+                // refused, never a walk that stops short
+                return Err(self.stuck(a_inner));
             }
-            _ => 0.0,
-        };
-        pts.push(u);
-        at.push(a);
+            let (f, _) = path.point(from);
+            let (t, waypoint) = path.point(to);
+            let phase = Phase {
+                mover,
+                holder: h,
+                from: w.fuselage.point(&f),
+                to: t,
+            };
+            reachable(w, &phase, waypoint)?;
+            phases.push(phase);
+            segments.push(waypoint - 1);
+            match mover {
+                Which::Inner => a_inner = to,
+                Which::Outer => a_outer = to,
+            }
+            mover = match mover {
+                Which::Inner => Which::Outer,
+                Which::Outer => Which::Inner,
+            };
+            if phases.len() > MAX_PHASES {
+                // refused rather than cut short: a walk that silently stops is worse than none
+                return Err(self.too_long());
+            }
+        }
+        if phases.is_empty() {
+            return Err(GaitError::Reach {
+                waypoint: path.pts.len() - 1,
+                reason: format!(
+                    "the path is {total:.4} m long on the skin: a walk needs more than {} m (the inner frame starts that far along it)",
+                    self.near
+                ),
+            });
+        }
+        Ok((phases, segments))
     }
-    let path = Unrolled { pts, at, radius };
-    let near = w.stroke.0 + STROKE_MARGIN;
-    let total = path.total();
-    // (inner, outer) positions along the path
-    let (mut a_inner, mut a_outer) = (near, 0.0);
-    let mut mover = Which::Inner;
-    let mut phases = Vec::new();
-    let mut segments: Vec<usize> = Vec::new();
-    loop {
-        let (from, holder) = match mover {
-            Which::Inner => (a_inner, a_outer),
-            Which::Outer => (a_outer, a_inner),
-        };
-        let (h, _) = path.point(holder);
-        let frame = w.fuselage.frame(&h);
+
+    /// Where along the path the `mover`'s foot, at `from`, lands with its holder at `holder`
+    /// (the skin point `h`): a step on, no farther than the stroke reaches from the holder,
+    /// or `from` itself when it cannot move.
+    fn foothold(&self, mover: Which, from: f64, holder: f64, h: &SkinPoint<f64>) -> f64 {
+        let (w, path) = (self.w, &self.path);
+        let total = path.total();
+        let frame = w.fuselage.frame(h);
         // the arm's length to a point of the path: at a corner of the path it is shorter than
         // the distance along it
         let r_to = |a: f64| frame.to_local(&w.fuselage.point(&path.point(a).0)).norm();
@@ -172,83 +259,58 @@ pub fn plan_segments(
                     .first()
                     .copied()
                     .unwrap_or(total);
-                (from + step).min(corner).min(total)
+                (from + self.step).min(corner).min(total)
             }
-            Which::Outer => (from + step).min(holder - near),
+            Which::Outer => (from + self.step).min(holder - self.near),
         };
-        let far = w.stroke.1 - STROKE_MARGIN;
         // passing the holder, the arm may come within half the margin of the stroke's end
-        let pass = passing_gap(w);
         if mover == Which::Outer {
             // close up behind the holder, but no nearer than the stroke's near end allows
-            while to > from && (r_to(to) < near || passes(to) < pass) {
+            while to > from && (r_to(to) < self.near || passes(to) < self.pass) {
                 to -= 1e-3;
             }
         } else {
             // ahead of the holder, no farther than its far end (the skin falling away from
             // the plane lengthens the arm)
-            while to > from && (r_to(to) > far || passes(to) < pass) {
+            while to > from && (r_to(to) > self.far || passes(to) < self.pass) {
                 to -= 1e-3;
             }
         }
-        if to <= from + 1e-9 {
-            if a_inner >= total - 1e-9 {
-                break;
-            }
-            // neither frame can move on before the inner one reaches the path's end: refused,
-            // never a walk that stops short
-            let (at_point, waypoint) = path.point(a_inner);
-            return Err(GaitError::Reach {
-                waypoint,
-                reason: format!(
-                    "the walk gets stuck {a_inner:.3} m along the path of {total:.3} m, at s = {:.3} m, φ = {:.1}° (no foothold within the stroke for the frame whose turn it is): the path turns too sharply there for the gait",
-                    at_point.s,
-                    at_point.phi.to_degrees()
-                ),
-            });
-        }
-        let (f, _) = path.point(from);
-        let (t, waypoint) = path.point(to);
-        let phase = Phase {
-            mover,
-            holder: h,
-            from: w.fuselage.point(&f),
-            to: t,
-        };
-        reachable(w, &phase, waypoint)?;
-        phases.push(phase);
-        segments.push(waypoint - 1);
-        match mover {
-            Which::Inner => a_inner = to,
-            Which::Outer => a_outer = to,
-        }
-        mover = match mover {
-            Which::Inner => Which::Outer,
-            Which::Outer => Which::Inner,
-        };
-        if phases.len() > MAX_PHASES {
-            // refused rather than cut short: a walk that silently stops is worse than none
-            return Err(GaitError::Reach {
-                waypoint: path.pts.len() - 1,
-                reason: format!(
-                    "the path of {total:.1} m needs more than {MAX_PHASES} phases (about {} at two a step of {step} m): at most {MAX_PHASES}",
-                    2.0 * (total / step).ceil()
-                ),
-            });
-        }
+        to
     }
-    if phases.is_empty() {
-        return Err(GaitError::Reach {
-            waypoint: path.pts.len() - 1,
+
+    /// The walk stuck with the inner frame `a_inner` m along the path, where it is.
+    fn stuck(&self, a_inner: f64) -> GaitError {
+        let total = self.path.total();
+        let (at_point, waypoint) = self.path.point(a_inner);
+        GaitError::Reach {
+            waypoint,
             reason: format!(
-                "the path is {total:.4} m long on the skin: a walk needs more than {near} m (the inner frame starts that far along it)"
+                "the walk gets stuck {a_inner:.3} m along the path of {total:.3} m, at s = {:.3} m, φ = {:.1}° (no foothold within the stroke for the frame whose turn it is): the path turns too sharply there for the gait",
+                at_point.s,
+                at_point.phi.to_degrees()
             ),
-        });
+        }
     }
-    // each phase's inner next foothold: an outer phase takes the next inner phase's
+
+    /// A path that needs more than [`MAX_PHASES`] phases.
+    fn too_long(&self) -> GaitError {
+        let (total, step) = (self.path.total(), self.step);
+        GaitError::Reach {
+            waypoint: self.path.pts.len() - 1,
+            reason: format!(
+                "the path of {total:.1} m needs more than {MAX_PHASES} phases (about {} at two a step of {step} m): at most {MAX_PHASES}",
+                2.0 * (total / step).ceil()
+            ),
+        }
+    }
+}
+
+/// Each phase's inner next foothold: an outer phase takes the next inner phase's segment.
+fn next_inner_segments(phases: &[Phase], segments: &mut [usize]) {
     let mut next = phases
         .iter()
-        .zip(&segments)
+        .zip(segments.iter())
         .rev()
         .find(|(p, _)| p.mover == Which::Inner)
         .map_or(0, |(_, seg)| *seg);
@@ -259,7 +321,6 @@ pub fn plan_segments(
             *seg = next;
         }
     }
-    Ok((phases, segments))
 }
 
 /// An angle wrapped to (-π, π], rad.

@@ -126,7 +126,12 @@ pub fn plan_route(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Option
 /// `gap` apart centred on it, the edge ones a little beyond its ends.
 fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)> {
     let w = insp.sensor_width;
-    let pitch = w * (1.0 - insp.overlap);
+    let spacing = Spacing {
+        pitch: w * (1.0 - insp.overlap),
+        gap,
+        w,
+    };
+    let pitch = spacing.pitch;
     let span = grid.nc as f64 * grid.dc;
     let e0 = (0.25 * w * w - 0.25 * pitch * pitch).max(0.0).sqrt();
     let (lo, hi) = (insp.s.0 + e0, insp.s.1 - e0);
@@ -139,10 +144,37 @@ fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)
             (!runs.is_empty(), full)
         })
         .unzip();
-    // `len` from `c0`: over the whole target (`ring`, or its margin of w/2 walkable beyond
-    // the range: `beyond`), or over a run of walkable skin whose edges are its last
-    // walkable columns
-    let even = |c0: f64, len: f64, ring: bool, beyond: bool| -> Vec<(f64, f64)> {
+    if walkable.iter().all(|x| *x) || walkable.iter().all(|x| !*x) {
+        return if grid.ring {
+            spacing.even(grid.c0, span, true, true)
+        } else if span <= w {
+            vec![(grid.c0 + 0.5 * span, 0.0)]
+        } else {
+            spacing.even(grid.c0 + 0.5 * w, span - w, false, true)
+        };
+    }
+    let mut out = spacing.over_runs(grid, &walkable, &full);
+    out.sort_by(|x, y| {
+        let key = |c: f64| (c - grid.c0).rem_euclid(if grid.ring { span } else { f64::INFINITY });
+        key(x.0).total_cmp(&key(y.0))
+    });
+    out
+}
+
+/// How stripes are spaced: MODEL.md's pitch w (1 − o), the gap the gait needs between them,
+/// and the sensor's width w, m.
+struct Spacing {
+    pitch: f64,
+    gap: f64,
+    w: f64,
+}
+
+impl Spacing {
+    /// The stripes over `len` from `c0`, each with its spacing: over the whole target
+    /// (`ring`, or its margin of w/2 walkable beyond the range: `beyond`), or over a run of
+    /// walkable skin whose edges are its last walkable columns.
+    fn even(&self, c0: f64, len: f64, ring: bool, beyond: bool) -> Vec<(f64, f64)> {
+        let (pitch, gap, w) = (self.pitch, self.gap, self.w);
         // MODEL.md's count of spacings over `len`
         let n = ((len / pitch).ceil() as usize).max(1);
         if ring {
@@ -180,55 +212,46 @@ fn layout(grid: &Grid, insp: &Inspection, step: f64, gap: f64) -> Vec<(f64, f64)
             let d = len / m as f64;
             (0..=m).map(|k| (c0 + k as f64 * d, d)).collect()
         }
-    };
-    if walkable.iter().all(|x| *x) || walkable.iter().all(|x| !*x) {
-        return if grid.ring {
-            even(grid.c0, span, true, true)
-        } else if span <= w {
-            vec![(grid.c0 + 0.5 * span, 0.0)]
+    }
+
+    /// The stripes over each run of `walkable` columns (some, not all, are), unsorted; on the
+    /// ring, the runs are taken from a blocked column so that none wraps.
+    fn over_runs(&self, grid: &Grid, walkable: &[bool], full: &[bool]) -> Vec<(f64, f64)> {
+        let nc = grid.nc;
+        let first = if grid.ring {
+            walkable.iter().position(|x| !*x).unwrap_or(0)
         } else {
-            even(grid.c0 + 0.5 * w, span - w, false, true)
+            0
         };
-    }
-    // runs of walkable columns; on the ring, from a blocked column so that none wraps
-    let nc = grid.nc;
-    let first = if grid.ring {
-        walkable.iter().position(|x| !*x).unwrap_or(0)
-    } else {
-        0
-    };
-    let mut out = Vec::new();
-    let mut run: Option<(usize, usize)> = None;
-    for k in 0..=nc {
-        let j = first + k;
-        let ok = k < nc && walkable[j % nc];
-        match (ok, run) {
-            (true, None) => run = Some((j, j)),
-            (true, Some((a, _))) => run = Some((a, j)),
-            (false, Some((a, b))) => {
-                // a run's edges are its outermost full columns (a stripe on a partly walkable
-                // one would lie nearer its neighbour than the gait can turn in); a run with
-                // no full column narrower than a stripe's pitch is no run: the neighbouring
-                // stripes' shifted intervals see what can be seen of it
-                let fulls: Vec<usize> = (a..=b).filter(|x| full[x % nc]).collect();
-                let (a, b) = match (fulls.first(), fulls.last()) {
-                    (Some(x), Some(y)) => (*x, *y),
-                    _ => (a, b),
-                };
-                let (ca, cb) = (grid.c(a % nc), grid.c(a % nc) + (b - a) as f64 * grid.dc);
-                if !fulls.is_empty() || cb - ca >= pitch {
-                    out.extend(even(ca, cb - ca, false, false));
+        let mut out = Vec::new();
+        let mut run: Option<(usize, usize)> = None;
+        for k in 0..=nc {
+            let j = first + k;
+            let ok = k < nc && walkable[j % nc];
+            match (ok, run) {
+                (true, None) => run = Some((j, j)),
+                (true, Some((a, _))) => run = Some((a, j)),
+                (false, Some((a, b))) => {
+                    // a run's edges are its outermost full columns (a stripe on a partly
+                    // walkable one would lie nearer its neighbour than the gait can turn in); a
+                    // run with no full column narrower than a stripe's pitch is no run: the
+                    // neighbouring stripes' shifted intervals see what can be seen of it
+                    let fulls: Vec<usize> = (a..=b).filter(|x| full[x % nc]).collect();
+                    let (a, b) = match (fulls.first(), fulls.last()) {
+                        (Some(x), Some(y)) => (*x, *y),
+                        _ => (a, b),
+                    };
+                    let (ca, cb) = (grid.c(a % nc), grid.c(a % nc) + (b - a) as f64 * grid.dc);
+                    if !fulls.is_empty() || cb - ca >= self.pitch {
+                        out.extend(self.even(ca, cb - ca, false, false));
+                    }
+                    run = None;
                 }
-                run = None;
+                (false, None) => {}
             }
-            (false, None) => {}
         }
+        out
     }
-    out.sort_by(|x, y| {
-        let key = |c: f64| (c - grid.c0).rem_euclid(if grid.ring { span } else { f64::INFINITY });
-        key(x.0).total_cmp(&key(y.0))
-    });
-    out
 }
 
 /// Adds a waypoint and its segment's label, skipping a repeat of the last point.
@@ -327,6 +350,18 @@ fn transit(
     let (a, b) = (grid.cell_of(from.s, from.phi)?, grid.cell_of(to.s, to.phi)?);
     let nc = grid.nc;
     let (start, goal) = (a.0 * nc + a.1, b.0 * nc + b.1);
+    let cells = cheapest(grid, insp, start, goal)?;
+    if start == goal {
+        return Some(Vec::new());
+    }
+    Some(pulled_straight(grid, from, to, &cells))
+}
+
+/// The cheapest way over foothold cells from cell `start` to cell `goal` (numbered i nc +
+/// j), both included, each move's length weighted by the margin of the cell it enters; None
+/// when `goal` cannot be reached.
+fn cheapest(grid: &Grid, insp: &Inspection, start: usize, goal: usize) -> Option<Vec<usize>> {
+    let nc = grid.nc;
     let weight =
         |x: usize| 1.0 + insp.kappa * (MARGIN_REF - grid.margin(x % nc)).max(0.0) / MARGIN_REF;
     let h = |x: usize| {
@@ -367,9 +402,6 @@ fn transit(
     if cost[goal].is_infinite() {
         return None;
     }
-    if start == goal {
-        return Some(Vec::new());
-    }
     let mut cells = vec![goal];
     while let Some(&x) = cells.last() {
         if x == start {
@@ -378,8 +410,19 @@ fn transit(
         cells.push(came[x]);
     }
     cells.reverse();
-    // the way pulled straight: from each corner, on to the farthest cell centre in sight
-    // over foothold cells (the ends are the exact points)
+    Some(cells)
+}
+
+/// The way over `cells` (from `from`'s to `to`'s, at least two) pulled straight: from each
+/// corner, on to the farthest cell centre in sight over foothold cells (the ends are the
+/// exact points); the corners between `from` and `to`.
+fn pulled_straight(
+    grid: &Grid,
+    from: &SkinPoint<f64>,
+    to: &SkinPoint<f64>,
+    cells: &[usize],
+) -> Vec<SkinPoint<f64>> {
+    let nc = grid.nc;
     let centre = |x: usize| SkinPoint {
         s: grid.s(x / nc),
         phi: grid.phi(x % nc),
@@ -403,7 +446,7 @@ fn transit(
         anchor = pts[j];
         i = j + 1;
     }
-    Some(out)
+    out
 }
 
 /// The straight way from `a` to `b` stays on foothold cells (checked every half cell).

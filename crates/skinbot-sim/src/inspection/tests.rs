@@ -13,28 +13,37 @@ fn walk(vacuum: f64) -> Walk {
     w
 }
 
+/// The parts of an inspection of `s` × `phi` with the sensor and planning the tests share.
+fn parts(s: (f64, f64), phi: (f64, f64), keep_outs: Vec<KeepOut>) -> InspectionParts {
+    InspectionParts {
+        s,
+        phi,
+        keep_outs,
+        sensor_width: 0.12,
+        standoff: (-0.005, 0.045),
+        overlap: 0.1,
+        cell: 0.01,
+        margin_min: 0.2,
+        kappa: 4.0,
+        clear: 0.18,
+    }
+}
+
 fn ring(s1: f64, keep_outs: Vec<KeepOut>) -> Inspection {
     let pi = std::f64::consts::PI;
-    Inspection::try_new(
-        (0.0, s1),
-        (-pi, pi),
-        keep_outs,
-        0.12,
-        (-0.005, 0.045),
-        0.1,
-        0.01,
-        0.2,
-        4.0,
-        0.18,
-    )
-    .unwrap()
+    Inspection::try_new(parts((0.0, s1), (-pi, pi), keep_outs)).unwrap()
 }
 
 #[test]
 fn bad_inspections_name_the_field() {
     let pi = std::f64::consts::PI;
     let make = |s: (f64, f64), phi: (f64, f64), k: Vec<KeepOut>, w: f64, so: (f64, f64), o: f64| {
-        Inspection::try_new(s, phi, k, w, so, o, 0.01, 0.2, 4.0, 0.18)
+        Inspection::try_new(InspectionParts {
+            sensor_width: w,
+            standoff: so,
+            overlap: o,
+            ..parts(s, phi, k)
+        })
     };
     let ok = (
         (0.0, 1.0),
@@ -202,19 +211,7 @@ fn transits_go_round_keep_outs() {
         s: (0.4, 0.6),
         phi: (-0.05, 0.05),
     };
-    let insp = Inspection::try_new(
-        (0.0, 1.0),
-        (-0.3, 0.3),
-        vec![block],
-        0.12,
-        (-0.005, 0.045),
-        0.1,
-        0.01,
-        0.2,
-        4.0,
-        0.18,
-    )
-    .unwrap();
+    let insp = Inspection::try_new(parts((0.0, 1.0), (-0.3, 0.3), vec![block])).unwrap();
     assert!(!insp.full_ring() && insp.phi.1 < pi);
     let g = Grid::new(&insp, 1.98, &margin_map(&walk(60e3)).unwrap(), 0.18).unwrap();
     let route = plan_route(&g, &insp, 0.18, 0.105).unwrap();
@@ -323,19 +320,8 @@ fn passes_count_the_footprint_s_visits() {
 #[test]
 fn stripes_are_as_far_apart_as_the_gait_needs() {
     let strip = |deg: f64| {
-        Inspection::try_new(
-            (0.0, 0.4),
-            (80f64.to_radians(), (80.0 + deg).to_radians()),
-            vec![],
-            0.12,
-            (-0.005, 0.045),
-            0.1,
-            0.01,
-            0.2,
-            4.0,
-            0.18,
-        )
-        .unwrap()
+        let phi = (80f64.to_radians(), (80.0 + deg).to_radians());
+        Inspection::try_new(parts((0.0, 0.4), phi, vec![])).unwrap()
     };
     let w = walk(60e3);
     let gap = crate::gait::passing_gap(&w) + 0.002;
