@@ -111,22 +111,22 @@ fn print_inspection(i: &InspectionSummary) {
             nonneg_zero(st.clearance_min * 1e3, 1)
         );
     }
-    let reachable = i.target_area_m2 - i.unreachable_area_m2 - i.owed_area_m2;
+    let reachable = i.seen.target_area_m2 - i.seen.unreachable_area_m2 - i.seen.owed_area_m2;
     crate::say!(
         "  coverage {:.2} % of the target ({:.3} of {:.3} m²), {:.2} % of the reachable skin ({reachable:.3} m²); overlap {:.1} %",
-        100.0 * i.coverage,
-        i.covered_area_m2,
-        i.target_area_m2,
-        100.0 * i.reachable_coverage,
-        100.0 * i.overlap
+        100.0 * i.seen.coverage,
+        i.seen.covered_area_m2,
+        i.seen.target_area_m2,
+        100.0 * i.seen.reachable_coverage,
+        100.0 * i.seen.overlap
     );
     crate::say!(
         "  unreachable {:.3} m², owed to a person {:.3} m², keep-outs {:.3} m²; {} missed regions{}",
-        i.unreachable_area_m2,
-        i.owed_area_m2,
-        i.keep_out_area_m2,
-        i.missed_regions.len(),
-        i.missed_regions
+        i.seen.unreachable_area_m2,
+        i.seen.owed_area_m2,
+        i.seen.keep_out_area_m2,
+        i.seen.missed_regions.len(),
+        i.seen.missed_regions
             .first()
             .map(|m| format!(
                 " (the largest: {} cells, s {:.2} to {:.2} m, φ {:.1}° to {:.1}°)",

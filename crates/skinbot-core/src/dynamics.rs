@@ -78,7 +78,7 @@ impl<T: Real> Model<T> {
     }
 
     /// G(q) = ∂Ep/∂q: eq. (7) corrected by MODEL.md E3 (sign of G3) and E4 (k in G2), or
-    /// with [`Gravity::Exact`](crate::params::Gravity::Exact) MODEL.md section 8's G_exact.
+    /// with [`Gravity::Exact`] MODEL.md section 8's G_exact.
     pub fn gravity(&self, q: &Vector3<T>) -> Vector3<T> {
         self.gravity_at(&JointTrig::of(q))
     }

@@ -118,7 +118,7 @@ fn configure(
 }
 
 /// Runs `s` with its controller on the firmware at the other end of `link`: configured, then
-/// driven period by period through skinbot-run's loop, the firmware its [`Source`].
+/// driven period by period through skinbot-run's loop, the firmware its [`Source`](skinbot_run::drive::Source).
 pub fn run(s: &Scenario, link: &mut Link, spec: PilSpec<'_>) -> Result<PilRun, Error> {
     let kind = s.kind();
     let mut mirror = Station::new();

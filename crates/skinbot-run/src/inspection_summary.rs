@@ -3,7 +3,9 @@
 
 use crate::WalkReport;
 use serde::Serialize;
-use skinbot_sim::inspection::{stripe_rows, Coverage, InspectionPlan, StripeCoverage};
+use skinbot_sim::inspection::{
+    stripe_rows, Coverage, CoverageReport, InspectionPlan, StripeCoverage,
+};
 
 /// Where the smallest adhesion margin was.
 #[derive(Serialize, Debug, Clone, PartialEq)]
@@ -14,17 +16,6 @@ pub struct MarginAt {
     pub phi_deg: f64,
     /// The phase.
     pub phase: usize,
-}
-
-/// A connected region of missed reachable cells.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct MissedRow {
-    /// Axial extent, m.
-    pub s: [f64; 2],
-    /// Circumferential extent, °.
-    pub phi_deg: [f64; 2],
-    /// Cells.
-    pub cells: usize,
 }
 
 /// One walked stripe interval.
@@ -57,24 +48,10 @@ impl From<StripeCoverage> for StripeRow {
 /// The inspection's part of a mission summary.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct InspectionSummary {
-    /// Covered target cells over target cells.
-    pub coverage: f64,
-    /// Covered reachable cells over reachable cells.
-    pub reachable_coverage: f64,
-    /// Covered cells seen during two stripes or more, over covered cells.
-    pub overlap: f64,
-    /// The target (keep-outs excluded), m².
-    pub target_area_m2: f64,
-    /// What the sensor saw of it, m².
-    pub covered_area_m2: f64,
-    /// Below `margin_min`, or cut off from the start by such skin, m².
-    pub unreachable_area_m2: f64,
-    /// Seen by no foothold (too near a keep-out): owed to a person, m².
-    pub owed_area_m2: f64,
-    /// Inside the keep-outs, m².
-    pub keep_out_area_m2: f64,
-    /// The missed reachable cells as connected regions, largest first.
-    pub missed_regions: Vec<MissedRow>,
+    /// What the sensor saw: the coverage, the areas, the missed regions (its keys first, as
+    /// they are).
+    #[serde(flatten)]
+    pub seen: CoverageReport,
     /// The stripes' intervals as walked.
     pub stripes: Vec<StripeRow>,
     /// The planned path's length, m.
@@ -93,7 +70,6 @@ impl InspectionSummary {
         report: &WalkReport,
         wall_s: f64,
     ) -> Self {
-        let c = coverage.report(&plan.grid);
         let worst = report
             .phases
             .iter()
@@ -102,23 +78,7 @@ impl InspectionSummary {
             .filter(|(_, p)| !p.adhesion_margin_min.is_nan())
             .min_by(|a, b| a.1.adhesion_margin_min.total_cmp(&b.1.adhesion_margin_min));
         InspectionSummary {
-            coverage: c.coverage,
-            reachable_coverage: c.reachable_coverage,
-            overlap: c.overlap,
-            target_area_m2: c.target_area_m2,
-            covered_area_m2: c.covered_area_m2,
-            unreachable_area_m2: c.unreachable_area_m2,
-            owed_area_m2: c.owed_area_m2,
-            keep_out_area_m2: c.keep_out_area_m2,
-            missed_regions: c
-                .missed_regions
-                .iter()
-                .map(|m| MissedRow {
-                    s: m.s,
-                    phi_deg: m.phi_deg,
-                    cells: m.cells,
-                })
-                .collect(),
+            seen: coverage.report(&plan.grid),
             stripes: stripe_rows(&plan.route, &plan.phase_stripe, &report.phases)
                 .into_iter()
                 .map(StripeRow::from)

@@ -6,7 +6,7 @@
 //!   ([`rk4`]), the controller a run uses ([`controller`]), and one control period with a
 //!   zero-order-hold controller ([`run`]: a [`Simulation`] stepped a period at a time; the
 //!   loop that steps it is skinbot-run's `drive`). A run's reference, initial state and
-//!   timing ([`reference`], [`initial`], [`timing`]), what its observers see of each period
+//!   timing ([`reference`](mod@reference), [`initial`], [`timing`]), what its observers see of each period
 //!   ([`sample`]) and its metrics ([`metrics`]).
 //! - The walk: the double-frame gait's types (the walk, its frames, its phases and their
 //!   reports), each phase's model, timing and reference, the static margin map and the

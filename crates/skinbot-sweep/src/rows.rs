@@ -43,15 +43,17 @@ fn insp(s: &WalkSummary, f: fn(&skinbot_run::InspectionSummary) -> f64) -> f64 {
 
 /// A walk's metric columns, after the case's.
 const WALK_METRICS: &[WalkMetric] = &[
-    ("coverage", |s| insp(s, |i| i.coverage)),
-    ("reachable_coverage", |s| insp(s, |i| i.reachable_coverage)),
-    ("overlap", |s| insp(s, |i| i.overlap)),
-    ("target_area_m2", |s| insp(s, |i| i.target_area_m2)),
-    ("covered_area_m2", |s| insp(s, |i| i.covered_area_m2)),
-    ("unreachable_area_m2", |s| {
-        insp(s, |i| i.unreachable_area_m2)
+    ("coverage", |s| insp(s, |i| i.seen.coverage)),
+    ("reachable_coverage", |s| {
+        insp(s, |i| i.seen.reachable_coverage)
     }),
-    ("owed_area_m2", |s| insp(s, |i| i.owed_area_m2)),
+    ("overlap", |s| insp(s, |i| i.seen.overlap)),
+    ("target_area_m2", |s| insp(s, |i| i.seen.target_area_m2)),
+    ("covered_area_m2", |s| insp(s, |i| i.seen.covered_area_m2)),
+    ("unreachable_area_m2", |s| {
+        insp(s, |i| i.seen.unreachable_area_m2)
+    }),
+    ("owed_area_m2", |s| insp(s, |i| i.seen.owed_area_m2)),
     ("path_m", |s| insp(s, |i| i.path_m)),
     ("adhesion_margin_min", |s| s.adhesion_margin_min),
     ("static_margin_min", |s| {

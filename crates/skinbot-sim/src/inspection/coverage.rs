@@ -306,8 +306,8 @@ impl Bounds {
     }
 }
 
-/// What the sensor saw.
-#[derive(Clone, Debug, PartialEq)]
+/// What the sensor saw (serialized as the inspection summary's first keys).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CoverageReport {
     /// Covered target cells over target cells.
     pub coverage: f64,
@@ -330,7 +330,7 @@ pub struct CoverageReport {
 }
 
 /// A connected region of missed reachable cells.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct MissedRegion {
     /// Its axial extent, m.
     pub s: [f64; 2],

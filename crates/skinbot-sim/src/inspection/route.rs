@@ -29,7 +29,7 @@ pub struct Stripe {
 pub struct Route {
     /// The waypoints.
     pub path: Vec<SkinPoint<f64>>,
-    /// For segment i (path[i] to path[i + 1]): the index in `stripes` of the interval it
+    /// For segment i (`path[i]` to `path[i + 1]`): the index in `stripes` of the interval it
     /// walks, or None for a transit.
     pub segments: Vec<Option<usize>>,
     /// The intervals walked, in order.

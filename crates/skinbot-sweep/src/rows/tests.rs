@@ -2,7 +2,7 @@
 //! not run (NULL metrics, its reason in `fault`); the totals of a table in [`totals`].
 
 use super::*;
-use skinbot_run::{FaultEntry, InspectionSummary, MarginRow};
+use skinbot_run::{CoverageReport, FaultEntry, InspectionSummary, MarginRow};
 
 /// The sweep of a base scenario `base.toml` of `scenario` and a sweep file `sweep.toml` of
 /// `sweep` (after `scenario = "base.toml"`), written to a directory of its own for `name`.
@@ -123,15 +123,17 @@ fn walk_summary() -> WalkSummary {
 /// An inspection's part of a summary: 90% covered of 2 m², along 3 m.
 fn inspection() -> InspectionSummary {
     InspectionSummary {
-        coverage: 0.9,
-        reachable_coverage: 0.95,
-        overlap: 0.1,
-        target_area_m2: 2.0,
-        covered_area_m2: 1.8,
-        unreachable_area_m2: 0.05,
-        owed_area_m2: 0.01,
-        keep_out_area_m2: 0.2,
-        missed_regions: Vec::new(),
+        seen: CoverageReport {
+            coverage: 0.9,
+            reachable_coverage: 0.95,
+            overlap: 0.1,
+            target_area_m2: 2.0,
+            covered_area_m2: 1.8,
+            unreachable_area_m2: 0.05,
+            owed_area_m2: 0.01,
+            keep_out_area_m2: 0.2,
+            missed_regions: Vec::new(),
+        },
         stripes: Vec::new(),
         path_m: 3.0,
         wall_s: 0.0,
