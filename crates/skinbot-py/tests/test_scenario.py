@@ -118,15 +118,34 @@ def test_a_log_rate_decimates_and_a_bad_one_is_refused(tmp_path):
     assert str(e.value) == p.stderr.strip().removeprefix("skinbot: error: ")
 
 
-def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt():
+def test_ctrl_c_stops_a_long_run_with_keyboard_interrupt(tmp_path):
     s = skinbot.Scenario.load(PAPER, overrides={"simulation.duration_s": 3600.0})
-    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
-    timer.start()
+    stop = threading.Event()
+
+    def ctrl_c_once_the_log_grows():
+        # an event, not a time: the run's log (its temporary file) is past 64 KiB
+        while not stop.is_set():
+            if any(p.stat().st_size > 64 * 1024 for p in tmp_path.glob(".*.partial")):
+                signal.raise_signal(signal.SIGINT)
+                return
+            stop.wait(0.005)
+
+    watcher = threading.Thread(target=ctrl_c_once_the_log_grows)
+    watcher.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            s.run()
+            s.run(log=tmp_path / "long.mcap", log_rate=100)
     finally:
-        timer.cancel()
+        stop.set()
+        watcher.join()
+    # the log of what ran is finished, whole (an independent reader reads it to its end), and
+    # no temporary file is left
+    assert [p.name for p in tmp_path.iterdir()] == ["long.mcap"]
+    import mcap.reader
+
+    with open(tmp_path / "long.mcap", "rb") as f:
+        times = [m.log_time for _, _, m in mcap.reader.make_reader(f).iter_messages(topics=["/controller"])]
+    assert 0 < len(times) < 360_000 and times == sorted(times)
 
 
 def test_the_gil_is_released_during_a_run():

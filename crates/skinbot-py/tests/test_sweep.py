@@ -59,17 +59,45 @@ def test_a_bad_sweep_is_the_command_lines_error(tmp_path):
 
 def test_ctrl_c_stops_a_sweep():
     import signal
-    import threading
     import time
 
     root = PAPER.parents[1]
-    timer = threading.Timer(0.5, lambda: signal.raise_signal(signal.SIGINT))
+    seen = []
+
+    def progress(done, total):
+        # Ctrl-C once the first cases are done: an event of the sweep's, not a time
+        seen.append((done, total))
+        if len(seen) == 1:
+            signal.raise_signal(signal.SIGINT)
+
     t0 = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            skinbot.sweep(root / "sweeps" / "mass-friction-mc.toml", jobs=2)
-    finally:
-        timer.cancel()
+    with pytest.raises(KeyboardInterrupt):
+        skinbot.sweep(root / "sweeps" / "mass-friction-mc.toml", jobs=2, progress=progress)
     # the runs under way end at their next control period: well before the sweep's 9 s
     assert time.monotonic() - t0 < 4.0
+    assert len(seen) == 1 and 1 <= seen[0][0] < 500 and seen[0][1] == 500, seen
+
+
+def test_progress_counts_every_case_and_its_exception_stops_the_sweep(tmp_path):
+    paper = PAPER.as_posix()
+    path = tmp_path / "s.toml"
+    path.write_text(
+        f'scenario = "{paper}"\nsamples = 8\nseed = 1\nset = ["simulation.duration_s=0.2"]\n'
+        '[[parameter]]\nkey = "robot.m1"\nuniform = { low = 5.0, high = 7.0 }\n'
+    )
+    seen = []
+    skinbot.sweep(path, jobs=2, progress=lambda done, total: seen.append((done, total)))
+    assert seen and seen[-1] == (8, 8), seen
+    assert all(b[0] > a[0] for a, b in zip(seen, seen[1:])), seen
+
+    class Enough(Exception):
+        pass
+
+    def stop(done, total):
+        raise Enough(done, total)
+
+    path.write_text(path.read_text().replace("samples = 8", "samples = 400"))
+    with pytest.raises(Enough) as e:
+        skinbot.sweep(path, jobs=1, progress=stop)
+    done, total = e.value.args
+    assert 1 <= done < total == 400

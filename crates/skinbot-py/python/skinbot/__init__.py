@@ -29,12 +29,16 @@ from . import _log
 __all__ = ["Scenario", "RunResult", "ScenarioError", "InternalError", "LogError", "compare", "inspect", "read_log", "sweep"]
 
 
-def sweep(path: str | os.PathLike[str], jobs: int | None = None):
+def sweep(path: str | os.PathLike[str], jobs: int | None = None, progress=None):
     """``skinbot sweep``: the sweep file at ``path`` run on ``jobs`` threads (default: one a
     core), the GIL released and Ctrl-C stopping it. Returns its results table (the columns of
     ``results.parquet``, docs/sweep.md): a ``pyarrow.Table`` when pyarrow is installed, else a
-    dict of numpy columns (str columns as arrays of str)."""
-    cols = _sweep(os.fspath(path), jobs)
+    dict of numpy columns (str columns as arrays of str).
+
+    ``progress``, a callable ``(done, total)``, is called on the calling thread whenever cases
+    have finished since its last call (at most every 50 ms), as for a progress bar; an
+    exception it raises stops the sweep and is raised here."""
+    cols = _sweep(os.fspath(path), jobs, progress)
     try:
         import pyarrow
     except ImportError:
