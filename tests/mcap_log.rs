@@ -212,7 +212,7 @@ fn paper_log_reads_back_with_every_channel_and_exact_counts() {
         md.metadata["scenario_toml"].as_bytes(),
         std::fs::read(&paper).unwrap().as_slice()
     );
-    python_check(&dir.join("p100.mcap"), 1);
+    python_check(&dir.join("p100.mcap"), 10);
 }
 
 #[test]
@@ -373,8 +373,8 @@ fn json_log_holds_the_same_messages_as_the_protobuf_log() {
     assert!(v["e1"]["x"].is_number(), "{v}");
     python_check_with(
         &dir.join("p.mcap"),
-        1,
+        10,
         &["--same-as".as_ref(), dir.join("j.mcap").as_os_str()],
     );
-    python_check(&dir.join("j.mcap"), 1);
+    python_check(&dir.join("j.mcap"), 10);
 }

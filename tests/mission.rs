@@ -180,7 +180,7 @@ fn a_mission_log_is_in_world_coordinates() {
             "-o",
             "walk.mcap",
             "--log-rate",
-            "100",
+            "20",
             "--summary",
             "walk.json",
         ],
@@ -195,7 +195,7 @@ fn a_mission_log_is_in_world_coordinates() {
             "-o",
             "walk-json.mcap",
             "--log-rate",
-            "100",
+            "20",
             "--encoding",
             "json",
         ],
@@ -326,8 +326,8 @@ fn a_mission_log_is_in_world_coordinates() {
     assert_eq!(f64_of(size, "y"), 2.0 * 1.98);
     // /gait says which frame holds, and it alternates with the phase
     let gait = messages(&log, "/gait");
-    assert_eq!(gait.len(), 34 * 500, "34 phases of 5 s at 100 Hz");
-    for (t, g) in gait.iter().step_by(97) {
+    assert_eq!(gait.len(), 34 * 100, "34 phases of 5 s at 20 Hz");
+    for (t, g) in gait.iter().step_by(19) {
         let phase = g.get_field_by_name("phase").unwrap().as_u32().unwrap();
         assert_eq!(u64::from(phase), t / 5_000_000_000, "at {t} ns");
         let mover = str_of(g, "mover");

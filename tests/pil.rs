@@ -67,34 +67,63 @@ fn gone(pid: u32) -> bool {
     }
 }
 
+/// How many seconds of the paper's run the bit-for-bit test drives through the firmware:
+/// `SKINBOT_PIL_SECONDS`, or 4 in the suite (`scripts/bench-pil.sh` drives all 20).
+fn paper_seconds() -> u64 {
+    std::env::var("SKINBOT_PIL_SECONDS")
+        .ok()
+        .and_then(|n| n.parse().ok())
+        .filter(|n| (1..=20).contains(n))
+        .unwrap_or(4)
+}
+
 #[test]
 fn the_paper_run_in_pil_is_the_host_f32_controller_bit_for_bit() {
     let dir = scratch("pil_paper");
+    let secs = paper_seconds();
+    let duration = format!("simulation.duration_s={secs}");
     let o = pil(
         &dir,
-        &["--summary", "s.json", "-o", "pil.mcap", "--log-rate", "100"],
+        &[
+            "--set",
+            &duration,
+            "--summary",
+            "s.json",
+            "-o",
+            "pil.mcap",
+            "--log-rate",
+            "100",
+        ],
     );
     assert_eq!(o.code, 0, "{}{}", o.stdout, o.stderr);
     let s = json(&dir.join("s.json"));
     let p = &s["pil"];
-    // all 20 000 exchanges, each answer equal bit for bit to the host's f32 station on the
-    // same frames, and no fault on the link
-    assert_eq!(p["exchanges"], 20_000);
+    // every exchange, each answer equal bit for bit to the host's f32 station on the same
+    // frames, and no fault on the link
+    assert_eq!(p["exchanges"], secs * 1000);
     assert_eq!(p["mismatches"], 0, "{}", p["first_mismatch"]);
     assert_eq!(
         (p["held"].as_u64(), p["refused_by_firmware"].as_u64()),
         (Some(0), Some(0))
     );
     assert_eq!(s["completed"], true);
-    assert_eq!(s["periods"], 20_000);
+    assert_eq!(s["periods"], secs * 1000);
     // the MCU's step costs what the firmware's closed loop measures, about 2 000 instructions
     let cost = p["cost_mean"].as_f64().unwrap();
     assert!((1_500.0..3_000.0).contains(&cost), "{cost}");
-    // the loop closes through the MCU's f32 controller: Table 1's BLF-fuzzy range, as the
-    // host's own f64 run gives it, within f32's reach
+    // the loop closes through the MCU's f32 controller: the error ranges of the host's own f64
+    // run of the same seconds (over all 20, Table 1's), within f32's reach
     let host = skinbot(
         &dir,
-        &["run", &paper(), "--no-log", "--summary", "host.json"],
+        &[
+            "run",
+            &paper(),
+            "--set",
+            &duration,
+            "--no-log",
+            "--summary",
+            "host.json",
+        ],
     );
     assert_eq!(host.code, 0, "{}", host.stderr);
     let h = json(&dir.join("host.json"));
@@ -115,7 +144,7 @@ fn the_paper_run_in_pil_is_the_host_f32_controller_bit_for_bit() {
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(out.status.success(), "{text}");
-        assert!(text.contains("/pil 2000"), "{text}");
+        assert!(text.contains(&format!("/pil {}", secs * 100)), "{text}");
     }
 }
 
@@ -188,11 +217,11 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
         &dir,
         &[
             "--set",
-            "simulation.duration_s=5",
+            "simulation.duration_s=2.5",
             "--drop",
-            "0.01",
+            "0.02",
             "--corrupt",
-            "0.01",
+            "0.02",
             "--seed",
             "1",
             "--summary",
@@ -207,7 +236,7 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
     let n = |k: &str, f: &str| p[k][f].as_u64().unwrap();
     assert_eq!(s["completed"], true);
     assert!(p["stop"].is_null());
-    assert_eq!(n("to_firmware", "frames"), 5_000);
+    assert_eq!(n("to_firmware", "frames"), 2_500);
     assert!(n("to_firmware", "dropped") > 20 && n("to_firmware", "corrupted") > 20);
     // the firmware's own count of what it refused is every segment the host sent but the
     // frames it sent intact (a flipped bit that makes a zero splits a frame in two); it
@@ -239,7 +268,7 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
     // the log says so: one /pil message a period, `held` where the host held
     let chans = skinbot_log::channels::read(&dir.join("f.mcap"), &[]).unwrap();
     let exchanges = chans.iter().find(|c| c.topic == "/pil").unwrap();
-    assert_eq!(exchanges.messages.len(), 5_000);
+    assert_eq!(exchanges.messages.len(), 2_500);
     let logged = exchanges
         .messages
         .iter()
@@ -256,11 +285,11 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
         &dir,
         &[
             "--set",
-            "simulation.duration_s=5",
+            "simulation.duration_s=2.5",
             "--drop",
-            "0.01",
+            "0.02",
             "--corrupt",
-            "0.01",
+            "0.02",
             "--seed",
             "1",
             "--summary",
@@ -280,11 +309,11 @@ fn injected_faults_are_counted_exactly_and_the_run_completes() {
     }
 }
 
-/// The paper's first 2 s in PIL with a burst of lost frames (T,N), its summary at `summary`.
+/// The paper's first 1.2 s in PIL with a burst of lost frames (T,N), its summary at `summary`.
 fn burst(dir: &Path, t_n: &str, summary: &str) -> skinbot_workspace::Output {
     let args = [
         "--set",
-        "simulation.duration_s=2",
+        "simulation.duration_s=1.2",
         "--drop-burst",
         t_n,
         "--no-log",

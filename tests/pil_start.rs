@@ -149,7 +149,7 @@ fn pil_as_ci(machine: Machine, dir: &Path, env: &[(&str, &Path)]) -> std::proces
 }
 
 /// How many starts in a row each machine's test makes: `SKINBOT_PIL_STARTS`, or 10 in the
-/// suite (`scripts/bench-pil-start.sh` makes 50 of each).
+/// suite (`scripts/bench-pil.sh` makes 50 of each).
 fn starts() -> usize {
     std::env::var("SKINBOT_PIL_STARTS")
         .ok()

@@ -9,7 +9,7 @@ its type: the one stored in the file (JSON logs) or the repository's copy
 
 Usage: check_mcap.py LOG.mcap [--every N] [--same-as OTHER.mcap] [--mission]
                     [--inspection SUMMARY.json] [--pil]
-  --every N       validate every N-th message of the high-rate channels (all of the others)
+  --every N       validate the first and every N-th message of the high-rate channels (all of the others)
   --mission       the log of a walk on a fuselage: /gait and /gait/phase too, and the walk's
                   geometry checked from the messages alone (the foot's clearance is its
                   distance to the fuselage's axis less R; /tf places the moving frame's foot
@@ -57,10 +57,11 @@ INSPECTION = {"/scene/coverage": "foxglove.SceneUpdate", "/inspection/coverage":
 PIL = {"/pil": "skinbot.Pil"}
 # foxglove.PackedElementField's numeric types: struct format
 NUMERIC = {1: "B", 2: "b", 3: "H", 4: "h", 5: "I", 6: "i", 7: "f", 8: "d"}
-# the channels that --every thins out (every other one is validated whole)
-# (and the scene updates: the path ones hold up to 2000 points, the costliest to validate)
+# the channels that --every thins out to their first message and every N-th after it (every
+# other one is validated whole) (and the scene updates: the path ones hold up to 2000 points,
+# the coverage tiles whole meshes, the costliest to validate)
 HIGH_RATE = {"/robot/joint_state", "/robot/cartesian", "/controller", "/adhesion", "/tf", "/joint_states", "/gait", "/pil",
-             "/scene", "/scene/path"}
+             "/scene", "/scene/path", "/scene/coverage"}
 SCHEMA_ENCODING = {"protobuf": "protobuf", "json": "jsonschema"}
 SCHEMAS = os.path.join(os.path.dirname(__file__), "..", "..", "crates", "skinbot-log", "schemas")
 
@@ -136,6 +137,8 @@ def as_dict(msg):
 class Walk:
     """The geometry of a walk's log, checked from its messages."""
 
+    TOPICS = {"/gait", "/tf", "/scene/static", "/gait/phase", "/scene/path"}
+
     def __init__(self):
         self.radius = float("nan")
         self.gait = {}  # log time -> (mover, foot)
@@ -208,6 +211,8 @@ class Walk:
 
 class Inspection:
     """An inspection's coverage in its log, against the run's summary."""
+
+    TOPICS = {"/inspection/coverage", "/scene/coverage"}
 
     def __init__(self, summary):
         with open(summary) as f:
@@ -344,26 +349,33 @@ def main() -> int:
                 print(f"{channel.topic}: time not monotonic at sequence {message.sequence}")
                 failed += 1
             last_time[channel.topic] = message.log_time
+            thinned = (counts[channel.topic] - 1) % every and channel.topic in HIGH_RATE
+            watchers = [w for w in (walk, inspection) if w is not None and channel.topic in w.TOPICS]
             if encoding == "json":
                 data = json.loads(message.data)
+                ts = data.get("timestamp")
+                stamp = None if ts is None else ts["sec"] * 1_000_000_000 + ts["nsec"]
             else:
                 cls = decoders.get(schema.id)
                 if cls is None:
                     cls = decoders[schema.id] = protobuf_class(schema)
-                data = as_dict(cls.FromString(message.data))
-            ts = data.get("timestamp")
-            if ts is not None and ts["sec"] * 1_000_000_000 + ts["nsec"] != message.log_time:
+                msg = cls.FromString(message.data)
+                # a message as a dict only where it is looked at (the conversion is the
+                # reader's own cost): compared, watched or validated
+                data = as_dict(msg) if other is not None or watchers or not thinned else None
+                stamp = None
+                if "timestamp" in cls.DESCRIPTOR.fields_by_name and msg.HasField("timestamp"):
+                    stamp = msg.timestamp.seconds * 1_000_000_000 + msg.timestamp.nanos
+            if stamp is not None and stamp != message.log_time:
                 print(f"{channel.topic} seq {message.sequence}: timestamp is not the log time")
                 failed += 1
             if other is not None:
                 decoded.append((channel.topic, message.log_time, data))
-            for watcher in (walk, inspection):
-                if watcher is None:
-                    continue
+            for watcher in watchers:
                 for problem in watcher.see(channel.topic, message.log_time, data):
                     print(f"{channel.topic} at {message.log_time} ns: {problem}")
                     failed += 1
-            if counts[channel.topic] % every and channel.topic in HIGH_RATE:
+            if thinned:
                 continue
             v = validators.get(schema.id)
             if v is None:

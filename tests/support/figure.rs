@@ -310,7 +310,16 @@ pub fn check_png(p: &Path) {
         "{}: the PNG's size",
         p.display()
     );
-    let distinct: std::collections::HashSet<&[u8]> = buf.chunks(info.2).collect();
+    // more than 20 colours (the search stops at the 21st: a figure has thousands)
+    let mut distinct: Vec<&[u8]> = Vec::new();
+    for px in buf.chunks(info.2) {
+        if !distinct.contains(&px) {
+            distinct.push(px);
+            if distinct.len() > 20 {
+                break;
+            }
+        }
+    }
     assert!(
         distinct.len() > 20,
         "{}: looks blank ({} colours)",
